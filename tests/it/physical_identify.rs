@@ -243,3 +243,25 @@ fn tx40_physical_options_and_errors() {
         std::fs::remove_dir_all(&d).ok();
     }
 }
+
+#[test]
+fn solver_tls_without_payload_is_an_error_naming_the_project() {
+    let (proj, dir) = project("tls", "wls", "");
+    let e = identify_command_with(
+        &proj,
+        Some(&dir.join("results")),
+        false,
+        Some(SolverKind::Tls),
+        1,
+        &(),
+    )
+    .err()
+    .expect("the TX40 project has no payload record");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("project.yaml") && msg.contains("payload"),
+        "{msg}"
+    );
+    assert!(!msg.contains('\n'), "{msg}");
+    assert!(!dir.join("results").exists(), "nothing written");
+}

@@ -54,7 +54,6 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Geometric calibration from a project file (FIGAROH's `calibration:` section).
     /// Dynamic identification from a project file and a record of positions and torques (or currents).
     Identify {
         /// The project file (YAML): `robot: {urdf}` and `identification:`.
@@ -66,10 +65,11 @@ enum Command {
         /// Replace results that exist.
         #[arg(long)]
         force: bool,
-        /// `ols`, `wls` or `physical`, replacing the project's `identification.solver`.
+        /// `ols`, `wls`, `tls` or `physical`, replacing the project's `identification.solver`.
         #[arg(long, value_parser = figaroh_runtime::commands::identify::parse_solver)]
         solver: Option<figaroh_runtime::identification::config::SolverKind>,
     },
+    /// Geometric calibration from a project file (FIGAROH's `calibration:` section).
     Calibrate {
         /// The project file (YAML): `robot: {urdf}` and `calibration:`.
         project: PathBuf,

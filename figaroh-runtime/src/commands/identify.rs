@@ -51,8 +51,9 @@ pub fn parse_solver(s: &str) -> Result<SolverKind, String> {
     match s {
         "ols" => Ok(SolverKind::Ols),
         "wls" => Ok(SolverKind::Wls),
+        "tls" => Ok(SolverKind::Tls),
         "physical" => Ok(SolverKind::Physical),
-        _ => Err(format!("`{s}`: expected ols, wls or physical")),
+        _ => Err(format!("`{s}`: expected ols, wls, tls or physical")),
     }
 }
 
@@ -69,6 +70,13 @@ pub fn identify_command_with(
     let t0 = Instant::now();
     let mut cfg = IdentificationConfig::load(project)?;
     if let Some(s) = solver {
+        if s == SolverKind::Tls && (cfg.payload.is_none() || cfg.payload_data.is_none()) {
+            return Err(Error::in_file(
+                project,
+                "--solver tls needs the known payload: identification.tls_params \
+                 (mass_load, which_body_loaded) and identification.payload_data",
+            ));
+        }
         cfg.solver = s;
     }
     let dir = results_dir(&cfg, out);
