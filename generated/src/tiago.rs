@@ -10083,56 +10083,46 @@ mod rt {
     const PIO2_HI: f64 = 1.5707963267341256;
     const PIO2_MID: f64 = 6.077100506303966e-11;
     const PIO2_LO: f64 = 2.0222662487959506e-21;
-    /// `(sin x, cos x)`, for finite `x`. The argument is reduced to `r` in
-    /// `[-pi/4, pi/4]` by the nearest multiple `k` of `pi/2`, then both functions are
-    /// Taylor polynomials of `r` (to `r^17` and `r^18`: truncation error below `1e-17`),
-    /// and the quadrant `k mod 4` picks signs. Error about 1 ulp for `|x| < 1e6` rad.
+    /// `1.5 * 2^52`: adding it rounds a double of magnitude below `2^51` to the nearest
+    /// integer, which is then in the low bits of the sum's mantissa.
+    const ROUND_MAGIC: f64 = 6755399441055744.0;
+    /// `(sin x, cos x)`, for `|x| < 1e6` rad (beyond it, finite but less accurate;
+    /// never a panic). The argument is reduced to `r` in `[-pi/4, pi/4]` by the nearest
+    /// multiple `k` of `pi/2`, then both functions are Taylor polynomials of `r` (to
+    /// `r^17` and `r^16`: truncation error below `3e-18`), evaluated by Estrin's scheme
+    /// (powers `r^2, r^4, r^8` and independent pairs) so that the dependency chain is 6
+    /// operations deep instead of Horner's 18; the quadrant `k mod 4` swaps and negates
+    /// by bit operations, without a branch (joint angles are not predictable). Error
+    /// about 1 ulp.
     #[inline]
     pub fn sin_cos(x: f64) -> (f64, f64) {
-        let k = (x * FRAC_2_PI + 0.5f64.copysign(x)) as i64;
-        let kf = k as f64;
+        let t = x * FRAC_2_PI + ROUND_MAGIC;
+        let kf = t - ROUND_MAGIC;
+        let k = t.to_bits();
         let r = ((x - kf * PIO2_HI) - kf * PIO2_MID) - kf * PIO2_LO;
         let r2 = r * r;
-        let s = r
-            + r * r2
-                * (-0.16666666666666666
-                    + r2
-                        * (0.008333333333333333
-                            + r2
-                                * (-0.0001984126984126984
-                                    + r2
-                                        * (2.7557319223985893e-06
-                                            + r2
-                                                * (-2.505210838544172e-08
-                                                    + r2
-                                                        * (1.6059043836821613e-10
-                                                            + r2
-                                                                * (-7.647163731819816e-13
-                                                                    + r2 * (2.8114572543455206e-15))))))));
-        let c = 1.0
-            + r2
-                * (-0.5
-                    + r2
-                        * (0.041666666666666664
-                            + r2
-                                * (-0.001388888888888889
-                                    + r2
-                                        * (2.48015873015873e-05
-                                            + r2
-                                                * (-2.755731922398589e-07
-                                                    + r2
-                                                        * (2.08767569878681e-09
-                                                            + r2
-                                                                * (-1.1470745597729725e-11
-                                                                    + r2
-                                                                        * (4.779477332387385e-14
-                                                                            + r2 * (-1.5619206968586225e-16)))))))));
-        match k & 3 {
-            0 => (s, c),
-            1 => (c, -s),
-            2 => (-s, -c),
-            _ => (-c, s),
-        }
+        let r4 = r2 * r2;
+        let r8 = r4 * r4;
+        let s01 = -0.16666666666666666 + 0.008333333333333333 * r2;
+        let s23 = -0.0001984126984126984 + 2.7557319223985893e-06 * r2;
+        let s45 = -2.505210838544172e-08 + 1.6059043836821613e-10 * r2;
+        let s67 = -7.647163731819816e-13 + 2.8114572543455206e-15 * r2;
+        let sp = (s01 + s23 * r4) + (s45 + s67 * r4) * r8;
+        let s = r + (r * r2) * sp;
+        let c01 = -0.5 + 0.041666666666666664 * r2;
+        let c23 = -0.001388888888888889 + 2.48015873015873e-05 * r2;
+        let c45 = -2.755731922398589e-07 + 2.08767569878681e-09 * r2;
+        let c67 = -1.1470745597729725e-11 + 4.779477332387385e-14 * r2;
+        let cp = (c01 + c23 * r4) + (c45 + c67 * r4) * r8;
+        let c = 1.0 + r2 * cp;
+        let swap = (k & 1).wrapping_neg();
+        let (sb, cb) = (s.to_bits(), c.to_bits());
+        let sin = (sb & !swap) | (cb & swap);
+        let cos = (cb & !swap) | (sb & swap);
+        (
+            f64::from_bits(sin ^ ((k & 2) << 62)),
+            f64::from_bits(cos ^ ((k.wrapping_add(1) & 2) << 62)),
+        )
     }
     /// NumPy's sign: `-1`, `0` or `1` (and NaN for NaN).
     #[inline]

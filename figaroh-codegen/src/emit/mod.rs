@@ -84,6 +84,10 @@ pub struct OpCounts {
     pub nonzero_outputs: usize,
     /// Parts the function was split into.
     pub parts: usize,
+    /// The longest chain of dependent operations from an input to an output (the
+    /// critical path: a bound on the speed however wide the processor), each
+    /// operation counted once, a `sin_cos` as one.
+    pub depth: usize,
 }
 
 impl OpCounts {
@@ -97,7 +101,7 @@ impl std::fmt::Display for OpCounts {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} flops ({} add, {} sub, {} mul, {} div, {} neg), {} sin_cos, {} sign, {} non-zero outputs, {} part(s)",
+            "{} flops ({} add, {} sub, {} mul, {} div, {} neg), {} sin_cos, {} sign, {} non-zero outputs, {} part(s), depth {}",
             self.flops(),
             self.add,
             self.sub,
@@ -107,7 +111,8 @@ impl std::fmt::Display for OpCounts {
             self.sin_cos,
             self.sign,
             self.nonzero_outputs,
-            self.parts
+            self.parts,
+            self.depth
         )
     }
 }
@@ -357,6 +362,17 @@ pub fn emit_function(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStrea
     }
     let n_parts = part + 1;
     counts.parts = n_parts;
+    let mut depth = vec![0usize; n];
+    for i in 0..n {
+        if live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_)) {
+            depth[i] = 1 + nodes[i]
+                .operands()
+                .map(|o| depth[o.0 as usize])
+                .max()
+                .unwrap_or(0);
+            counts.depth = counts.depth.max(depth[i]);
+        }
+    }
     // Slots for values read in a later part.
     let mut n_slots = 0;
     if n_parts > 1 {
