@@ -171,3 +171,90 @@ fn non_physical_inertias_warn_or_fail_when_strict() {
         "{e}"
     );
 }
+
+#[test]
+fn a_repeated_child_element_is_named_with_its_line() {
+    let t = ur10_text();
+    // A second <origin> in the first joint.
+    let i = t.find("<joint ").unwrap();
+    let j = i + t[i..].find("<origin").unwrap();
+    let end = j + t[j..].find("/>").unwrap() + 2;
+    let bad = format!("{}{}\n{}", &t[..end], &t[j..end], &t[end..]);
+    let (msg, _) = load_err(&bad);
+    let line = bad[..bad[end..].find("<origin").unwrap() + end]
+        .lines()
+        .count();
+    assert!(msg.starts_with(&format!("bad.urdf:{line}:")), "{msg}");
+    assert!(msg.contains("second <origin>"), "{msg}");
+}
+
+#[test]
+fn bad_numbers_and_missing_elements_are_named_with_their_line() {
+    let t = ur10_text();
+    let line_of =
+        |text: &str, needle: &str| text[..text.find(needle).unwrap()].matches('\n').count() + 1;
+    // A vector with two numbers.
+    let i = t.find("xyz=\"").unwrap() + 5;
+    let bad = format!(
+        "{}0 0\"{}",
+        &t[..i],
+        &t[i + t[i..].find('"').unwrap() + 1..]
+    );
+    let (msg, _) = load_err(&bad);
+    assert!(msg.contains("expected 3 numbers"), "{msg}");
+    assert!(
+        msg.starts_with(&format!("bad.urdf:{}:", line_of(&bad, "xyz=\"0 0\""))),
+        "{msg}"
+    );
+    // A mass that is not a number.
+    let bad = t.replacen("<mass value=\"", "<mass value=\"x", 1);
+    let (msg, _) = load_err(&bad);
+    assert!(
+        msg.contains("expected a number") && msg.contains("<mass>"),
+        "{msg}"
+    );
+    assert!(
+        msg.starts_with(&format!("bad.urdf:{}:", line_of(&bad, "value=\"x"))),
+        "{msg}"
+    );
+    // An inertial without its inertia.
+    let i = t.find("<inertia ").unwrap();
+    let end = i + t[i..].find("/>").unwrap() + 2;
+    let bad = format!("{}{}", &t[..i], &t[end..]);
+    let (msg, _) = load_err(&bad);
+    assert!(msg.contains("has no <inertia>"), "{msg}");
+    // A link without a name.
+    let bad = t.replacen("<link name=\"", "<link nome=\"", 1);
+    let (msg, _) = load_err(&bad);
+    assert!(msg.contains("has no attribute name"), "{msg}");
+    assert!(
+        msg.starts_with(&format!("bad.urdf:{}:", line_of(&bad, "<link nome"))),
+        "{msg}"
+    );
+}
+
+#[test]
+fn visuals_and_simulator_blocks_are_not_read() {
+    // What urdf-rs alone would refuse, in places the dynamics never look at: a
+    // texture without a file name (as in example-robot-data's iCub), an unknown
+    // geometry, a malformed Gazebo block. The model is the same as without them.
+    let t = ur10_text();
+    let good = Model::from_urdf_str(&t, "good.urdf", &LoadOptions::default()).unwrap();
+    let odd = t
+        .replacen(
+            "<mesh ",
+            "<material name=\"m\"><texture/></material><mesh ",
+            1,
+        )
+        .replacen("<geometry>", "<geometry><blob size=\"1\"/>", 1)
+        .replacen(
+            "</robot>",
+            "<gazebo><joint name=\"x\"><parent>nowhere</parent></joint></gazebo></robot>",
+            1,
+        );
+    assert_ne!(odd, t);
+    let m = Model::from_urdf_str(&odd, "odd.urdf", &LoadOptions::default()).unwrap();
+    assert_eq!(m.nv, good.nv);
+    assert_eq!(format!("{:?}", m.joints), format!("{:?}", good.joints));
+    assert_eq!(format!("{:?}", m.frames), format!("{:?}", good.frames));
+}

@@ -15,7 +15,8 @@
 //! | several root links, a link with two parents, a cycle, a missing parent/child link | error naming the links |
 //! | links attached to the root by fixed joints (fixed base) | belong to the world: not part of any body |
 //! | `<limit>` | kept as [`super::Limits`]; `<dynamics>` kept as `(damping, friction)` |
-//! | `<visual>`, `<collision>`, `<gazebo>`, `<transmission>`, `<calibration>`, `<safety_controller>` | ignored |
+//! | `<visual>`, `<collision>`, `<gazebo>`, `<transmission>`, `<material>`, `<calibration>`, `<safety_controller>` | ignored (visuals, collisions and top-level blocks other than links and joints are not even parsed: a texture or mesh urdf-rs would refuse does not stop the load) |
+//! | a child element given twice (`<origin>`, `<axis>`, `<mass>`, ...), a required one missing (`<parent>`, `<mass>`, `<inertia>`), a number or vector that does not parse | error with the line and the element |
 
 use super::{
     Axis, Frame, FrameKind, Inertia, Joint, JointKind, Limits, Model, ModelError, ModelErrorKind,
@@ -77,6 +78,146 @@ struct Loader<'a> {
     has_inertial: HashMap<String, bool>,
 }
 
+/// The name of the link or joint a node belongs to, for messages.
+fn owner_name<'a>(node: roxmltree::Node<'a, '_>) -> &'a str {
+    node.ancestors()
+        .find(|a| a.has_tag_name("link") || a.has_tag_name("joint"))
+        .and_then(|a| a.attribute("name"))
+        .unwrap_or("?")
+}
+
+/// A `<visual>` or `<collision>` of a link: geometry, which the model does not read.
+fn is_geometry(n: roxmltree::Node<'_, '_>) -> bool {
+    n.has_tag_name("visual") || n.has_tag_name("collision")
+}
+
+/// `text` without what the model does not read: the links' `<visual>` and
+/// `<collision>`, and every top-level element other than `<link>` and `<joint>`
+/// (`<material>`, `<gazebo>`, `<transmission>`, ...). So a URDF whose meshes,
+/// textures or simulator blocks urdf-rs would refuse (a `<texture/>` without a file
+/// name, an unknown geometry) still gives its dynamics, as it does with Pinocchio.
+fn kinematics_only(text: &str, root: roxmltree::Node<'_, '_>) -> String {
+    let mut drop: Vec<std::ops::Range<usize>> = Vec::new();
+    for n in root.children().filter(|n| n.is_element()) {
+        if n.has_tag_name("link") {
+            drop.extend(n.children().filter(|c| is_geometry(*c)).map(|c| c.range()));
+        } else if !n.has_tag_name("joint") {
+            drop.push(n.range());
+        }
+    }
+    let mut out = String::with_capacity(text.len());
+    let mut at = 0;
+    for r in drop {
+        out.push_str(&text[at..r.start]);
+        at = r.end;
+    }
+    out.push_str(&text[at..]);
+    out
+}
+
+/// What urdf-rs would reject without saying where, checked first so that the error
+/// has a line: a child element given twice where one is allowed, a required
+/// element or attribute missing, a number that does not parse, a vector without
+/// its 3 numbers, an unknown geometry.
+fn check_elements(
+    doc: &roxmltree::Document<'_>,
+    root: roxmltree::Node<'_, '_>,
+) -> Result<(), (u32, String)> {
+    let line = |n: roxmltree::Node<'_, '_>| doc.text_pos_at(n.range().start).row;
+    // Only what the model reads: the top-level links and joints without their
+    // <visual> and <collision> (see `kinematics_only`).
+    let nodes = root
+        .children()
+        .filter(|n| n.has_tag_name("link") || n.has_tag_name("joint"))
+        .flat_map(|n| n.descendants())
+        .filter(|n| n.is_element() && !n.ancestors().any(is_geometry));
+    for node in nodes {
+        let tag = node.tag_name().name();
+        let top = node.parent_element() == Some(root);
+        let in_joint = node
+            .parent_element()
+            .is_some_and(|p| p.has_tag_name("joint") && p.parent_element() == Some(root));
+        let what = |n: roxmltree::Node<'_, '_>| {
+            format!("<{}> of '{}'", n.tag_name().name(), owner_name(n))
+        };
+        let unique: &[&str] = match tag {
+            "link" if top => &["inertial"],
+            "inertial" => &["origin", "mass", "inertia"],
+            "joint" if top => &[
+                "origin",
+                "parent",
+                "child",
+                "axis",
+                "limit",
+                "dynamics",
+                "mimic",
+                "calibration",
+                "safety_controller",
+            ],
+            _ => &[],
+        };
+        for u in unique {
+            if let Some(second) = node.children().filter(|c| c.has_tag_name(*u)).nth(1) {
+                return Err((
+                    line(second),
+                    format!("{} has a second <{u}> (at most one is allowed)", what(node)),
+                ));
+            }
+        }
+        let required: &[&str] = match tag {
+            "inertial" => &["mass", "inertia"],
+            "joint" if top => &["parent", "child"],
+            _ => &[],
+        };
+        for r in required {
+            if !node.children().any(|c| c.has_tag_name(*r)) {
+                return Err((
+                    line(node),
+                    format!("{} has no <{r}> (required)", what(node)),
+                ));
+            }
+        }
+        let attrs: &[&str] = match tag {
+            "link" | "joint" if top => &["name"],
+            "mass" => &["value"],
+            "inertia" => &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"],
+            "parent" | "child" if in_joint => &["link"],
+            "limit" if in_joint => &["velocity"],
+            _ => &[],
+        };
+        for a in attrs {
+            if node.attribute(*a).is_none() {
+                return Err((
+                    line(node),
+                    format!("{} has no attribute {a} (required)", what(node)),
+                ));
+            }
+        }
+        for at in node.attributes() {
+            let (name, value) = (at.name(), at.value());
+            let count = match name {
+                "xyz" | "rpy" | "size" | "scale" => 3,
+                "value" if tag == "mass" => 1,
+                "ixx" | "ixy" | "ixz" | "iyy" | "iyz" | "izz" | "radius" | "length" | "lower"
+                | "upper" | "effort" | "velocity" | "damping" | "friction" | "multiplier"
+                | "offset" | "rising" | "falling" | "k_position" | "k_velocity"
+                | "soft_lower_limit" | "soft_upper_limit" => 1,
+                _ => continue,
+            };
+            let parts: Vec<&str> = value.split_whitespace().collect();
+            let numbers = parts.iter().all(|p| p.parse::<f64>().is_ok());
+            if parts.len() != count || !numbers {
+                let expected = if count == 3 { "3 numbers" } else { "a number" };
+                return Err((
+                    line(node),
+                    format!("{}: {name}=\"{value}\" (expected {expected})", what(node)),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl<'a> Loader<'a> {
     fn new(text: &'a str, file: &'a str, opts: &'a LoadOptions) -> Result<Self, ModelError> {
         let err = |line, kind| ModelError {
@@ -99,6 +240,8 @@ impl<'a> Loader<'a> {
                 )),
             ));
         }
+        check_elements(&doc, root)
+            .map_err(|(line, msg)| err(Some(line), ModelErrorKind::Urdf(msg)))?;
         let mut link_lines = HashMap::new();
         let mut joint_lines = HashMap::new();
         let mut has_inertial = HashMap::new();
@@ -154,7 +297,7 @@ impl<'a> Loader<'a> {
                 _ => {}
             }
         }
-        let robot = urdf_rs::read_from_string(text)
+        let robot = urdf_rs::read_from_string(&kinematics_only(text, root))
             .map_err(|e| err(None, ModelErrorKind::Urdf(e.to_string())))?;
         Ok(Loader {
             file,
