@@ -8,6 +8,7 @@ mod identification_truth;
 mod identification_tx40;
 mod identities;
 mod interpreter;
+mod no_panic;
 mod physical;
 mod physical_identify;
 mod pinocchio_fixtures;

@@ -1,0 +1,211 @@
+//! User input never panics: the shipped URDFs, project files and CSV records, each
+//! mutated many ways (truncated, a byte replaced, a span deleted, a line duplicated;
+//! deterministic, seeded), must give either a result or a one-line error that names
+//! the file. A small precursor of fuzzing the parsers.
+
+use figaroh_codegen::model::{LoadOptions, MimicPolicy, Model};
+use figaroh_codegen::sampling::Rng;
+use figaroh_runtime::calibration::config::CalibrationConfig;
+use figaroh_runtime::calibration::Overrides;
+use figaroh_runtime::commands::calibrate::calibrate_command;
+use figaroh_runtime::identification::config::IdentificationConfig;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+
+fn models() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
+}
+
+/// Bytes a mutation writes: the characters that matter to XML, YAML and CSV.
+const JUNK: &[u8] = b"<>\"'/=:-,.#[]{} \n\t9e0xNaN";
+
+/// `n` mutations of `text` (ASCII positions only, so the result stays UTF-8).
+fn mutations(text: &str, n: usize, seed: u64) -> Vec<(String, String)> {
+    let b = text.as_bytes();
+    let mut rng = Rng::new(seed);
+    let mut pick = |k: usize| ((rng.uniform() * k as f64) as usize).min(k - 1);
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let i = pick(b.len());
+        if !b[i].is_ascii() {
+            continue;
+        }
+        let (what, m) = match out.len() % 4 {
+            0 => (format!("truncated at byte {i}"), b[..i].to_vec()),
+            1 => {
+                let c = JUNK[pick(JUNK.len())];
+                let mut m = b.to_vec();
+                m[i] = c;
+                (format!("byte {i} replaced by {:?}", c as char), m)
+            }
+            2 => {
+                let len = 1 + pick(40);
+                let j = (i + len).min(b.len());
+                let mut m = b[..i].to_vec();
+                m.extend_from_slice(&b[j..]);
+                (format!("bytes {i}..{j} deleted"), m)
+            }
+            _ => {
+                let start = b[..i]
+                    .iter()
+                    .rposition(|&c| c == b'\n')
+                    .map_or(0, |p| p + 1);
+                let end = b[i..]
+                    .iter()
+                    .position(|&c| c == b'\n')
+                    .map_or(b.len(), |p| i + p + 1);
+                let mut m = b[..end].to_vec();
+                m.extend_from_slice(&b[start..end]);
+                m.extend_from_slice(&b[end..]);
+                (format!("line at byte {i} duplicated"), m)
+            }
+        };
+        if let Ok(s) = String::from_utf8(m) {
+            out.push((what, s));
+        }
+    }
+    out
+}
+
+/// Runs `f`; a panic fails the test with the mutation named. An error must be one
+/// line naming a file: `file`, or another it refers to (a URDF, a record, a
+/// project file), whose own name the mutation may have changed.
+fn check<T>(what: &str, file: &str, f: impl FnOnce() -> Result<T, String>) -> bool {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Err(_) => panic!("{file}, {what}: panicked"),
+        Ok(Ok(_)) => true,
+        Ok(Err(msg)) => {
+            if std::env::var_os("FIGAROH_SHOW_ERRORS").is_some() {
+                println!("{what}: {msg}");
+            }
+            assert!(!msg.contains('\n'), "{file}, {what}: not one line: {msg}");
+            let names_a_file = msg.contains(file)
+                || [".urdf", ".csv", ".yaml"].iter().any(|x| msg.contains(x))
+                || msg.contains(&models().display().to_string());
+            assert!(names_a_file, "{file}, {what}: names no file: {msg}");
+            false
+        }
+    }
+}
+
+/// `text` with the values of `keys` (relative file names) made absolute in `dir`.
+fn absolute_paths(text: &str, dir: &Path, keys: &[&str]) -> String {
+    text.lines()
+        .map(|l| {
+            let t = l.trim_start();
+            for k in keys {
+                if let Some(v) = t.strip_prefix(&format!("{k}: ")) {
+                    let indent = &l[..l.len() - t.len()];
+                    return format!("{indent}{k}: {}", dir.join(v.trim()).display());
+                }
+            }
+            l.to_string()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn mutated_urdfs_never_panic() {
+    let mut ok = 0;
+    let mut n = 0;
+    for (robot, urdf) in [
+        ("ur10", "ur10_robot.urdf"),
+        ("staubli_tx40", "tx40_mdh_modified.urdf"),
+        ("tiago", "tiago_48_schunk.urdf"),
+    ] {
+        let text = std::fs::read_to_string(models().join(robot).join(urdf)).unwrap();
+        // TIAGo's gripper has a mimic joint, rejected by default: load it as
+        // independent so that the mutations reach the rest of the parser.
+        let opts = LoadOptions {
+            mimic: MimicPolicy::Independent,
+            ..LoadOptions::default()
+        };
+        assert!(Model::from_urdf_str(&text, "good.urdf", &opts).is_ok());
+        for (what, m) in mutations(&text, 400, 11) {
+            n += 1;
+            ok += check(&what, "bad.urdf", || {
+                Model::from_urdf_str(&m, "bad.urdf", &opts).map_err(|e| e.to_string())
+            }) as usize;
+        }
+    }
+    // Most single mutations of a URDF break it; some (a digit in a number, a
+    // duplicated comment line) leave a valid robot.
+    assert!(ok < n, "{ok} of {n} mutations loaded");
+}
+
+#[test]
+fn mutated_project_files_never_panic() {
+    let dir = std::env::temp_dir().join(format!("figaroh-nopanic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("project.yaml");
+    let file = p.display().to_string();
+    let tx40 = models().join("staubli_tx40");
+    let id = absolute_paths(
+        &std::fs::read_to_string(tx40.join("identification.yaml")).unwrap(),
+        &tx40,
+        &["urdf", "file"],
+    );
+    assert!(IdentificationConfig::load(&{
+        std::fs::write(&p, &id).unwrap();
+        p.clone()
+    })
+    .is_ok());
+    let mut errors = 0;
+    for (what, m) in mutations(&id, 300, 12) {
+        std::fs::write(&p, &m).unwrap();
+        errors += !check(&what, &file, || {
+            IdentificationConfig::load(&p).map_err(|e| e.to_string())
+        }) as usize;
+    }
+    assert!(errors > 0);
+    for robot in ["ur10", "tiago", "talos"] {
+        let d = models().join(robot);
+        let cal = absolute_paths(
+            &std::fs::read_to_string(d.join("calibration.yaml")).unwrap(),
+            &d,
+            &["urdf", "data_file"],
+        );
+        for (what, m) in mutations(&cal, 150, 13) {
+            std::fs::write(&p, &m).unwrap();
+            check(&what, &file, || {
+                CalibrationConfig::load(&p, None).map_err(|e| e.to_string())
+            });
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn mutated_calibration_records_never_panic() {
+    let dir = std::env::temp_dir().join(format!("figaroh-nopanic-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let d = models().join("ur10");
+    let csv = dir.join("record.csv");
+    let file = csv.display().to_string();
+    let project = dir.join("project.yaml");
+    let text = absolute_paths(
+        &std::fs::read_to_string(d.join("calibration.yaml")).unwrap(),
+        &d,
+        &["urdf"],
+    );
+    let text = text.replace("data_file: calibration.csv", &format!("data_file: {file}"));
+    assert!(text.contains(&file));
+    std::fs::write(&project, text).unwrap();
+    let record = std::fs::read_to_string(d.join("calibration.csv")).unwrap();
+    let o = Overrides {
+        holdout_every: None,
+        solver: None,
+    };
+    let (mut ok, mut n) = (0, 0);
+    for (what, m) in mutations(&record, 120, 14) {
+        std::fs::write(&csv, &m).unwrap();
+        n += 1;
+        ok += check(&what, &file, || {
+            calibrate_command(&project, None, &dir.join("out"), true, &o).map_err(|e| e.to_string())
+        }) as usize;
+    }
+    // A truncated record or a changed digit still calibrates; a broken header does not.
+    assert!(ok > 0 && ok < n, "{ok} of {n} mutated records calibrated");
+    std::fs::remove_dir_all(&dir).ok();
+}
