@@ -442,9 +442,8 @@ fn column_subset_equals_the_fit_of_the_submatrix() {
 /// (joint j's rows are zero in the columns of the bodies before it and of the other
 /// joints' extras) and conditioning.
 fn tx40_base_regressor(ns: usize, seed: u64) -> (DMatrix<f64>, JointRows) {
-    use figaroh_codegen::base_params::{BaseParamOptions, BaseParams};
-    use figaroh_codegen::params::{regressor_into, Extras, ParamLayout, RegressorWorkspace};
-    use figaroh_codegen::sampling::{random_configuration, random_vector};
+    use figaroh_codegen::base_params::{stacked_regressor, BaseParamOptions, BaseParams};
+    use figaroh_codegen::params::{Extras, ParamLayout};
     use figaroh_codegen::{LoadOptions, Model};
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -453,31 +452,18 @@ fn tx40_base_regressor(ns: usize, seed: u64) -> (DMatrix<f64>, JointRows) {
     let model = Model::from_urdf_file(path, &LoadOptions::default()).unwrap();
     let layout = ParamLayout::figaroh(&model, Extras::ALL);
     let base = BaseParams::compute(&model, &layout, &BaseParamOptions::default());
-    let (nv, n, nb) = (model.nv, layout.len(), base.rank);
-    let mut rng = Rng::new(seed);
-    let mut rws = RegressorWorkspace::new(&model);
-    let mut y = vec![0.0; nv * n];
-    let mut w = DMatrix::zeros(nv * ns, nb);
-    for s in 0..ns {
-        let q = random_configuration(&model, &mut rng);
-        let v = random_vector(nv, 2.0, &mut rng);
-        let a = random_vector(nv, 5.0, &mut rng);
-        regressor_into(
-            &model,
-            &layout,
-            &mut rws,
-            &q,
-            &v,
-            &a,
-            figaroh_codegen::algo::GRAVITY,
-            &mut y,
-        );
-        for j in 0..nv {
-            for (c, &col) in base.independent.iter().enumerate() {
-                w[(j * ns + s, c)] = y[j * n + col];
-            }
-        }
-    }
+    let opts = BaseParamOptions {
+        n_states: ns,
+        seed,
+        velocity_range: 2.0,
+        ..BaseParamOptions::default()
+    };
+    // `stacked_regressor` rows are state major; reorder joint major.
+    let full = stacked_regressor(&model, &layout, &opts);
+    let nv = model.nv;
+    let w = DMatrix::from_fn(nv * ns, base.rank, |r, c| {
+        full[((r % ns) * nv + r / ns, base.independent[c])]
+    });
     (w, JointRows::uniform(nv, ns).unwrap())
 }
 
