@@ -68,17 +68,7 @@ pub fn identify_command_with(
     progress: &dyn Progress,
 ) -> Result<IdentifyOutcome, Error> {
     let t0 = Instant::now();
-    let mut cfg = IdentificationConfig::load(project)?;
-    if let Some(s) = solver {
-        if s == SolverKind::Tls && (cfg.payload.is_none() || cfg.payload_data.is_none()) {
-            return Err(Error::in_file(
-                project,
-                "--solver tls needs the known payload: identification.tls_params \
-                 (mass_load, which_body_loaded) and identification.payload_data",
-            ));
-        }
-        cfg.solver = s;
-    }
+    let cfg = IdentificationConfig::load_with_solver(project, solver)?;
     let dir = results_dir(&cfg, out);
     let names = export::output_files(&cfg);
     if !force {

@@ -420,14 +420,21 @@ pub enum Validation {
 impl IdentificationConfig {
     /// Reads and checks `path`.
     pub fn load(path: &Path) -> Result<Self, Error> {
+        Self::load_with_solver(path, None)
+    }
+
+    /// Reads and checks `path`, with `identification.solver` replaced by `solver` if
+    /// given (`figaroh identify --solver`): what the chosen solver needs (TLS: the
+    /// payload and its record) is checked either way.
+    pub fn load_with_solver(path: &Path, solver: Option<SolverKind>) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| Error::in_file(path, format!("cannot read: {e}")))?;
-        Self::from_str(path, &text)
+        Self::parse(path, &text, solver)
     }
 
     /// Parses and checks `text`, the contents of `path` (relative paths in it are
     /// resolved against `path`'s folder).
-    pub fn from_str(path: &Path, text: &str) -> Result<Self, Error> {
+    fn parse(path: &Path, text: &str, solver: Option<SolverKind>) -> Result<Self, Error> {
         let file: ProjectFile = serde_yaml::from_str(text).map_err(|e| yaml_error(path, &e))?;
         let at = |keys: &[&str], msg: String| -> Error {
             match locate(text, keys) {
@@ -796,7 +803,7 @@ impl IdentificationConfig {
             dead_band,
             essential,
         };
-        let solver = id.solver.unwrap_or_default();
+        let solver = solver.or(id.solver).unwrap_or_default();
         if solver == SolverKind::Tls {
             if payload.is_none() {
                 return Err(at(
