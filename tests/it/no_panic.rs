@@ -9,12 +9,8 @@ use figaroh_runtime::calibration::config::CalibrationConfig;
 use figaroh_runtime::calibration::Overrides;
 use figaroh_runtime::commands::calibrate::calibrate_command;
 use figaroh_runtime::identification::config::IdentificationConfig;
+use figaroh_tests::{models_dir, shipped_project_text};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::{Path, PathBuf};
-
-fn models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
-}
 
 /// Bytes a mutation writes: the characters that matter to XML, YAML and CSV.
 const JUNK: &[u8] = b"<>\"'/=:-,.#[]{} \n\t9e0xNaN";
@@ -81,28 +77,11 @@ fn check<T>(what: &str, file: &str, f: impl FnOnce() -> Result<T, String>) -> bo
             assert!(!msg.contains('\n'), "{file}, {what}: not one line: {msg}");
             let names_a_file = msg.contains(file)
                 || [".urdf", ".csv", ".yaml"].iter().any(|x| msg.contains(x))
-                || msg.contains(&models().display().to_string());
+                || msg.contains(&models_dir().display().to_string());
             assert!(names_a_file, "{file}, {what}: names no file: {msg}");
             false
         }
     }
-}
-
-/// `text` with the values of `keys` (relative file names) made absolute in `dir`.
-fn absolute_paths(text: &str, dir: &Path, keys: &[&str]) -> String {
-    text.lines()
-        .map(|l| {
-            let t = l.trim_start();
-            for k in keys {
-                if let Some(v) = t.strip_prefix(&format!("{k}: ")) {
-                    let indent = &l[..l.len() - t.len()];
-                    return format!("{indent}{k}: {}", dir.join(v.trim()).display());
-                }
-            }
-            l.to_string()
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 #[test]
@@ -114,7 +93,7 @@ fn mutated_urdfs_never_panic() {
         ("staubli_tx40", "tx40_mdh_modified.urdf"),
         ("tiago", "tiago_48_schunk.urdf"),
     ] {
-        let text = std::fs::read_to_string(models().join(robot).join(urdf)).unwrap();
+        let text = std::fs::read_to_string(models_dir().join(robot).join(urdf)).unwrap();
         // TIAGo's gripper has a mimic joint, rejected by default: load it as
         // independent so that the mutations reach the rest of the parser.
         let opts = LoadOptions {
@@ -140,12 +119,7 @@ fn mutated_project_files_never_panic() {
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("project.yaml");
     let file = p.display().to_string();
-    let tx40 = models().join("staubli_tx40");
-    let id = absolute_paths(
-        &std::fs::read_to_string(tx40.join("identification.yaml")).unwrap(),
-        &tx40,
-        &["urdf", "file"],
-    );
+    let id = shipped_project_text("staubli_tx40", "identification.yaml");
     assert!(IdentificationConfig::load(&{
         std::fs::write(&p, &id).unwrap();
         p.clone()
@@ -160,12 +134,7 @@ fn mutated_project_files_never_panic() {
     }
     assert!(errors > 0);
     for robot in ["ur10", "tiago", "talos"] {
-        let d = models().join(robot);
-        let cal = absolute_paths(
-            &std::fs::read_to_string(d.join("calibration.yaml")).unwrap(),
-            &d,
-            &["urdf", "data_file"],
-        );
+        let cal = shipped_project_text(robot, "calibration.yaml");
         for (what, m) in mutations(&cal, 150, 13) {
             std::fs::write(&p, &m).unwrap();
             check(&what, &file, || {
@@ -180,16 +149,14 @@ fn mutated_project_files_never_panic() {
 fn mutated_calibration_records_never_panic() {
     let dir = std::env::temp_dir().join(format!("figaroh-nopanic-csv-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let d = models().join("ur10");
+    let d = models_dir().join("ur10");
     let csv = dir.join("record.csv");
     let file = csv.display().to_string();
     let project = dir.join("project.yaml");
-    let text = absolute_paths(
-        &std::fs::read_to_string(d.join("calibration.yaml")).unwrap(),
-        &d,
-        &["urdf"],
+    let text = shipped_project_text("ur10", "calibration.yaml").replace(
+        &format!("data_file: {}", d.join("calibration.csv").display()),
+        &format!("data_file: {file}"),
     );
-    let text = text.replace("data_file: calibration.csv", &format!("data_file: {file}"));
     assert!(text.contains(&file));
     std::fs::write(&project, text).unwrap();
     let record = std::fs::read_to_string(d.join("calibration.csv")).unwrap();

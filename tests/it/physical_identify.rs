@@ -8,32 +8,14 @@ use figaroh_codegen::params::{Column, StdParam};
 use figaroh_codegen::{LoadOptions, Model};
 use figaroh_runtime::commands::identify::identify_command_with;
 use figaroh_runtime::identification::config::SolverKind;
+use figaroh_tests::shipped_project_text;
 use nalgebra::DVector;
 use std::path::PathBuf;
-
-fn tx40_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models/staubli_tx40")
-}
 
 /// The shipped TX40 project with absolute paths and `extra` appended to its
 /// `identification:` section, written into a fresh temporary folder.
 fn project(name: &str, solver: &str, extra: &str) -> (PathBuf, PathBuf) {
-    let d = tx40_dir();
-    let text = std::fs::read_to_string(d.join("identification.yaml")).unwrap();
-    let abs = |f: &str| d.join(f).display().to_string();
-    let text = text
-        .replace(
-            "urdf: tx40_mdh_modified.urdf",
-            &format!("urdf: {}", abs("tx40_mdh_modified.urdf")),
-        )
-        .replace(
-            "file: pos_read_data.csv",
-            &format!("file: {}", abs("pos_read_data.csv")),
-        )
-        .replace(
-            "file: curr_data.csv",
-            &format!("file: {}", abs("curr_data.csv")),
-        )
+    let text = shipped_project_text("staubli_tx40", "identification.yaml")
         .replace("  solver: wls\n", &format!("  solver: {solver}\n{extra}"));
     assert!(text.contains(&format!("solver: {solver}")));
     let dir = std::env::temp_dir().join(format!("figaroh-physical-{}-{name}", std::process::id()));

@@ -12,6 +12,31 @@ pub fn fixture_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures")
 }
 
+/// `models/`, the shipped robots and their project files.
+pub fn models_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
+}
+
+/// The shipped project file `models/<robot>/<file>` with the file names it gives
+/// (`urdf:`, `file:`, `data_file:`) made absolute, so that a test can write a changed
+/// copy anywhere.
+pub fn shipped_project_text(robot: &str, file: &str) -> String {
+    let dir = models_dir().join(robot);
+    let text = std::fs::read_to_string(dir.join(file)).expect("shipped project file");
+    text.lines()
+        .map(|l| {
+            let t = l.trim_start();
+            for k in ["urdf", "file", "data_file"] {
+                if let Some(v) = t.strip_prefix(&format!("{k}: ")) {
+                    let indent = &l[..l.len() - t.len()];
+                    return format!("{indent}{k}: {}\n", dir.join(v.trim()).display());
+                }
+            }
+            format!("{l}\n")
+        })
+        .collect()
+}
+
 /// Every fixture in `fixtures/` (data-driven: adding a robot means adding its JSON).
 pub fn fixture_names() -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(fixture_dir())
