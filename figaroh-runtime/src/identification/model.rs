@@ -252,11 +252,7 @@ impl IdentModel {
             ..BaseParamOptions::default()
         };
         let stacked = stacked_regressor_active(&model, &layout, &opts, &active);
-        let base = if active.len() == model.joints.len() {
-            BaseParams::compute(&model, &layout, &opts)
-        } else {
-            BaseParams::from_stacked(&stacked, opts.tolerance)
-        };
+        let base = BaseParams::from_stacked(&stacked, opts.tolerance);
         if base.rank == 0 {
             return Err(Error::in_file(
                 file,
