@@ -367,6 +367,8 @@ pub struct RegressorWorkspace<S> {
     pub ws: Workspace<S>,
     /// The standard regressor (`nv x 10 n_bodies`, row-major).
     pub std: Vec<S>,
+    /// Standard parameters in Pinocchio order (`10 n_bodies`), for [`torques_into`].
+    pub std_params: Vec<S>,
 }
 
 impl<S: Scalar> RegressorWorkspace<S> {
@@ -375,6 +377,7 @@ impl<S: Scalar> RegressorWorkspace<S> {
         RegressorWorkspace {
             ws: Workspace::new(model),
             std: vec![S::zero(); model.nv * 10 * model.n_bodies()],
+            std_params: vec![S::zero(); 10 * model.n_bodies()],
         }
     }
 }
@@ -504,30 +507,25 @@ pub fn torques_into<S: Scalar>(
     gravity: [f64; 3],
     tau: &mut [S],
 ) {
-    let mut std = vec![S::zero(); 10 * model.n_bodies()];
+    let std = &mut rws.std_params;
+    std.fill(S::zero());
     for (col, p) in layout.columns.iter().zip(params) {
         if let Column::Std { body, param } = *col {
             std[10 * body + param.pinocchio_index()] = *p;
         }
     }
-    crate::algo::rnea_into(model, &mut rws.ws, &std, q, v, a, gravity, tau);
-    for (col, p) in layout.columns.iter().zip(params) {
-        if let Column::Joint { joint, param } = *col {
-            let k = model.joints[joint].idx_v;
-            let term = match param {
-                JointParam::Ia => a[k] * *p,
-                JointParam::Fv => v[k] * *p,
-                JointParam::Fs => v[k].sign() * *p,
-                JointParam::Off => *p,
-            };
-            tau[k] = tau[k] + term;
-        }
-    }
-    for (col, p) in layout.columns.iter().zip(params) {
-        if let Column::Motor { motor, param } = *col {
-            for r in 0..model.nv {
-                let t = motor_term(model, &layout.motors[motor], param, r, v, a);
-                tau[r] = tau[r] + t * *p;
+    crate::algo::rnea_into(model, &mut rws.ws, std, q, v, a, gravity, tau);
+    // The extras: each column's regressor entry in the rows it can touch (its joint's,
+    // or its motor's joints').
+    for (&col, &p) in layout.columns.iter().zip(params) {
+        let mut add = |r: usize| tau[r] = tau[r] + entry(model, layout, &[], r, col, v, a) * p;
+        match col {
+            Column::Std { .. } => {}
+            Column::Joint { joint, .. } => add(model.joints[joint].idx_v),
+            Column::Motor { motor, .. } => {
+                for &(j, _) in &layout.motors[motor].joints {
+                    add(model.joints[j].idx_v);
+                }
             }
         }
     }
