@@ -670,6 +670,45 @@ fn ils_and_lm_reach_the_same_fit() {
     assert!((a - b).abs() < 1e-9, "{a} vs {b}");
 }
 
+#[test]
+fn results_are_not_replaced_without_force_and_nothing_is_half_written() {
+    let dir = tmp("force");
+    let project = repo().join("models/ur10/calibration.yaml");
+    let out = dir.join("out");
+    let o = Overrides::default();
+    let first = calibrate_command(&project, None, &out, false, &o).unwrap();
+    let names: Vec<_> = first
+        .files
+        .iter()
+        .map(|f| f.file_name().unwrap().to_owned())
+        .collect();
+    assert_eq!(names.len(), 7, "{names:?}"); // yaml, URDF, summary, 2 plots x 2 formats
+                                             // Only one plot left: a second run refuses before writing anything.
+    for f in &first.files {
+        if !f.ends_with("orientation_errors.svg") {
+            std::fs::remove_file(f).unwrap();
+        }
+    }
+    let e = calibrate_command(&project, None, &out, false, &o)
+        .err()
+        .expect("a plot would be replaced")
+        .to_string();
+    assert!(
+        e.contains("orientation_errors.svg") && e.contains("--force"),
+        "{e}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
+    assert_eq!(left.len(), 1, "nothing else written");
+    // With --force everything is written.
+    assert_eq!(
+        calibrate_command(&project, None, &out, true, &o)
+            .unwrap()
+            .files
+            .len(),
+        7
+    );
+}
+
 fn error_of(dir: &Path, yaml: &str, csv: &str) -> String {
     std::fs::write(dir.join("data.csv"), csv).unwrap();
     let p = dir.join("project.yaml");

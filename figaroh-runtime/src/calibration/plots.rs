@@ -2,6 +2,7 @@
 //! with `plotters`): one bar pair per posture, calibration postures then held-out
 //! ones (shaded), in mm (position / plane distance) or degrees (orientation).
 
+use super::config::CalibrationConfig;
 use super::results::{CalibrationResult, ErrorStats};
 use crate::Error;
 use plotters::coord::Shift;
@@ -106,6 +107,19 @@ fn join(
     v
 }
 
+/// The stems of the plots [`write_plots`] draws for `cfg` (each as `.png` and `.svg`):
+/// the position (or, for plane contacts, distance) errors, and the orientation
+/// errors when orientation is measured.
+pub fn plot_stems(cfg: &CalibrationConfig) -> Vec<&'static str> {
+    if cfg.measurement == super::config::MeasurementKind::Plane {
+        vec!["plane_distances"]
+    } else if cfg.measures_orientation() {
+        vec!["position_errors", "orientation_errors"]
+    } else {
+        vec!["position_errors"]
+    }
+}
+
 /// Writes the residual plots into `dir`; returns the files written.
 pub fn write_plots(r: &CalibrationResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     let held = if r.heldout.is_empty() {
@@ -155,12 +169,7 @@ pub fn write_plots(r: &CalibrationResult, dir: &Path) -> Result<Vec<PathBuf>, Er
         });
     }
     let mut files = Vec::new();
-    for (s, stem) in series.iter().zip(["position_errors", "orientation_errors"]) {
-        let stem = if plane && stem == "position_errors" {
-            "plane_distances"
-        } else {
-            stem
-        };
+    for (s, stem) in series.iter().zip(plot_stems(&r.config)) {
         let png = dir.join(format!("{stem}.png"));
         let svg = dir.join(format!("{stem}.svg"));
         {

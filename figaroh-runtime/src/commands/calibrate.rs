@@ -21,6 +21,25 @@ pub struct CalibrateOutcome {
     pub files: Vec<PathBuf>,
 }
 
+/// Every file `figaroh calibrate` writes for `cfg`: `parameters.yaml`, the calibrated
+/// URDF, `summary.json`, then the plots.
+pub fn output_files(cfg: &CalibrationConfig) -> Vec<String> {
+    let stem = cfg
+        .urdf
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "robot".into());
+    let mut v = vec![
+        "parameters.yaml".to_string(),
+        format!("{stem}_calibrated.urdf"),
+        "summary.json".to_string(),
+    ];
+    for f in plots::plot_stems(cfg) {
+        v.extend(["png", "svg"].map(|ext| format!("{f}.{ext}")));
+    }
+    v
+}
+
 /// Runs the calibration of `project` and writes its outputs into `out_dir`
 /// (refusing to replace files unless `force`).
 pub fn calibrate_command(
@@ -38,35 +57,32 @@ pub fn calibrate_command(
     if let Some(s) = overrides.solver {
         cfg.solver = s;
     }
-    let result = calibrate(&cfg)?;
-    let urdf_text = result.calibrated_urdf()?;
-    let check = result.check_calibrated_urdf(&urdf_text)?;
-    let stem = cfg
-        .urdf
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "robot".into());
-    let mut files = Vec::new();
-    let params_path = out_dir.join("parameters.yaml");
-    write_new(&params_path, result.parameters_yaml().as_bytes(), force)?;
-    files.push(params_path);
-    let urdf_path = out_dir.join(format!("{stem}_calibrated.urdf"));
-    write_new(&urdf_path, urdf_text.as_bytes(), force)?;
-    files.push(urdf_path);
-    for f in ["position_errors", "orientation_errors", "plane_distances"] {
-        for ext in ["png", "svg"] {
-            let p = out_dir.join(format!("{f}.{ext}"));
-            if p.exists() && !force {
+    // Nothing is written if any output would replace a file (unless `force`).
+    let names = output_files(&cfg);
+    if !force {
+        for n in &names {
+            let p = out_dir.join(n);
+            if p.exists() {
                 return Err(Error::in_file(
                     &p,
-                    "already exists; not overwritten (pass --force to replace it)",
+                    "already exists; nothing written (pass --force to replace the results)",
                 ));
             }
         }
     }
+    let result = calibrate(&cfg)?;
+    let urdf_text = result.calibrated_urdf()?;
+    let check = result.check_calibrated_urdf(&urdf_text)?;
+    let mut files = Vec::new();
+    let params_path = out_dir.join(&names[0]);
+    write_new(&params_path, result.parameters_yaml().as_bytes(), force)?;
+    files.push(params_path);
+    let urdf_path = out_dir.join(&names[1]);
+    write_new(&urdf_path, urdf_text.as_bytes(), force)?;
+    files.push(urdf_path);
     files.extend(plots::write_plots(&result, out_dir)?);
     let summary = result.summary(t0.elapsed().as_secs_f64(), Some(check));
-    let summary_path = out_dir.join("summary.json");
+    let summary_path = out_dir.join(&names[2]);
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
     write_new(&summary_path, text.as_bytes(), force)?;
