@@ -709,6 +709,24 @@ fn results_are_not_replaced_without_force_and_nothing_is_half_written() {
     );
 }
 
+#[test]
+fn a_tool_frame_that_is_a_fixed_joint_gets_its_markers_in_the_calibrated_urdf() {
+    let dir = tmp("fixed-tool");
+    let text = figaroh_tests::shipped_project_text("ur10", "calibration.yaml")
+        .replace("tool_frame: wrist_3_link", "tool_frame: flange-tool0");
+    assert!(text.contains("flange-tool0"));
+    let p = dir.join("project.yaml");
+    std::fs::write(&p, text).unwrap();
+    let s = calibrate_command(&p, None, &dir.join("out"), true, &Overrides::default())
+        .unwrap()
+        .summary;
+    assert_eq!(s["status"], "converged");
+    assert!(
+        s["calibrated_urdf_max_pose_error"].as_f64().unwrap() < 1e-9,
+        "{s}"
+    );
+}
+
 fn error_of(dir: &Path, yaml: &str, csv: &str) -> String {
     std::fs::write(dir.join("data.csv"), csv).unwrap();
     let p = dir.join("project.yaml");

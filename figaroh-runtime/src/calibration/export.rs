@@ -187,7 +187,15 @@ impl CalibrationResult {
             FrameKind::Joint => tf
                 .parent_joint
                 .map(|j| self.cm.model.joints[j].link.clone()),
-            FrameKind::FixedJoint => None,
+            // A fixed joint's frame is its child link's: the frame right after it
+            // (frames are in Pinocchio order, a link after the joint that brings it).
+            FrameKind::FixedJoint => self
+                .cm
+                .model
+                .frames
+                .get(self.cm.tool_frame + 1)
+                .filter(|f| f.kind == FrameKind::Body && f.placement == tf.placement)
+                .map(|f| f.name.clone()),
         };
         if let Some(link) = tool_link {
             let mut extra = String::new();
