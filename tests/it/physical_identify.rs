@@ -55,7 +55,7 @@ fn tx40_physical_solver_end_to_end() {
 
     // Side by side with WLS.
     let (rp, rw) = (&phys.result, &wls.result);
-    let ps = rp.physical.as_ref().unwrap();
+    let ps = &rp.physical;
     let fw = rw.fit();
     let (vp, vw) = (
         rp.validation_physical.as_ref().unwrap(),
@@ -149,7 +149,7 @@ fn tx40_physical_options_and_errors() {
         "  physical:\n    mass_ratio: [0.7, 1.3]\n    total_mass: urdf\n",
     );
     let o = identify_command_with(&proj, Some(&dir.join("r")), false, None, 2, &()).unwrap();
-    let ps = o.result.physical.as_ref().unwrap();
+    let ps = &o.result.physical;
     let m = &o.result.model.model;
     for b in &ps.bodies {
         let (m0, mb) = (m.joints[b.body].body.mass, b.params[0]);
@@ -177,7 +177,7 @@ fn tx40_physical_options_and_errors() {
     );
     let o = identify_command_with(&proj, Some(&dir4.join("r")), false, None, 2, &()).unwrap();
     let np = o.summary["non_physical_bodies"].as_array().unwrap();
-    let ps = o.result.physical.as_ref().unwrap();
+    let ps = &o.result.physical;
     let bad = ps.bodies.iter().filter(|b| b.defect.is_some()).count();
     eprintln!(
         "TX40 sampled (FIGAROH eq. 11): training RMSE {:.4}, held-out {:.4}, {bad} of 6 bodies \

@@ -1,13 +1,14 @@
-//! Results: `parameters.yaml`, `summary.json`, the standard parameters where the base
-//! parameters determine them, and the identified URDF (`<robot>_identified.urdf`).
+//! Results: `parameters.yaml`, `summary.json`, the standard parameters and the
+//! identified URDF (`<robot>_identified.urdf`).
 //!
 //! Standard parameters. The base parameters fix only combinations `phi_b = B phi` of
-//! the standard ones. The estimate written is a set of physical bodies, the closest
-//! to the nominal ones among those that reproduce the identified base parameters
-//! within their standard deviations ([`super::physical`]). A standard parameter is
+//! the standard ones. The standard parameters written are the physically consistent
+//! solution ([`crate::physical`]: the WLS-weighted fit closest to the nominal bodies
+//! with every body's pseudo-inertia positive semidefinite); the base parameters
+//! reported stay the chosen least-squares fit's, and `max_base_deviation_sigma` says
+//! how far the physical solution's base values are from them. A standard parameter is
 //! *recoverable* when it is a base parameter by itself (its own base expression has no
-//! other term): its value is then the identified one; the others are one choice among
-//! many and are flagged as such.
+//! other term).
 
 use super::config::SolverKind;
 use super::pipeline::IdentificationResult;
@@ -21,16 +22,15 @@ use serde_json::{json, Value};
 pub struct Outputs {
     /// `(file name, contents)` to write into the results folder.
     pub files: Vec<(String, Vec<u8>)>,
-    /// Standard-parameter estimate (one per column of the layout).
-    pub standard: Vec<f64>,
-    /// Whether each standard parameter is recoverable.
-    pub recoverable: Vec<bool>,
     /// How far (in base standard deviations, at most) the physical bodies are from
     /// the identified base parameters.
     pub physical_deviation: Option<f64>,
     /// Bodies whose estimate is not a physical rigid body (kept nominal in the URDF):
     /// `(joint name, why)`.
     pub non_physical: Vec<(String, String)>,
+    /// Warnings of the URDF writer (links outside every body that were already not
+    /// physical).
+    pub warnings: Vec<String>,
     /// Plot files (written by [`render`]).
     pub plots: Vec<String>,
 }
@@ -95,37 +95,26 @@ pub fn render(r: &IdentificationResult, dir: &std::path::Path) -> Result<Outputs
     let phi_b: Vec<f64> = fit.phi.iter().copied().collect();
     let std_b: Vec<f64> = fit.std.iter().copied().collect();
     let recoverable = recoverable(r);
-    let standard: Vec<f64> = match &r.physical {
-        Some(ps) => ps.phi.iter().copied().collect(),
-        None => r.model.nominal.clone(),
-    };
+    let ps = &r.physical;
+    let standard: Vec<f64> = ps.phi.iter().copied().collect();
     // How far the physical parameters' base values are from the reported ones, in
-    // standard deviations of the latter (0 for `solver: physical`, whose base values
-    // are the reported ones).
-    let deviation = r
-        .physical
-        .as_ref()
-        .filter(|_| fit.status == Status::Solved)
-        .map(|ps| {
-            let b = r.model.base.base_values(ps.phi.as_slice());
-            (0..phi_b.len())
-                .map(|i| ((b[i] - phi_b[i]) / std_b[i]).abs())
-                .filter(|x| x.is_finite())
-                .fold(0.0, f64::max)
-        });
-    let mut files = Vec::new();
-    let mut non_physical = Vec::new();
-    if let Some(ps) = &r.physical {
-        // Every physical body written as identified.
-        let (urdf, warnings) = physical_urdf(r, ps)?;
-        non_physical = ps
-            .bodies
-            .iter()
-            .filter_map(|b| b.defect.clone().map(|d| (b.joint.clone(), d)))
-            .chain(warnings.into_iter().map(|w| (String::new(), w)))
-            .collect();
-        files.push((urdf_name(&r.config), urdf.into_bytes()));
-    }
+    // standard deviations of the latter.
+    let deviation = (fit.status == Status::Solved).then(|| {
+        let b = r.model.base.base_values(ps.phi.as_slice());
+        (0..phi_b.len())
+            .map(|i| ((b[i] - phi_b[i]) / std_b[i]).abs())
+            .filter(|x| x.is_finite())
+            .fold(0.0, f64::max)
+    });
+    // Every physical body written as identified; the writer's warnings are about links
+    // outside every body.
+    let (urdf, urdf_warnings) = physical_urdf(r, ps)?;
+    let non_physical: Vec<(String, String)> = ps
+        .bodies
+        .iter()
+        .filter_map(|b| b.defect.clone().map(|d| (b.joint.clone(), d)))
+        .collect();
+    let mut files = vec![(urdf_name(&r.config), urdf.into_bytes())];
     let params = parameters_doc(r, &standard, &recoverable, &non_physical, deviation);
     let yaml = serde_yaml::to_string(&params).map_err(|e| Error::msg(e.to_string()))?;
     files.insert(
@@ -146,10 +135,9 @@ pub fn render(r: &IdentificationResult, dir: &std::path::Path) -> Result<Outputs
     };
     Ok(Outputs {
         files,
-        standard,
-        recoverable,
         physical_deviation: deviation,
         non_physical,
+        warnings: urdf_warnings,
         plots,
     })
 }
@@ -235,7 +223,7 @@ fn parameters_doc(
         "base_parameters": base_rows(r),
         "essential_parameters": ess,
         "standard_parameters": {
-            "method": "the standard parameters minimising the WLS-weighted torque error plus alpha times the squared distance to the nominal ones, every body's pseudo-inertia positive semidefinite and the project's physical constraints (the physical solver's; with solver physical they are also the reported base parameters); `recoverable`: the base parameters fix the value alone",
+            "method": "the standard parameters minimising the WLS-weighted torque error plus alpha times the squared distance to the nominal ones, every body's pseudo-inertia positive semidefinite and the project's physical constraints (the physical solver's, for every solver); `max_base_deviation_sigma`: how far their base values are from the reported base parameters; `recoverable`: the base parameters fix the value alone",
             "max_base_deviation_sigma": deviation.map(num),
             "parameters": std_rows,
         },
@@ -361,6 +349,9 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
         .iter()
         .map(|&j| m.model.joints[j].name.as_str())
         .collect();
+    let warnings: Vec<&String> = r.warnings.iter().chain(&o.warnings).collect();
+    let mut physical = r.physical.summary_json();
+    physical["validation"] = validation_json(&r.validation_physical);
     json!({
         "robot": m.model.name,
         "status": overall_status(r),
@@ -391,13 +382,9 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
         }).collect::<Vec<_>>(),
         "standard_parameters_max_base_deviation_sigma": o.physical_deviation.map(num),
         "non_physical_bodies": o.non_physical.iter().map(|(j, w)| json!({"joint": j, "reason": w})).collect::<Vec<_>>(),
-        "physical": r.physical.as_ref().map(|p| {
-            let mut v = p.summary_json();
-            v["validation"] = validation_json(&r.validation_physical);
-            v
-        }),
+        "physical": physical,
         "plots": o.plots,
-        "warnings": r.warnings,
+        "warnings": warnings,
     })
 }
 
@@ -514,7 +501,7 @@ pub fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
     for (j, w) in &o.non_physical {
         let _ = writeln!(s, "  warning: body of {j} kept nominal in the URDF: {w}");
     }
-    for w in &r.warnings {
+    for w in r.warnings.iter().chain(&o.warnings) {
         let _ = writeln!(s, "  warning: {w}");
     }
     s

@@ -60,8 +60,8 @@ pub struct IdentificationResult {
     /// Cross-validation of the essential fit.
     pub validation_essential: Option<Validation>,
     /// The physically consistent standard parameters: the result of `solver:
-    /// physical`; for the other solvers, the standard parameters of the identified URDF.
-    pub physical: Option<crate::physical::PhysicalSolution>,
+    /// physical`; for every solver, the standard parameters of the identified URDF.
+    pub physical: crate::physical::PhysicalSolution,
     /// Cross-validation of the physical parameters (fitted on the training part when
     /// the held-out part comes from the same record).
     pub validation_physical: Option<Validation>,
@@ -461,14 +461,18 @@ pub fn identify(
                 held_out(&f, val)
             }
         };
-        if let Some(b) = sol.bodies.iter().find(|b| b.defect.is_some()) {
+        // Bodies that are not physical are listed by the export (`non_physical_bodies`).
+        if !matches!(
+            sol.status,
+            crate::physical::PhysicalStatus::Solved | crate::physical::PhysicalStatus::AlmostSolved
+        ) {
             warnings.push(format!(
-                "physical solver: body of `{}` is not physical: {}",
-                b.joint,
-                b.defect.as_deref().unwrap_or("")
+                "physical solver: {:?} ({}); the standard parameters and the URDF's bodies \
+                 are its last iterate",
+                sol.status, sol.solver_status
             ));
         }
-        (Some(sol), held)
+        (sol, held)
     };
     lap("physical standard parameters", &mut timings);
     let ols_c = ols.clone();
