@@ -10,16 +10,8 @@
 //! RA-L 2017). This implies `m >= 0`, the triangle inequalities on the principal moments
 //! about the centre of mass, and more (the density-realisability of `I` given `c`).
 
-use nalgebra::{Matrix3, Matrix4};
-
-/// The 10 standard parameters of a body in Pinocchio's order
-/// `[m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]` (about the joint frame origin).
-pub type Params = [f64; 10];
-
-/// The rotational inertia about the frame origin.
-pub fn inertia_origin(p: &Params) -> Matrix3<f64> {
-    Matrix3::new(p[4], p[5], p[7], p[5], p[6], p[8], p[7], p[8], p[9])
-}
+use figaroh_codegen::model::StdParams as Params;
+use nalgebra::Matrix4;
 
 /// The 4x4 pseudo-inertia `[[0.5 tr(I) 1 - I, h], [h^T, m]]`.
 pub fn pseudo_inertia(p: &Params) -> Matrix4<f64> {

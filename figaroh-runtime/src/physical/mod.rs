@@ -32,7 +32,7 @@ pub mod psd;
 mod urdf;
 
 pub use config::{ComBox, PhysicalConfig, TotalMass};
-pub use inertia::{inertia_origin, min_pseudo_inertia_eigenvalue, pseudo_inertia, Params};
+pub use inertia::{min_pseudo_inertia_eigenvalue, pseudo_inertia};
 pub use problem::{
     solve_physical, solve_physical_base, BodyReport, ConstraintReport, Formulation,
     PhysicalOptions, PhysicalSolution, PhysicalStatus,

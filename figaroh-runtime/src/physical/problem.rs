@@ -1,6 +1,6 @@
 //! The convex program and its solution.
 
-use super::inertia::{min_pseudo_inertia_eigenvalue, Params, PSEUDO_COEFF};
+use super::inertia::{min_pseudo_inertia_eigenvalue, PSEUDO_COEFF};
 use super::psd::{packed_index, packed_len, packed_scale};
 use super::PhysicalError;
 use crate::solve::{LsProblem, Validation};
@@ -8,6 +8,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use figaroh_codegen::base_params::BaseParams;
 use figaroh_codegen::model::Inertia;
+use figaroh_codegen::model::StdParams as Params;
 use figaroh_codegen::params::{Column, JointParam, ParamLayout, StdParam};
 use figaroh_codegen::sampling::Rng;
 use figaroh_codegen::Model;
@@ -61,8 +62,6 @@ pub struct PhysicalOptions {
     /// `Ia >= 0`, `fv >= 0`, `fs >= 0` for every such column of the layout (coupled
     /// motors' too).
     pub nonneg_joint_params: bool,
-    /// More columns (of the regressor, e.g. beyond the layout) that must be `>= 0`.
-    pub nonneg_columns: Vec<usize>,
     /// A constraint is reported active when its slack is below this (in the units of
     /// the constraint, rows normalised to unit coefficient norm), or for a
     /// pseudo-inertia, its smallest eigenvalue below this times its largest.
@@ -79,7 +78,6 @@ impl Default for PhysicalOptions {
             total_mass: None,
             com_bounds: Vec::new(),
             nonneg_joint_params: true,
-            nonneg_columns: Vec::new(),
             active_tolerance: 1e-6,
         }
     }
@@ -156,8 +154,6 @@ pub struct PhysicalSolution {
     pub fit: Validation,
     /// Wall time of the whole solve (compression, assembly, clarabel), seconds.
     pub solve_time: f64,
-    /// clarabel's own time, seconds.
-    pub solver_time: f64,
     /// clarabel's iterations.
     pub iterations: u32,
     /// With the LMI: the largest difference between a body parameter of clarabel's
@@ -492,22 +488,6 @@ fn solve_mapped(
             }
         }
     }
-    for &c in &opts.nonneg_columns {
-        if c >= n {
-            return Err(PhysicalError::Option(format!(
-                "non-negative column {c}: the regressor has {n} columns"
-            )));
-        }
-        let nm = names
-            .get(c)
-            .cloned()
-            .unwrap_or_else(|| format!("column {c}"));
-        ineq.push(Linear {
-            name: format!("{nm} >= 0"),
-            g: vec![(c, -1.0)],
-            h: 0.0,
-        });
-    }
     // Sampled directions (paper formulation): one group per body.
     let mut sampled_groups: Vec<(String, std::ops::Range<usize>)> = Vec::new();
     if let Formulation::Sampled {
@@ -579,7 +559,6 @@ fn solve_mapped(
     // the unconstrained least squares (plus the prior), which its absolute gap
     // tolerance resolves; dividing by the torques' norm made it stop early in the
     // directions only the prior decides.
-    let (rs, zs, alpha_s) = (&r, &z, opts.alpha);
 
     // clarabel: variables x = [phi; y] with y = R phi - z (the compressed residual),
     // minimise ||y||^2 + alpha ||phi - phi_ref||^2 (a diagonal quadratic: R^T R is
@@ -602,10 +581,10 @@ fn solve_mapped(
     let mut row = 0;
     for (k, &i) in rows_r.iter().enumerate() {
         for j in 0..n {
-            push(row, j, rs[(i, j)]);
+            push(row, j, r[(i, j)]);
         }
         push(row, n + k, -1.0);
-        b[row] = zs[i];
+        b[row] = z[i];
         row += 1;
     }
     for l in eq.iter().chain(&ineq) {
@@ -633,13 +612,13 @@ fn solve_mapped(
     debug_assert_eq!(row, m_rows);
     let a = CscMatrix::new_from_triplets(m_rows, nx, trip_i, trip_j, trip_v);
     let pdiag: Vec<f64> = (0..nx)
-        .map(|i| if i < n { 2.0 * alpha_s } else { 2.0 })
+        .map(|i| if i < n { 2.0 * opts.alpha } else { 2.0 })
         .collect();
     let p = CscMatrix::new_from_triplets(nx, nx, (0..nx).collect(), (0..nx).collect(), pdiag);
     let q: Vec<f64> = (0..nx)
         .map(|i| {
             if i < n {
-                -2.0 * alpha_s * phi_ref[i]
+                -2.0 * opts.alpha * phi_ref[i]
             } else {
                 0.0
             }
@@ -785,7 +764,6 @@ fn solve_mapped(
         prior_term,
         fit,
         solve_time: start.elapsed().as_secs_f64(),
-        solver_time: sol.solve_time,
         iterations: sol.iterations,
         primal_residual,
     })

@@ -8,9 +8,9 @@
 //! friction, when given, become the joint's `<dynamics damping friction>`. Everything
 //! else of the text is kept byte for byte.
 
-use super::Params;
 use crate::Error;
 use figaroh_codegen::model::Inertia;
+use figaroh_codegen::model::StdParams as Params;
 use figaroh_codegen::Model;
 use std::collections::HashMap;
 
