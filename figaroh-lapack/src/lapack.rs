@@ -164,11 +164,12 @@ pub unsafe extern "C" fn dgesv_(
 }
 
 /// The SVD of `a` (`m x n`) with singular values in descending order:
-/// `(s, U (m x r), Vt (r x n))`, `r = min(m, n)`.
+/// `(s, U (m x r), Vt (r x n))`, `r = min(m, n)`. Sorted here with `total_cmp`:
+/// nalgebra's own sort (`svd`) panics on a NaN, which must not cross the C ABI.
 fn svd_sorted(a: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>, DMatrix<f64>) {
     let (m, n) = a.shape();
     let r = m.min(n);
-    let svd = a.svd(true, true);
+    let svd = a.svd_unordered(true, true);
     let (u, vt) = (svd.u.expect("u requested"), svd.v_t.expect("v_t requested"));
     let mut order: Vec<usize> = (0..r).collect();
     order.sort_by(|&x, &y| svd.singular_values[y].total_cmp(&svd.singular_values[x]));

@@ -403,6 +403,34 @@ fn svd_is_sorted_and_reconstructs() {
 }
 
 #[test]
+fn svd_of_a_nan_matrix_does_not_panic() {
+    // nalgebra's sorted SVD panics on a NaN singular value; this ABI must not.
+    let mut a = [1.0, f64::NAN, 0.5, 2.0];
+    let (mut s, mut u, mut vt) = ([0.0; 2], [0.0; 4], [0.0; 4]);
+    let mut work = [0.0; 64];
+    let mut info = 0;
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe {
+        dgesvd_(
+            &c(b'S'),
+            &c(b'S'),
+            &2,
+            &2,
+            a.as_mut_ptr(),
+            &2,
+            s.as_mut_ptr(),
+            u.as_mut_ptr(),
+            &2,
+            vt.as_mut_ptr(),
+            &2,
+            work.as_mut_ptr(),
+            &64,
+            &mut info,
+        )
+    }));
+    assert!(r.is_ok(), "dgesvd_ panicked on a NaN");
+}
+
+#[test]
 fn symmetric_eigen_ascending() {
     let mut g = Lcg(7);
     let b = g.mat(4, 4);

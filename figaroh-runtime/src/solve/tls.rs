@@ -221,7 +221,8 @@ impl TlsProblem {
     /// The TLS solution scaled by the known mass.
     pub fn solve(&self) -> TlsSolution {
         let nc = self.r.ncols();
-        let svd = self.r.clone().svd(false, true);
+        // Unordered, then sorted with `total_cmp`: nalgebra's sort panics on a NaN.
+        let svd = self.r.clone().svd_unordered(false, true);
         let v_t = svd.v_t.expect("V^T was requested");
         let mut order: Vec<usize> = (0..nc).collect();
         order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
