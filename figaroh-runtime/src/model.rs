@@ -6,10 +6,11 @@
 //! `n_base`) columns. Slice lengths are the caller's responsibility (the runtime checks
 //! user data before it gets here); a wrong length is a programming error and panics.
 
-use figaroh_codegen::algo::{forward_kinematics, frame_placement, Workspace, GRAVITY};
+use figaroh_codegen::algo::GRAVITY;
 use figaroh_codegen::base_params::{BaseParamOptions, BaseParams};
 use figaroh_codegen::params::{
-    regressor_into, torques_into, NameStyle, ParamLayout, RegressorWorkspace,
+    regressor_entries_into, regressor_into, torques_into, NameStyle, ParamLayout,
+    RegressorWorkspace,
 };
 use figaroh_codegen::Model;
 
@@ -52,7 +53,8 @@ pub struct NumericModel {
     /// Nominal values of the layout's parameters.
     pub nominal: Vec<f64>,
     rws: RegressorWorkspace<f64>,
-    full: Vec<f64>,
+    /// `(row, column)` of every base-regressor entry, row-major.
+    base_entries: Vec<(usize, usize)>,
 }
 
 impl NumericModel {
@@ -61,33 +63,17 @@ impl NumericModel {
     pub fn new(model: Model, layout: ParamLayout, nominal: Vec<f64>) -> Self {
         let base = BaseParams::compute(&model, &layout, &BaseParamOptions::default());
         let rws = RegressorWorkspace::new(&model);
-        let full = vec![0.0; model.nv * layout.len()];
+        let base_entries = (0..model.nv)
+            .flat_map(|r| base.independent.iter().map(move |&c| (r, c)))
+            .collect();
         NumericModel {
             model,
             layout,
             base,
             nominal,
             rws,
-            full,
+            base_entries,
         }
-    }
-
-    /// World placements of frames `frames` at `q`, as `[R | t]` rows.
-    pub fn frame_placements(&self, q: &[f64], frames: &[usize]) -> Vec<[[f64; 4]; 3]> {
-        let mut ws = Workspace::<f64>::new(&self.model);
-        forward_kinematics(&self.model, &mut ws, q);
-        frames
-            .iter()
-            .map(|&f| {
-                let m = frame_placement(&self.model, &ws, f);
-                let mut p = [[0.0; 4]; 3];
-                for r in 0..3 {
-                    p[r][..3].copy_from_slice(&m.rot.0[r]);
-                    p[r][3] = m.trans.0[r];
-                }
-                p
-            })
-            .collect()
     }
 }
 
@@ -120,8 +106,7 @@ impl RobotModel for NumericModel {
         );
     }
     fn base_regressor(&mut self, q: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
-        let n = self.layout.len();
-        regressor_into(
+        regressor_entries_into(
             &self.model,
             &self.layout,
             &mut self.rws,
@@ -129,14 +114,9 @@ impl RobotModel for NumericModel {
             v,
             a,
             GRAVITY,
-            &mut self.full,
+            &self.base_entries,
+            out,
         );
-        let nb = self.base.rank;
-        for r in 0..self.model.nv {
-            for (k, &c) in self.base.independent.iter().enumerate() {
-                out[r * nb + k] = self.full[r * n + c];
-            }
-        }
     }
     fn torques(&mut self, q: &[f64], v: &[f64], a: &[f64], params: &[f64], out: &mut [f64]) {
         torques_into(
