@@ -259,9 +259,14 @@ impl LsProblem {
     /// squares on the weighted rows with covariance `(W^T S^-1 W)^-1`
     /// ([`Covariance::FromWeights`]), as FIGAROH.
     pub fn wls(&self, variance: JointVariance) -> Fit {
+        self.wls_from(&self.ols(), variance)
+    }
+
+    /// [`LsProblem::wls`] from its OLS pass `ols` (this problem's [`LsProblem::ols`]),
+    /// for callers that already have it.
+    pub fn wls_from(&self, ols: &Fit, variance: JointVariance) -> Fit {
         let cols: Vec<usize> = (0..self.n).collect();
-        let ols = self.ols();
-        match self.wls_weights(&ols, variance) {
+        match self.wls_weights(ols, variance) {
             Ok(w) => self.solve(&cols, &w, Covariance::FromWeights),
             Err(bad) => Fit::failed(
                 if ols.status == Status::Solved {
@@ -346,34 +351,8 @@ impl LsProblem {
         weights: &[f64],
         covariance: Covariance,
     ) -> Result<Fit, SolveError> {
-        if columns.is_empty() {
-            return Err(SolveError::NoColumns { what: "columns" });
-        }
-        let mut seen = vec![false; self.n];
-        for &c in columns {
-            if c >= self.n || seen[c] {
-                return Err(SolveError::BadColumn {
-                    what: "columns",
-                    index: c,
-                    cols: self.n,
-                });
-            }
-            seen[c] = true;
-        }
-        if weights.len() != self.rows.n_joints() {
-            return Err(SolveError::RowMismatch {
-                what: "weights (one per joint)",
-                expected: self.rows.n_joints(),
-                found: weights.len(),
-            });
-        }
-        if let Some(&bad) = weights.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
-            return Err(SolveError::BadOption {
-                what: "weight",
-                value: bad,
-                expected: "a finite positive number",
-            });
-        }
+        self.check_columns(columns)?;
+        self.check_weights(weights)?;
         Ok(self.solve(columns, weights, covariance))
     }
 
@@ -391,7 +370,13 @@ impl LsProblem {
         columns: &[usize],
         weights: &[f64],
     ) -> Result<(DMatrix<f64>, DVector<f64>, f64), SolveError> {
-        self.check_columns_weights(columns, weights)?;
+        self.check_columns(columns)?;
+        self.check_weights(weights)?;
+        Ok(self.factor(columns, weights))
+    }
+
+    /// [`LsProblem::weighted_factor`] of valid `columns` and `weights`.
+    fn factor(&self, columns: &[usize], weights: &[f64]) -> (DMatrix<f64>, DVector<f64>, f64) {
         let p = columns.len();
         let n = self.n;
         let mut acc = TriAccumulator::new(p + 1);
@@ -405,11 +390,11 @@ impl LsProblem {
             });
         }
         let ra = acc.finish();
-        Ok((
+        (
             ra.view((0, 0), (p, p)).into_owned(),
             ra.view((0, p), (p, 1)).column(0).into_owned(),
             ra[(p, p)] * ra[(p, p)],
-        ))
+        )
     }
 
     /// The torque fit of given parameter values `phi` on columns `columns` (unweighted):
@@ -423,7 +408,7 @@ impl LsProblem {
         columns: &[usize],
         phi: &DVector<f64>,
     ) -> Result<Validation, SolveError> {
-        self.check_columns_weights(columns, &vec![1.0; self.rows.n_joints()])?;
+        self.check_columns(columns)?;
         if phi.len() != columns.len() {
             return Err(SolveError::RowMismatch {
                 what: "phi (one value per column)",
@@ -432,6 +417,12 @@ impl LsProblem {
             });
         }
         check_finite("phi", phi.as_slice(), phi.len())?;
+        Ok(self.stats(columns, phi))
+    }
+
+    /// The unweighted torque statistics of `phi` on valid `columns`, from the per-joint
+    /// factors: `tau_j - W_j phi = Q_j (F_j[:, tau] - F_j[:, cols] phi)`.
+    fn stats(&self, columns: &[usize], phi: &DVector<f64>) -> Validation {
         let n = self.n;
         let m = self.rows.n_rows();
         let nj = self.rows.n_joints();
@@ -454,17 +445,17 @@ impl LsProblem {
             .map(|(&c, x)| self.col_sums[c] * x)
             .sum();
         let ss_total: f64 = ss.iter().sum();
-        Ok(Validation {
+        Validation {
             rmse: (ss_total / m as f64).sqrt(),
             rmse_per_joint: (0..nj)
                 .map(|j| (ss[j] / self.rows.count(j) as f64).sqrt())
                 .collect(),
             correlation: pearson(m as f64, self.tau_sum, se, stt, see, ste),
             relative_residual: ss_total.sqrt() / stt.sqrt(),
-        })
+        }
     }
 
-    fn check_columns_weights(&self, columns: &[usize], weights: &[f64]) -> Result<(), SolveError> {
+    fn check_columns(&self, columns: &[usize]) -> Result<(), SolveError> {
         if columns.is_empty() {
             return Err(SolveError::NoColumns { what: "columns" });
         }
@@ -479,6 +470,10 @@ impl LsProblem {
             }
             seen[c] = true;
         }
+        Ok(())
+    }
+
+    fn check_weights(&self, weights: &[f64]) -> Result<(), SolveError> {
         if weights.len() != self.rows.n_joints() {
             return Err(SolveError::RowMismatch {
                 what: "weights (one per joint)",
@@ -504,20 +499,7 @@ impl LsProblem {
         let nj = self.rows.n_joints();
 
         // R of the weighted, column-selected [W tau], from the per-joint factors.
-        let mut acc = TriAccumulator::new(p + 1);
-        for (j, f) in self.factors.iter().enumerate() {
-            let d = weights[j];
-            acc.push_rows(f.nrows(), |col, row0, out| {
-                let src = if col < p { columns[col] } else { n };
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o = d * f[(row0 + i, src)];
-                }
-            });
-        }
-        let ra = acc.finish();
-        let r = ra.view((0, 0), (p, p)).into_owned();
-        let z = ra.view((0, p), (p, 1)).column(0).into_owned();
-        let rr_w = ra[(p, p)] * ra[(p, p)];
+        let (r, z, rr_w) = self.factor(columns, weights);
 
         let sv = r.singular_values();
         let s_max = sv.iter().cloned().fold(0.0, f64::max);
@@ -550,29 +532,7 @@ impl LsProblem {
         let std = covariance.diagonal().map(|v| v.sqrt());
         let rel_std = DVector::from_fn(p, |i, _| 100.0 * std[i] / phi[i].abs());
 
-        // Per-joint unweighted residuals and correlation sums, from the factors:
-        // tau_j - W_j phi = Q_j (F_j[:, tau] - F_j[:, cols] phi).
-        let mut ss = vec![0.0; nj];
-        let (mut stt, mut see, mut ste) = (0.0, 0.0, 0.0);
-        for (j, f) in self.factors.iter().enumerate() {
-            let mut fc = DMatrix::zeros(f.nrows(), p);
-            for (c, &src) in columns.iter().enumerate() {
-                fc.set_column(c, &f.column(src));
-            }
-            let est = &fc * &phi;
-            let t = f.column(n);
-            ss[j] = (t - &est).norm_squared();
-            stt += t.norm_squared();
-            see += est.norm_squared();
-            ste += t.dot(&est);
-        }
-        let se: f64 = columns
-            .iter()
-            .zip(phi.iter())
-            .map(|(&c, x)| self.col_sums[c] * x)
-            .sum();
-        let ss_total: f64 = ss.iter().sum();
-        let residual_norm = ss_total.sqrt();
+        let v = self.stats(columns, &phi);
         Fit {
             status,
             columns: columns.to_vec(),
@@ -585,13 +545,11 @@ impl LsProblem {
             covariance,
             std,
             rel_std,
-            residual_norm,
-            relative_residual: residual_norm / stt.sqrt(),
-            rmse: (ss_total / m as f64).sqrt(),
-            rmse_per_joint: (0..nj)
-                .map(|j| (ss[j] / self.rows.count(j) as f64).sqrt())
-                .collect(),
-            correlation: pearson(m as f64, self.tau_sum, se, stt, see, ste),
+            residual_norm: v.rmse * (m as f64).sqrt(),
+            relative_residual: v.relative_residual,
+            rmse: v.rmse,
+            rmse_per_joint: v.rmse_per_joint,
+            correlation: v.correlation,
             n_rows: m,
         }
     }
