@@ -306,7 +306,7 @@ pub fn identify(
     };
     let problem = problem_of(&eqs)?;
     let ols = problem.ols();
-    let wls = problem.wls(JointVariance::Gautier);
+    let wls = problem.wls_from(&ols, JointVariance::Gautier);
     let chosen = match cfg.solver {
         SolverKind::Ols => &ols,
         _ => &wls,
@@ -361,15 +361,25 @@ pub fn identify(
             _ => w.clone(),
         }
     };
+    // The training part's problem and fits, when the held-out part comes from the same
+    // record (for the validation of the base, essential and physical fits).
+    let train_fits = match &cv {
+        Some((Some(t), _)) => {
+            let p = problem_of(t)?;
+            let o = p.ols();
+            let w = p.wls_from(&o, JointVariance::Gautier);
+            Some((p, o, w))
+        }
+        _ => None,
+    };
     let (validation, validation_essential, validation_rows) = match &cv {
         None => (None, None, None),
         Some((train, val)) => {
             // The base (and essential) fit used for validation: on the training part
             // when the held-out part comes from the same record, else the main fit.
-            let (base_fit, ess_fit) = match train {
-                Some(t) => {
-                    let p = problem_of(t)?;
-                    let b = pick(&p.ols(), &p.wls(JointVariance::Gautier));
+            let (base_fit, ess_fit) = match (train, &train_fits) {
+                (Some(t), Some((p, o, w))) => {
+                    let b = pick(o, w);
                     let e = match (&essential, &ess_opts) {
                         (Some(e), Some(_)) => {
                             let w = match cfg.solver {
@@ -399,7 +409,7 @@ pub fn identify(
                     };
                     (b, e)
                 }
-                None => {
+                _ => {
                     let e = essential.as_ref().map(|e| match cfg.solver {
                         SolverKind::Ols => e.ols.clone(),
                         _ => e.wls.clone().unwrap_or_else(|| e.ols.clone()),
@@ -407,9 +417,14 @@ pub fn identify(
                     (chosen.clone(), e)
                 }
             };
+            let of_fit = |f: &Fit| {
+                (f.status == Status::Solved)
+                    .then(|| held_out(&f.columns, &f.phi, val))
+                    .flatten()
+            };
             (
-                held_out(&base_fit, val),
-                ess_fit.as_ref().and_then(|f| held_out(f, val)),
+                of_fit(&base_fit),
+                ess_fit.as_ref().and_then(of_fit),
                 Some(val.clone()),
             )
         }
@@ -443,22 +458,16 @@ pub fn identify(
         let held = match &cv {
             _ if cfg.solver != SolverKind::Physical => None,
             None => None,
-            Some((train, val)) => {
-                let (fitted, w) = match train {
-                    Some(t) => {
-                        let p = problem_of(t)?;
-                        let w = p.wls(JointVariance::Gautier);
-                        (Some(solve(&p, &w)?), w)
-                    }
-                    None => (None, wls.clone()),
+            Some((_, val)) => {
+                let fitted = match &train_fits {
+                    Some((p, _, w)) => Some(solve(p, w)?),
+                    None => None,
                 };
                 let s = fitted.as_ref().unwrap_or(&sol);
-                // The physical parameters' base values in the place of the WLS ones.
-                let mut f = w;
-                f.status = Status::Solved;
-                f.columns = (0..model.n_base()).collect();
-                f.phi = DVector::from_vec(model.base.base_values(s.phi.as_slice()));
-                held_out(&f, val)
+                // The physical parameters' base values.
+                let columns: Vec<usize> = (0..model.n_base()).collect();
+                let phi = DVector::from_vec(model.base.base_values(s.phi.as_slice()));
+                held_out(&columns, &phi, val)
             }
         };
         // Bodies that are not physical are listed by the export (`non_physical_bodies`).
@@ -500,12 +509,13 @@ pub fn identify(
     })
 }
 
-/// The statistics of `f` on held-out equations `e` (joints without rows get NaN).
-fn held_out(f: &Fit, e: &Equations) -> Option<Validation> {
-    if f.status != Status::Solved || e.tau.is_empty() {
+/// The statistics of the parameter values `phi` of columns `columns` on held-out
+/// equations `e` (joints without rows get NaN).
+fn held_out(columns: &[usize], phi: &DVector<f64>, e: &Equations) -> Option<Validation> {
+    if e.tau.is_empty() {
         return None;
     }
-    let r = residual(f, e);
+    let r = residual_of(columns, phi, e);
     let est = &e.tau - &r;
     let m = e.tau.len() as f64;
     let rmse_per_joint = (0..e.counts.len())
@@ -562,8 +572,13 @@ fn thresholds(cfg: &IdentificationConfig, model: &IdentModel) -> Result<Option<V
 
 /// `tau - W phi` of a fit (on its columns), for plots.
 pub fn residual(fit: &Fit, e: &Equations) -> DVector<f64> {
+    residual_of(&fit.columns, &fit.phi, e)
+}
+
+/// `tau - W phi` for the values `phi` of columns `columns`.
+fn residual_of(columns: &[usize], phi: &DVector<f64>, e: &Equations) -> DVector<f64> {
     let mut est = DVector::zeros(e.tau.len());
-    for (&c, &x) in fit.columns.iter().zip(fit.phi.iter()) {
+    for (&c, &x) in columns.iter().zip(phi.iter()) {
         est.axpy(x, &e.w.column(c), 1.0);
     }
     &e.tau - est
