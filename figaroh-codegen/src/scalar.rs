@@ -78,16 +78,11 @@ impl Scalar for f64 {
     }
 }
 
-/// NumPy's `sign`: `-1`, `0` or `1`, and NaN for NaN.
+/// NumPy's `sign`: `-1`, `0` or `1`, and NaN for NaN (the generated code's own
+/// helper, so that every path agrees).
 #[inline]
 pub fn sign_f64(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        x // 0.0, -0.0 or NaN
-    }
+    crate::emit::helpers::sign(x)
 }
 
 #[cfg(test)]

@@ -128,7 +128,6 @@ enum Home {
 
 struct Emitter<'a> {
     nodes: Vec<Node>,
-    graph: &'a Graph,
     args: &'a [Arg],
     home: Vec<Home>,
     /// For a `Sin`/`Cos` node, its partner of the same argument if live.
@@ -399,12 +398,10 @@ pub fn emit_function(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStrea
     }
     let em = Emitter {
         nodes,
-        graph: g,
         args: &f.args,
         home,
         partner,
     };
-    let _ = em.graph;
 
     // Signature pieces.
     let arg_decls: Vec<TokenStream> = f

@@ -2,9 +2,11 @@
 //! (`f64` path == interpreted graph == generated code).
 
 use super::{Graph, Node};
+use crate::emit::helpers as rt;
 
 /// Values of every node for the given input values (indexed by input number).
-/// Functions are evaluated as the generated code does (`sign` as NumPy's).
+/// Functions are evaluated by the generated code's own helpers ([`rt`]: `sin_cos`,
+/// `sqrt`, NumPy's `sign`).
 pub fn eval(g: &Graph, inputs: &[f64]) -> Vec<f64> {
     let nodes = g.nodes();
     let mut val = vec![0.0; nodes.len()];
@@ -18,10 +20,10 @@ pub fn eval(g: &Graph, inputs: &[f64]) -> Vec<f64> {
             Node::Mul(a, b) => v(a) * v(b),
             Node::Div(a, b) => v(a) / v(b),
             Node::Neg(a) => -v(a),
-            Node::Sin(a) => v(a).sin(),
-            Node::Cos(a) => v(a).cos(),
-            Node::Sqrt(a) => v(a).sqrt(),
-            Node::Sign(a) => crate::scalar::sign_f64(v(a)),
+            Node::Sin(a) => rt::sin_cos(v(a)).0,
+            Node::Cos(a) => rt::sin_cos(v(a)).1,
+            Node::Sqrt(a) => rt::sqrt(v(a)),
+            Node::Sign(a) => rt::sign(v(a)),
         };
     }
     val

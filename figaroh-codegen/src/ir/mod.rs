@@ -186,11 +186,6 @@ impl Graph {
         self.inner.borrow().inputs[k as usize].clone()
     }
 
-    /// Number of inputs.
-    pub fn n_inputs(&self) -> usize {
-        self.inner.borrow().inputs.len()
-    }
-
     /// Node `id`.
     pub fn node(&self, id: NodeId) -> Node {
         self.inner.borrow().nodes[id.0 as usize]
@@ -296,11 +291,6 @@ impl<'g> Expr<'g> {
         }
     }
 
-    /// Is this exactly the constant `c`?
-    pub fn is_const(&self, c: f64) -> bool {
-        self.as_const() == Some(c)
-    }
-
     /// The node id in `g` (constants are interned).
     pub fn id_in(&self, g: &Graph) -> NodeId {
         g.id_of(*self)
@@ -308,11 +298,7 @@ impl<'g> Expr<'g> {
 
     /// A public operation: counted once, then simplified.
     fn counted(self, o: Option<Self>, f: impl FnOnce() -> Self) -> Self {
-        let g = match (self, o) {
-            (Expr::Node(g, _), _) | (_, Some(Expr::Node(g, _))) => Some(g),
-            _ => None,
-        };
-        match g {
+        match Graph::graph_of(self, o.unwrap_or(self)) {
             Some(g) => g.inner.borrow_mut().stats.requested += 1,
             None => CONST_OPS.with(|c| c.set(c.get() + 1)),
         }
