@@ -306,13 +306,6 @@ impl CalibrationConfig {
             .iter()
             .any(|m| m.measure[3..].iter().any(|&b| b))
     }
-
-    /// True when some marker measures a position component.
-    pub fn measures_position(&self) -> bool {
-        self.markers
-            .iter()
-            .any(|m| m.measure[..3].iter().any(|&b| b))
-    }
 }
 
 #[cfg(test)]

@@ -190,7 +190,6 @@ pub fn calibrate(cfg: &CalibrationConfig) -> Result<CalibrationResult, Error> {
         heldout_source,
         init_note,
         selected,
-        theta_nominal: nominal.theta.clone(),
         fit,
         params,
         absorbed,

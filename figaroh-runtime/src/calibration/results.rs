@@ -113,8 +113,6 @@ pub struct CalibrationResult {
     pub init_note: String,
     /// Identified parameter indices (into `cm.params`).
     pub selected: Vec<usize>,
-    /// Nominal joints with fitted frames ("before").
-    pub theta_nominal: Vec<f64>,
     /// The fit.
     pub fit: FitReport,
     /// The identified parameters.

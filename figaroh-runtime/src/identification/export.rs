@@ -217,7 +217,7 @@ fn parameters_doc(
         .collect();
     json!({
         "robot": m.model.name,
-        "solver": solver_name(r.solver),
+        "solver": solver_name(r.config.solver),
         "status": overall_status(r),
         "tls": tls_json(r),
         "base_parameters": base_rows(r),
@@ -355,7 +355,7 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
     json!({
         "robot": m.model.name,
         "status": overall_status(r),
-        "solver": solver_name(r.solver),
+        "solver": solver_name(r.config.solver),
         "tls": tls_json(r),
         "n_samples": r.n_samples,
         "n_decimated": r.n_decimated,
@@ -404,7 +404,7 @@ pub fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
         s,
         "identification of '{}' ({} solver): {}",
         m.model.name,
-        solver_name(r.solver),
+        solver_name(r.config.solver),
         overall_status(r)
     );
     if let Some(t) = &r.tls {

@@ -51,8 +51,6 @@ pub struct IdentificationResult {
     pub wls: Fit,
     /// Essential parameters, if asked for.
     pub essential: Option<Essential>,
-    /// The chosen solver.
-    pub solver: SolverKind,
     /// Statistics of the chosen base fit on every decimated row.
     pub all_rows_stats: Option<Validation>,
     /// Cross-validation of the chosen base fit.
@@ -65,8 +63,6 @@ pub struct IdentificationResult {
     /// Cross-validation of the physical parameters (fitted on the training part when
     /// the held-out part comes from the same record).
     pub validation_physical: Option<Validation>,
-    /// Validation rows (joint-major), if any.
-    pub validation_rows: Option<Equations>,
     /// TLS (drive gains, payload) when the solver is `tls`.
     pub tls: Option<TlsSolution>,
     /// Warnings for the user.
@@ -78,7 +74,7 @@ pub struct IdentificationResult {
 impl IdentificationResult {
     /// The base fit of the chosen solver.
     pub fn fit(&self) -> &Fit {
-        match self.solver {
+        match self.config.solver {
             SolverKind::Ols => &self.ols,
             _ => &self.wls,
         }
@@ -87,7 +83,7 @@ impl IdentificationResult {
     /// The essential fit of the chosen solver, if any.
     pub fn essential_fit(&self) -> Option<&Fit> {
         let e = self.essential.as_ref()?;
-        match self.solver {
+        match self.config.solver {
             SolverKind::Ols => Some(&e.ols),
             _ => e.wls.as_ref(),
         }
@@ -372,8 +368,8 @@ pub fn identify(
         }
         _ => None,
     };
-    let (validation, validation_essential, validation_rows) = match &cv {
-        None => (None, None, None),
+    let (validation, validation_essential) = match &cv {
+        None => (None, None),
         Some((train, val)) => {
             // The base (and essential) fit used for validation: on the training part
             // when the held-out part comes from the same record, else the main fit.
@@ -422,11 +418,7 @@ pub fn identify(
                     .then(|| held_out(&f.columns, &f.phi, val))
                     .flatten()
             };
-            (
-                of_fit(&base_fit),
-                ess_fit.as_ref().and_then(of_fit),
-                Some(val.clone()),
-            )
+            (of_fit(&base_fit), ess_fit.as_ref().and_then(of_fit))
         }
     };
     lap("statistics", &mut timings);
@@ -484,24 +476,20 @@ pub fn identify(
         (sol, held)
     };
     lap("physical standard parameters", &mut timings);
-    let ols_c = ols.clone();
-    let wls_c = wls.clone();
     Ok(IdentificationResult {
         config: cfg.clone(),
         n_samples: traj.n,
         n_decimated,
         equations: eqs,
         all_rows,
-        ols: ols_c,
-        wls: wls_c,
+        ols,
+        wls,
         essential,
-        solver: cfg.solver,
         all_rows_stats,
         validation,
         validation_essential,
         physical,
         validation_physical,
-        validation_rows,
         tls,
         warnings,
         timings,
