@@ -238,9 +238,9 @@ fn read_project(path: &Path, text: &str) -> Result<ProjectView, CodegenError> {
         )
     })?;
     let problem = lookup(&v, &["identification", "problem_params"]);
-    let flag = |key: &str| -> Result<bool, CodegenError> {
+    let flag_or = |key: &str, default: bool| -> Result<bool, CodegenError> {
         match problem.and_then(|p| lookup(p, &[key])) {
-            None | Some(serde_yaml::Value::Null) => Ok(false),
+            None | Some(serde_yaml::Value::Null) => Ok(default),
             Some(serde_yaml::Value::Bool(b)) => Ok(*b),
             Some(other) => Err(err(
                 None,
@@ -250,13 +250,18 @@ fn read_project(path: &Path, text: &str) -> Result<ProjectView, CodegenError> {
             )),
         }
     };
-    let friction = flag("has_friction")?;
-    let extras = Extras {
-        actuator_inertia: flag("has_actuator_inertia")?,
-        viscous_friction: friction,
-        coulomb_friction: friction,
-        offset: flag("has_joint_offset")?,
-    };
+    // The same columns as `figaroh identify` builds from these flags, except the
+    // coupled motors of `has_coupled_wrist`: they need the transmission
+    // (`identification.transmission`), which only the runtime reads.
+    let flag = |key: &str| flag_or(key, false);
+    // Static (gravity-only): `is_static_regressor` without `is_inertia_regressor`
+    // (which FIGAROH defaults to true), as the runtime reads them.
+    let extras = Extras::from_problem(
+        flag("has_friction")?,
+        flag("has_actuator_inertia")?,
+        flag("has_joint_offset")?,
+        flag("is_static_regressor")? && !flag_or("is_inertia_regressor", true)?,
+    );
     let frames = match lookup(&v, &["codegen", "frames"]) {
         None => None,
         Some(serde_yaml::Value::Sequence(s)) => Some(

@@ -174,6 +174,24 @@ pub struct Extras {
 }
 
 impl Extras {
+    /// The extras of FIGAROH's `problem_params`: `has_friction` (`fv`, `fs`),
+    /// `has_actuator_inertia` (`Ia`), `has_joint_offset` (`off`); a static
+    /// (`is_static_regressor`, gravity-only) model keeps only the offsets, velocity and
+    /// acceleration being zero.
+    pub fn from_problem(
+        friction: bool,
+        actuator_inertia: bool,
+        offset: bool,
+        static_only: bool,
+    ) -> Extras {
+        Extras {
+            actuator_inertia: actuator_inertia && !static_only,
+            viscous_friction: friction && !static_only,
+            coulomb_friction: friction && !static_only,
+            offset,
+        }
+    }
+
     /// All four.
     pub const ALL: Extras = Extras {
         actuator_inertia: true,

@@ -61,3 +61,25 @@ fn bad_keys_and_frames_are_named() {
     assert!(e.contains("not valid YAML") && !e.contains('\n'), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_static_problem_keeps_only_the_offsets_as_figaroh_identify_does() {
+    let dir = std::env::temp_dir().join(format!("figaroh-codegen-static-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("p.yaml");
+    std::fs::write(
+        &p,
+        "identification:\n  problem_params:\n    - has_friction: True\n      has_actuator_inertia: True\n      \
+         has_joint_offset: True\n      is_static_regressor: True\n      is_inertia_regressor: False\n",
+    )
+    .unwrap();
+    let g = Config::new()
+        .urdf(repo().join("tests/fixtures/urdf/ur10_robot.urdf"))
+        .project_yaml(&p)
+        .generate()
+        .unwrap();
+    // 10 inertial parameters and `off` per joint: no Ia, fv, fs without velocity.
+    assert_eq!(g.layout.len(), 6 * 11);
+    let names = g.layout.names(&g.model, NameStyle::Figaroh);
+    assert_eq!(names[10], "off1");
+}

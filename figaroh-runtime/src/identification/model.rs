@@ -168,19 +168,12 @@ impl IdentModel {
         }
 
         let flags = &cfg.model;
-        let extras = if flags.static_only {
-            Extras {
-                offset: flags.offset,
-                ..Extras::default()
-            }
-        } else {
-            Extras {
-                actuator_inertia: flags.actuator_inertia,
-                viscous_friction: flags.friction,
-                coulomb_friction: flags.friction,
-                offset: flags.offset,
-            }
-        };
+        let extras = Extras::from_problem(
+            flags.friction,
+            flags.actuator_inertia,
+            flags.offset,
+            flags.static_only,
+        );
         let mut layout = ParamLayout::figaroh(&model, extras);
         if flags.coupled_motors && !flags.static_only {
             let k = k.as_ref().ok_or_else(|| {
