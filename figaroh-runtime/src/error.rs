@@ -36,6 +36,20 @@ impl Error {
         }
     }
 
+    /// A YAML error of `file`: serde_yaml's message without its trailing
+    /// " at line L column C", the line in front instead.
+    pub fn yaml(file: impl AsRef<std::path::Path>, e: &serde_yaml::Error) -> Self {
+        let msg = e.to_string();
+        let msg = match msg.rfind(" at line ") {
+            Some(i) => msg[..i].to_string(),
+            None => msg,
+        };
+        match e.location() {
+            Some(l) => Error::at_line(file, l.line() as u32, msg),
+            None => Error::in_file(file, msg),
+        }
+    }
+
     /// An error not tied to a file.
     pub fn msg(message: impl Into<String>) -> Self {
         Error {

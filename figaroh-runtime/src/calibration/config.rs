@@ -188,19 +188,7 @@ impl CalibrationConfig {
 
     /// Parses project text `text` as if read from `path`.
     pub fn parse(text: &str, path: &Path, urdf_override: Option<&Path>) -> Result<Self, Error> {
-        let file: ProjectFile = serde_yaml::from_str(text).map_err(|e| {
-            let line = e.location().map(|l| l.line() as u32);
-            // serde_yaml puts "at line L column C" at the end: keep the key path only.
-            let msg = e.to_string();
-            let msg = match msg.find(" at line ") {
-                Some(i) => msg[..i].to_string(),
-                None => msg,
-            };
-            match line {
-                Some(l) => Error::at_line(path, l, msg),
-                None => Error::in_file(path, msg),
-            }
-        })?;
+        let file: ProjectFile = serde_yaml::from_str(text).map_err(|e| Error::yaml(path, &e))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let c = file
             .calibration

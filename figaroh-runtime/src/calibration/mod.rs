@@ -23,18 +23,13 @@ pub mod solve;
 use crate::Error;
 use config::{CalibrationConfig, MeasurementKind};
 use data::{read_postures, Posture};
-use figaroh_codegen::{LoadOptions, MimicPolicy, Model};
+use figaroh_codegen::Model;
 use model::{CalibModel, Group};
 use results::{CalibrationResult, ErrorStats, ParamResult};
 
 /// Loads the URDF of `cfg`.
 pub fn load_model(cfg: &CalibrationConfig) -> Result<Model, Error> {
-    let opts = LoadOptions {
-        free_flyer: cfg.free_flyer,
-        mimic: MimicPolicy::Independent,
-        strict_inertia: false,
-    };
-    Ok(Model::from_urdf_file(&cfg.urdf, &opts)?)
+    crate::commands::load_model(&cfg.urdf, cfg.free_flyer, true)
 }
 
 /// Command-line overrides of the project file.

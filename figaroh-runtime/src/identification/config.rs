@@ -435,7 +435,7 @@ impl IdentificationConfig {
     /// Parses and checks `text`, the contents of `path` (relative paths in it are
     /// resolved against `path`'s folder).
     fn parse(path: &Path, text: &str, solver: Option<SolverKind>) -> Result<Self, Error> {
-        let file: ProjectFile = serde_yaml::from_str(text).map_err(|e| yaml_error(path, &e))?;
+        let file: ProjectFile = serde_yaml::from_str(text).map_err(|e| Error::yaml(path, &e))?;
         let at = |keys: &[&str], msg: String| -> Error {
             match locate(text, keys) {
                 Some(line) => Error::at_line(path, line, format!("{}: {msg}", keys.join("."))),
@@ -972,19 +972,6 @@ fn number(v: &Option<Value>) -> Result<Option<f64>, String> {
 }
 
 /// A serde_yaml error as `file:line: path: message`.
-fn yaml_error(path: &Path, e: &serde_yaml::Error) -> Error {
-    let msg = e.to_string();
-    // serde_yaml appends " at line L column C": the line goes in front instead.
-    let msg = match msg.rfind(" at line ") {
-        Some(i) => msg[..i].to_string(),
-        None => msg,
-    };
-    match e.location() {
-        Some(l) => Error::at_line(path, l.line() as u32, msg),
-        None => Error::in_file(path, msg),
-    }
-}
-
 /// The 1-based line of the key path `keys` in `text` (each key searched after the
 /// previous one; `- key:` list items included), if found.
 fn locate(text: &str, keys: &[&str]) -> Option<u32> {
