@@ -52,15 +52,13 @@ fn parse3(s: Option<&str>) -> Result<[f64; 3], String> {
 impl CalibrationResult {
     /// The corrections of the chain joints: `(joint, new placement delta)`.
     pub fn joint_deltas(&self) -> Vec<(String, Se3<f64>)> {
-        let nominal = self.cm.placements(&vec![0.0; self.cm.n_params()]);
-        let cal = self.cm.placements(&self.fit.theta);
         self.cm
             .chain
             .iter()
             .map(|&j| {
                 (
                     self.cm.model.joints[j].name.clone(),
-                    nominal[j].inverse() * cal[j],
+                    self.cm.joint_delta(&self.fit.theta, j),
                 )
             })
             .collect()
@@ -85,15 +83,9 @@ impl CalibrationResult {
                 "tip_poses": (0..self.cm.masks.len()).map(|k| group(Group::Tip(k))).collect::<Vec<_>>(),
             }),
             MeasurementKind::Plane => {
-                let p = group(Group::Plane);
-                let u = [p[0], p[1], 1.0];
-                let n = (u[0] * u[0] + u[1] * u[1] + 1.0).sqrt();
-                let r = &self.cm.plane_frame;
-                let nrm: Vec<f64> = (0..3)
-                    .map(|i| (0..3).map(|c| r[i][c] * u[c] / n).sum())
-                    .collect();
+                let (nrm, _, offset) = self.cm.plane_normal(t);
                 json!({
-                    "plane": {"normal_in_base_frame": nrm, "offset_m": p[2]},
+                    "plane": {"normal_in_base_frame": nrm, "offset_m": offset},
                     "tip_positions": (0..self.cm.masks.len()).map(|k| group(Group::Tip(k))).collect::<Vec<_>>(),
                 })
             }

@@ -305,7 +305,8 @@ impl CalibModel {
         p
     }
 
-    fn joint_delta(&self, theta: &[f64], j: usize) -> Se3<f64> {
+    /// The correction of chain joint `j`'s placement for the parameters `theta`.
+    pub(crate) fn joint_delta(&self, theta: &[f64], j: usize) -> Se3<f64> {
         let s = self.group_start(Group::Joint(j)).expect("chain joint");
         match self.level {
             CalibLevel::FullParams => {
@@ -356,7 +357,7 @@ impl CalibModel {
     }
 
     /// The unit plane normal and its derivatives with respect to `plane_a`, `plane_b`.
-    fn plane_normal(&self, theta: &[f64]) -> ([f64; 3], [[f64; 3]; 2], f64) {
+    pub(crate) fn plane_normal(&self, theta: &[f64]) -> ([f64; 3], [[f64; 3]; 2], f64) {
         let [a, b, d] = self.group_values::<3>(theta, Group::Plane);
         let u = [a, b, 1.0];
         let nu = (a * a + b * b + 1.0).sqrt();
