@@ -448,14 +448,12 @@ pub fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
         fit.correlation
     );
     if let Some(a) = &r.all_rows_stats {
-        if r.equations.tau.len() != r.all_rows.tau.len() {
-            let _ = writeln!(
-                s,
-                "  on every decimated row (dead band included): RMSE {:.4} (per joint {})",
-                a.rmse,
-                joined(&a.rmse_per_joint)
-            );
-        }
+        let _ = writeln!(
+            s,
+            "  on every decimated row (dead band included): RMSE {:.4} (per joint {})",
+            a.rmse,
+            joined(&a.rmse_per_joint)
+        );
     }
     if let Some(v) = &r.validation {
         let _ = writeln!(

@@ -43,15 +43,14 @@ pub struct IdentificationResult {
     pub n_decimated: usize,
     /// The equations solved (rows joint-major).
     pub equations: Equations,
-    /// All decimated rows (no dead band), for an RMSE comparable to FIGAROH's.
-    pub all_rows: Equations,
     /// OLS on the base parameters.
     pub ols: Fit,
     /// WLS on the base parameters (Gautier's joint variances).
     pub wls: Fit,
     /// Essential parameters, if asked for.
     pub essential: Option<Essential>,
-    /// Statistics of the chosen base fit on every decimated row.
+    /// Statistics of the chosen base fit on every decimated row, the dead band's
+    /// included (for an RMSE comparable to FIGAROH's); only with a dead band.
     pub all_rows_stats: Option<Validation>,
     /// Cross-validation of the chosen base fit.
     pub validation: Option<Validation>,
@@ -143,7 +142,12 @@ pub fn identify(
     };
     let blocks = blocks_of(&traj, "the record")?;
     let mut eqs = eqs_of(&blocks, "the record", dead_band.as_deref())?;
-    let mut all_rows = eqs_of(&blocks, "the record", None)?;
+    // Every decimated row, for statistics comparable to FIGAROH's: only when the dead
+    // band removed some.
+    let mut all_rows = match dead_band {
+        Some(_) => Some(eqs_of(&blocks, "the record", None)?),
+        None => None,
+    };
     let n_decimated = blocks.n;
     // Cross-validation sets: (training equations, validation equations).
     let mut cv = match &cfg.validation {
@@ -278,7 +282,9 @@ pub fn identify(
             if sol.status == TlsStatus::Solved {
                 let g: Vec<f64> = sol.gains.iter().copied().collect();
                 scale_torques(&mut eqs, &g);
-                scale_torques(&mut all_rows, &g);
+                if let Some(a) = &mut all_rows {
+                    scale_torques(a, &g);
+                }
                 if let Some((t, v)) = &mut cv {
                     if let Some(t) = t {
                         scale_torques(t, &g);
@@ -350,7 +356,7 @@ pub fn identify(
         let rows = JointRows::per_joint(&e.counts).ok()?;
         f.validate(&e.w, &e.tau, &rows).ok()
     };
-    let all_rows_stats = stats(chosen, &all_rows);
+    let all_rows_stats = all_rows.as_ref().and_then(|a| stats(chosen, a));
     let pick = |o: &Fit, w: &Fit| -> Fit {
         match cfg.solver {
             SolverKind::Ols => o.clone(),
@@ -481,7 +487,6 @@ pub fn identify(
         n_samples: traj.n,
         n_decimated,
         equations: eqs,
-        all_rows,
         ols,
         wls,
         essential,
