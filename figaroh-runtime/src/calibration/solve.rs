@@ -46,7 +46,9 @@ struct Problem<'a> {
     reg: Vec<bool>,
     sqrt_c: f64,
     theta: Vec<f64>,
-    cache: RefCell<Option<(Vec<f64>, DMatrix<f64>)>>,
+    /// Residuals at the current parameters, and the Jacobian once asked for (LM
+    /// evaluates many trial points whose Jacobian it never needs).
+    cache: RefCell<Option<(Vec<f64>, Option<DMatrix<f64>>)>>,
     evals: RefCell<usize>,
     jacs: RefCell<usize>,
 }
@@ -60,27 +62,38 @@ impl Problem<'_> {
         t
     }
 
-    fn eval(&self, x: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
-        *self.evals.borrow_mut() += 1;
+    /// Residuals (with the regularisation rows) at `x`, and their Jacobian if asked.
+    fn eval_with(&self, x: &[f64], jacobian: bool) -> (Vec<f64>, Option<DMatrix<f64>>) {
         let t = self.full(x);
-        let ev = self.cm.borrow_mut().evaluate(&t, self.postures, true);
-        let jfull = ev.jacobian.unwrap();
+        let ev = self.cm.borrow_mut().evaluate(&t, self.postures, jacobian);
         let nreg = self.reg.iter().filter(|&&b| b).count();
         let m = ev.residuals.len();
         let mut r = ev.residuals;
-        let mut j = DMatrix::zeros(m + nreg, self.selected.len());
-        for (k, &i) in self.selected.iter().enumerate() {
-            j.view_mut((0, k), (m, 1)).copy_from(&jfull.column(i));
-        }
+        let mut j = ev.jacobian.map(|jfull| {
+            let mut j = DMatrix::zeros(m + nreg, self.selected.len());
+            for (k, &i) in self.selected.iter().enumerate() {
+                j.view_mut((0, k), (m, 1)).copy_from(&jfull.column(i));
+            }
+            j
+        });
         let mut row = m;
         for (k, &is_reg) in self.reg.iter().enumerate() {
             if is_reg {
                 r.push(self.sqrt_c * x[k]);
-                j[(row, k)] = self.sqrt_c;
+                if let Some(j) = &mut j {
+                    j[(row, k)] = self.sqrt_c;
+                }
                 row += 1;
             }
         }
         (r, j)
+    }
+
+    /// Residuals and Jacobian at `x` (one evaluation).
+    fn eval(&self, x: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
+        *self.evals.borrow_mut() += 1;
+        let (r, j) = self.eval_with(x, true);
+        (r, j.expect("Jacobian requested"))
     }
 
     fn x0(&self) -> Vec<f64> {
@@ -95,11 +108,12 @@ impl LeastSquaresProblem<f64, na34::Dyn, na34::Dyn> for Problem<'_> {
 
     fn set_params(&mut self, x: &na34::DVector<f64>) {
         let xs: Vec<f64> = x.iter().copied().collect();
-        let (r, j) = self.eval(&xs);
+        *self.evals.borrow_mut() += 1;
+        let (r, _) = self.eval_with(&xs, false);
         for (k, &i) in self.selected.iter().enumerate() {
             self.theta[i] = xs[k];
         }
-        *self.cache.borrow_mut() = Some((r, j));
+        *self.cache.borrow_mut() = Some((r, None));
     }
 
     fn params(&self) -> na34::DVector<f64> {
@@ -116,8 +130,12 @@ impl LeastSquaresProblem<f64, na34::Dyn, na34::Dyn> for Problem<'_> {
 
     fn jacobian(&self) -> Option<na34::DMatrix<f64>> {
         *self.jacs.borrow_mut() += 1;
-        let c = self.cache.borrow();
-        let (_, j) = c.as_ref()?;
+        let mut c = self.cache.borrow_mut();
+        let (_, j) = c.as_mut()?;
+        if j.is_none() {
+            *j = self.eval_with(&self.x0(), true).1;
+        }
+        let j = j.as_ref().expect("just computed");
         Some(na34::DMatrix::from_column_slice(
             j.nrows(),
             j.ncols(),
