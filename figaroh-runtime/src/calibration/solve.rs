@@ -39,6 +39,9 @@ pub struct FitReport {
     pub sigma2: f64,
 }
 
+/// Residuals, and the Jacobian if computed.
+type Evaluated = (Vec<f64>, Option<DMatrix<f64>>);
+
 struct Problem<'a> {
     cm: RefCell<&'a mut CalibModel>,
     postures: &'a [Posture],
@@ -48,7 +51,7 @@ struct Problem<'a> {
     theta: Vec<f64>,
     /// Residuals at the current parameters, and the Jacobian once asked for (LM
     /// evaluates many trial points whose Jacobian it never needs).
-    cache: RefCell<Option<(Vec<f64>, Option<DMatrix<f64>>)>>,
+    cache: RefCell<Option<Evaluated>>,
     evals: RefCell<usize>,
     jacs: RefCell<usize>,
 }
@@ -63,7 +66,7 @@ impl Problem<'_> {
     }
 
     /// Residuals (with the regularisation rows) at `x`, and their Jacobian if asked.
-    fn eval_with(&self, x: &[f64], jacobian: bool) -> (Vec<f64>, Option<DMatrix<f64>>) {
+    fn eval_with(&self, x: &[f64], jacobian: bool) -> Evaluated {
         let t = self.full(x);
         let ev = self.cm.borrow_mut().evaluate(&t, self.postures, jacobian);
         let nreg = self.reg.iter().filter(|&&b| b).count();
