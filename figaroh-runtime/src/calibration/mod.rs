@@ -45,16 +45,13 @@ pub struct Overrides {
 pub fn calibrate(cfg: &CalibrationConfig) -> Result<CalibrationResult, Error> {
     let model = load_model(cfg)?;
     let mut cm = CalibModel::new(model, cfg)?;
+    // Plane contacts have no measured columns: one all-NaN measurement per marker.
     let masks: Vec<[bool; 6]> = match cfg.measurement {
         MeasurementKind::Pose => cm.masks.clone(),
-        MeasurementKind::Plane => Vec::new(),
+        MeasurementKind::Plane => vec![[false; 6]; cm.masks.len()],
     };
-    let mut all = read_postures(&cfg.data_file, &cm.model, &cm.chain, &masks)?;
-    if cfg.measurement == MeasurementKind::Plane {
-        for p in &mut all {
-            p.measured = vec![[f64::NAN; 6]; cm.masks.len()];
-        }
-    }
+    let read = |path: &std::path::Path| read_postures(path, &cm.model, &cm.chain, &masks);
+    let all = read(&cfg.data_file)?;
     let (train, mut heldout): (Vec<Posture>, Vec<Posture>) = if cfg.holdout_every > 0 {
         let k = cfg.holdout_every;
         let (h, t): (Vec<_>, Vec<_>) = all
@@ -70,13 +67,7 @@ pub fn calibrate(cfg: &CalibrationConfig) -> Result<CalibrationResult, Error> {
         (all.clone(), Vec::new())
     };
     if let Some(v) = &cfg.validation_data_file {
-        let mut vp = read_postures(v, &cm.model, &cm.chain, &masks)?;
-        if cfg.measurement == MeasurementKind::Plane {
-            for p in &mut vp {
-                p.measured = vec![[f64::NAN; 6]; cm.masks.len()];
-            }
-        }
-        heldout.extend(vp);
+        heldout.extend(read(v)?);
     }
     let heldout_source = match (cfg.holdout_every, &cfg.validation_data_file) {
         (0, None) => None,
