@@ -100,6 +100,18 @@ pub fn parse_states(text: &str, path: &Path, model: &Model) -> Result<Vec<State>
             ),
         ));
     }
+    // Where each joint's coordinates are in the file's q and v (checked once).
+    let mut at = Vec::with_capacity(model.joints.len());
+    for (j, mj) in model.joints.iter().enumerate() {
+        let (fq, fv) = (q_at[j].unwrap(), v_at[j].unwrap());
+        if fq + mj.nq() > model.nq || fv + mj.nv() > model.nv {
+            return Err(Error::in_file(
+                path,
+                format!("joint '{}': idx_q/idx_v point past the end of q/v", mj.name),
+            ));
+        }
+        at.push((fq, fv));
+    }
     let mut out = Vec::with_capacity(raw.states.len());
     for (s, st) in raw.states.iter().enumerate() {
         for (field, vals, n) in [
@@ -122,14 +134,7 @@ pub fn parse_states(text: &str, path: &Path, model: &Model) -> Result<Vec<State>
             v: vec![0.0; model.nv],
             a: vec![0.0; model.nv],
         };
-        for (j, mj) in model.joints.iter().enumerate() {
-            let (fq, fv) = (q_at[j].unwrap(), v_at[j].unwrap());
-            if fq + mj.nq() > model.nq || fv + mj.nv() > model.nv {
-                return Err(Error::in_file(
-                    path,
-                    format!("joint '{}': idx_q/idx_v point past the end of q/v", mj.name),
-                ));
-            }
+        for (mj, &(fq, fv)) in model.joints.iter().zip(&at) {
             state.q[mj.idx_q..mj.idx_q + mj.nq()].copy_from_slice(&st.q[fq..fq + mj.nq()]);
             state.v[mj.idx_v..mj.idx_v + mj.nv()].copy_from_slice(&st.v[fv..fv + mj.nv()]);
             state.a[mj.idx_v..mj.idx_v + mj.nv()].copy_from_slice(&st.a[fv..fv + mj.nv()]);
