@@ -446,7 +446,9 @@ pub fn regressor_entries_into<S: Scalar>(
 }
 
 /// Entry `(r, col)` of a layout's regressor, from the standard regressor `std`.
-#[inline]
+/// Always inlined: it sits in the per-entry loops of the regressors, where a call per
+/// entry doubled the time of the `f64` path.
+#[inline(always)]
 fn entry<S: Scalar>(
     model: &Model,
     layout: &ParamLayout,
