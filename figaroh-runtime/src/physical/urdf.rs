@@ -9,8 +9,8 @@
 //! else of the text is kept byte for byte.
 
 use crate::Error;
-use figaroh_codegen::model::Inertia;
 use figaroh_codegen::model::StdParams as Params;
+use figaroh_codegen::model::{FrameKind, Inertia};
 use figaroh_codegen::Model;
 use std::collections::HashMap;
 
@@ -60,23 +60,6 @@ pub fn urdf_with_bodies(
         .filter(|n| n.has_tag_name("joint"))
         .filter_map(|n| n.attribute("name").map(|a| (a, n)))
         .collect();
-    // Links fixed (through fixed joints) below each link.
-    let mut fixed_children: HashMap<&str, Vec<&str>> = HashMap::new();
-    for j in joints.values() {
-        if j.attribute("type") == Some("fixed") {
-            let parent = j
-                .children()
-                .find(|n| n.has_tag_name("parent"))
-                .and_then(|n| n.attribute("link"));
-            let child = j
-                .children()
-                .find(|n| n.has_tag_name("child"))
-                .and_then(|n| n.attribute("link"));
-            if let (Some(p), Some(c)) = (parent, child) {
-                fixed_children.entry(p).or_default().push(c);
-            }
-        }
-    }
     let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
     let mut touched: Vec<&str> = Vec::new();
     let line_indent = |pos: usize| -> String {
@@ -123,12 +106,13 @@ pub fn urdf_with_bodies(
                 }
             }
         }
-        // Links fixed below it: their mass is in the identified body.
-        let mut stack = fixed_children
-            .get(joint.link.as_str())
-            .cloned()
-            .unwrap_or_default();
-        while let Some(l) = stack.pop() {
+        // Links fixed below it (the model's other link frames of this body): their mass
+        // is in the identified body.
+        let fixed_below = model.frames.iter().filter(|f| {
+            f.kind == FrameKind::Body && f.parent_joint == Some(ub.joint) && f.name != joint.link
+        });
+        for f in fixed_below {
+            let l = f.name.as_str();
             touched.push(l);
             if let Some(n) = links.get(l) {
                 if let Some(inl) = n.children().find(|c| c.has_tag_name("inertial")) {
@@ -138,7 +122,6 @@ pub fn urdf_with_bodies(
                     ));
                 }
             }
-            stack.extend(fixed_children.get(l).cloned().unwrap_or_default());
         }
         if let Some((fv, fs)) = ub.friction {
             let jn = joints
