@@ -208,77 +208,22 @@ pub fn identify(
             let rl = JointRows::per_joint(&le.counts).map_err(|e| Error::msg(e.to_string()))?;
             let p = le.extra.columns(0, pay.len()).into_owned();
             let c = le.extra.column(pay.len()).into_owned();
-            // Columns of A equilibrated to unit norm (TLS answers depend on the
-            // columns' units; FIGAROH does not scale): A' = A S, x = S x'.
-            let nb = eqs.w.ncols();
-            let norm2 = |a: f64, b: f64| (a + b).sqrt().max(f64::MIN_POSITIVE);
-            let sw: Vec<f64> = (0..nb)
-                .map(|k| {
-                    norm2(
-                        eqs.w.column(k).norm_squared(),
-                        le.w.column(k).norm_squared(),
-                    )
-                })
-                .collect();
-            let sy: Vec<f64> = (0..eqs.counts.len())
-                .map(|j| {
-                    norm2(
-                        eqs.tau.rows_range(eqs.range(j)).norm_squared(),
-                        le.tau.rows_range(le.range(j)).norm_squared(),
-                    )
-                })
-                .collect();
-            let sp: Vec<f64> = (0..p.ncols())
-                .map(|k| norm2(0.0, p.column(k).norm_squared()))
-                .collect();
-            let sm = norm2(0.0, c.norm_squared());
-            let scale_w = |w: &nalgebra::DMatrix<f64>| {
-                let mut w = w.clone();
-                for k in 0..nb {
-                    w.column_mut(k).iter_mut().for_each(|x| *x /= sw[k]);
-                }
-                w
-            };
-            let scale_y = |e: &Equations| {
-                let mut y = e.tau.clone();
-                for (j, s) in sy.iter().enumerate() {
-                    y.rows_range_mut(e.range(j))
-                        .iter_mut()
-                        .for_each(|x| *x /= s);
-                }
-                y
-            };
-            let (wu, wl) = (scale_w(&eqs.w), scale_w(&le.w));
-            let (yu, yl) = (scale_y(&eqs), scale_y(&le));
-            let mut ps = p.clone();
-            for k in 0..ps.ncols() {
-                ps.column_mut(k).iter_mut().for_each(|x| *x /= sp[k]);
-            }
-            let cs = &c / sm;
             let input = TlsInput {
-                w_unloaded: &wu,
-                y_unloaded: &yu,
+                w_unloaded: &eqs.w,
+                y_unloaded: &eqs.tau,
                 rows_unloaded: &ru,
-                w_loaded: &wl,
-                y_loaded: &yl,
+                w_loaded: &le.w,
+                y_loaded: &le.tau,
                 rows_loaded: &rl,
-                payload: &ps,
-                mass_column: &cs,
-                mass: mass * sm,
+                payload: &p,
+                mass_column: &c,
+                mass,
             };
-            let mut sol = TlsProblem::new(&input)
+            // Columns equilibrated (see `TlsProblem::equilibrated`).
+            let sol = TlsProblem::new(&input)
                 .map_err(|e| Error::in_file(&cfg.path, format!("tls: {e}")))?
+                .equilibrated()
                 .solve();
-            for k in 0..nb {
-                sol.phi[k] /= sw[k];
-            }
-            for j in 0..sy.len() {
-                sol.gains[j] /= sy[j];
-            }
-            for k in 0..sp.len() {
-                sol.payload[k] /= sp[k];
-            }
-            sol.mass = mass;
             if sol.status == TlsStatus::Solved {
                 let g: Vec<f64> = sol.gains.iter().copied().collect();
                 scale_torques(&mut eqs, &g);

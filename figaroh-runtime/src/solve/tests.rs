@@ -656,6 +656,47 @@ fn tls_recovers_gains_from_noise_free_data() {
     assert_eq!(s.mass, t.mass);
 }
 
+/// Equilibrated columns: the same exact answer on noise-free data, and answers that do
+/// not depend on the units of a signal (a joint's signal in mA instead of A).
+#[test]
+fn tls_equilibrated_is_exact_and_unit_free() {
+    let t = tls_case(0.0, 21);
+    let s = TlsProblem::new(&tls_input(&t))
+        .unwrap()
+        .equilibrated()
+        .solve();
+    assert_eq!(s.status, TlsStatus::Solved);
+    for j in 0..3 {
+        assert!(
+            close(s.gains[j], t.gains[j], 1e-10),
+            "gain {j}: {}",
+            s.gains[j]
+        );
+    }
+    assert_vec("phi", &s.phi, t.phi.as_slice(), 1e-10);
+    assert_vec("payload", &s.payload, t.php.as_slice(), 1e-10);
+    let mut n = tls_case(0.01, 22);
+    let a = TlsProblem::new(&tls_input(&n))
+        .unwrap()
+        .equilibrated()
+        .solve();
+    // Joint 0's signal in thousandths: its gain divides by 1000, nothing else moves.
+    let r0 = n.rows.range(0);
+    n.yu.rows_range_mut(r0.clone()).scale_mut(1000.0);
+    n.yl.rows_range_mut(r0).scale_mut(1000.0);
+    let b = TlsProblem::new(&tls_input(&n))
+        .unwrap()
+        .equilibrated()
+        .solve();
+    assert!(
+        close(b.gains[0] * 1000.0, a.gains[0], 1e-9),
+        "{} {}",
+        b.gains[0],
+        a.gains[0]
+    );
+    assert_vec("phi", &b.phi, a.phi.as_slice(), 1e-9);
+}
+
 /// Signal noise of 0.01 against signals of std ~1 (>= 0.1 for the joint of gain 8),
 /// 1200 rows per experiment: first-order error of a gain ~ noise / (signal std *
 /// sqrt(rows per joint)) < 1e-3 relative; we allow 1% (TLS adds an O(noise^2) bias).

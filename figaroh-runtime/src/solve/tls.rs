@@ -18,7 +18,8 @@
 //! standard parameters) and `w_m` its mass column. `x` is the right singular vector of
 //! the smallest singular value of `A` (the direction minimising `||A x|| / ||x||`),
 //! scaled so that its last entry, the payload mass, equals the known mass. Columns are
-//! not scaled (as FIGAROH): the result depends on the units of the columns.
+//! not scaled by [`TlsProblem::new`] (as FIGAROH): the result then depends on the units
+//! of the columns; [`TlsProblem::equilibrated`] scales them to unit norm.
 
 use super::qr::TriAccumulator;
 use super::{check_finite, JointRows, SolveError};
@@ -68,6 +69,9 @@ pub enum TlsStatus {
 #[derive(Debug, Clone)]
 pub struct TlsProblem {
     r: DMatrix<f64>,
+    /// The unknowns' scales: column `k` of `A` was divided by `scale[k]` (ones unless
+    /// [`TlsProblem::equilibrated`]).
+    scale: DVector<f64>,
     n_base: usize,
     n_joints: usize,
     n_payload: usize,
@@ -210,12 +214,27 @@ impl TlsProblem {
         }
         Ok(TlsProblem {
             r: acc.finish(),
+            scale: DVector::from_element(nc, 1.0),
             n_base: nb,
             n_joints: nj,
             n_payload: k,
             mass: i.mass,
             n_rows: mu + ml,
         })
+    }
+
+    /// The problem with the columns of `A` scaled to unit norm (`A' = A S^-1`, the
+    /// unknowns `x' = S x`; [`TlsProblem::solve`] gives `x`). The TLS answer depends on
+    /// the columns' units (FIGAROH does not scale): equilibrated, a current in A and a
+    /// torque in N m weigh alike. The column norms of `A` are those of its compressed
+    /// factor `R` (`A = Q R`, `Q` orthonormal), so no pass over the data is needed.
+    pub fn equilibrated(mut self) -> Self {
+        for k in 0..self.r.ncols() {
+            let s = self.r.column(k).norm().max(f64::MIN_POSITIVE);
+            self.r.column_mut(k).unscale_mut(s);
+            self.scale[k] *= s;
+        }
+        self
     }
 
     /// The TLS solution scaled by the known mass.
@@ -248,7 +267,9 @@ impl TlsProblem {
                 residual_norm: f64::NAN,
             };
         }
-        let x = &v * (self.mass / v[nc - 1]);
+        // x' = v scaled so that the mass unknown x'_last / scale_last is the mass.
+        let xs = &v * (self.mass * self.scale[nc - 1] / v[nc - 1]);
+        let x = xs.component_div(&self.scale);
         let (nb, nj, k) = (self.n_base, self.n_joints, self.n_payload);
         TlsSolution {
             status,
@@ -256,7 +277,7 @@ impl TlsProblem {
             gains: x.rows(nb, nj).into_owned(),
             payload: x.rows(nb + nj, k).into_owned(),
             mass: self.mass,
-            residual_norm: (&self.r * &x).norm(),
+            residual_norm: (&self.r * &xs).norm(),
             singular_values: sv,
         }
     }
