@@ -424,19 +424,8 @@ fn f64_array(xs: &[f64]) -> TokenStream {
             quote!(f64::MAX)
         } else if x == -f64::MAX {
             quote!(f64::MIN)
-        } else if x.is_finite() {
-            let l = Literal::f64_unsuffixed(x.abs());
-            if x.is_sign_negative() {
-                quote!(-#l)
-            } else {
-                quote!(#l)
-            }
-        } else if x.is_nan() {
-            quote!(f64::NAN)
-        } else if x > 0.0 {
-            quote!(f64::INFINITY)
         } else {
-            quote!(f64::NEG_INFINITY)
+            crate::emit::lit(x)
         }
     });
     quote!([#(#ls),*])

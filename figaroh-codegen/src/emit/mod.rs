@@ -134,7 +134,8 @@ struct Emitter<'a> {
     partner: Vec<Option<NodeId>>,
 }
 
-fn lit(x: f64) -> TokenStream {
+/// `x` as a Rust literal (NaN and infinities as `f64` constants).
+pub(crate) fn lit(x: f64) -> TokenStream {
     if x.is_nan() {
         quote!(f64::NAN)
     } else if x.is_infinite() {
