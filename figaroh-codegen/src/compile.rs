@@ -431,6 +431,21 @@ fn f64_array(xs: &[f64]) -> TokenStream {
     quote!([#(#ls),*])
 }
 
+/// The columns `cols` of the row-major matrix `y` with `n` columns, row-major.
+fn columns_of<T: Copy>(y: &[T], n: usize, cols: &[usize]) -> Vec<T> {
+    y.chunks_exact(n)
+        .flat_map(|row| cols.iter().map(move |&c| row[c]))
+        .collect()
+}
+
+/// Doc-comment lines `   i. \`e\`` for base-parameter expressions.
+fn numbered(exprs: &[String]) -> impl Iterator<Item = String> + '_ {
+    exprs
+        .iter()
+        .enumerate()
+        .map(|(i, e)| format!("{i:>4}. `{e}`"))
+}
+
 fn usize_array(xs: &[usize]) -> TokenStream {
     let ls = xs.iter().map(|&x| Literal::usize_unsuffixed(x));
     quote!([#(#ls),*])
@@ -569,21 +584,13 @@ fn generate_module(
             },
         };
         emit("regressor", &f, &g);
-        let yb: Vec<Expr> = (0..nv)
-            .flat_map(|r| base.independent.iter().map(move |&c| (r, c)))
-            .map(|(r, c)| y[r * np + c])
-            .collect();
+        let yb = columns_of(&y, np, &base.independent);
         let mut doc = vec![
             "The base regressor: the columns [`BASE_COLUMNS`] of [`regressor`], so that".into(),
             "`tau = base_regressor * base_params` with the base parameters:".into(),
             String::new(),
         ];
-        doc.extend(
-            base_expr
-                .iter()
-                .enumerate()
-                .map(|(i, e)| format!("{i:>4}. `{e}`")),
-        );
+        doc.extend(numbered(&base_expr));
         let fb = Function {
             name: "base_regressor".into(),
             doc,
@@ -608,21 +615,13 @@ fn generate_module(
         let mut rws = RegressorWorkspace::<Expr>::new(model);
         let mut y = vec![Expr::zero(); nv * np];
         regressor_into(model, &layout, &mut rws, &q, &z, &z, GRAVITY, &mut y);
-        let ys: Vec<Expr> = (0..nv)
-            .flat_map(|r| base_static.independent.iter().map(move |&c| (r, c)))
-            .map(|(r, c)| y[r * np + c])
-            .collect();
+        let ys = columns_of(&y, np, &base_static.independent);
         let mut doc = vec![
             "The static (gravity-only) base regressor, `v = a = 0`: columns [`STATIC_BASE_COLUMNS`]".into(),
             "of [`regressor`], base parameters:".into(),
             String::new(),
         ];
-        doc.extend(
-            static_expr
-                .iter()
-                .enumerate()
-                .map(|(i, e)| format!("{i:>4}. `{e}`")),
-        );
+        doc.extend(numbered(&static_expr));
         let f = Function {
             name: "static_base_regressor".into(),
             doc,
