@@ -13,6 +13,9 @@ pub mod emit;
 pub mod ir;
 pub mod model;
 pub mod params;
+pub mod rt;
+#[cfg(test)]
+mod rt_tests;
 pub mod sampling;
 pub mod scalar;
 pub mod spatial;

@@ -82,7 +82,7 @@ impl Scalar for f64 {
 /// helper, so that every path agrees).
 #[inline]
 pub fn sign_f64(x: f64) -> f64 {
-    crate::emit::helpers::sign(x)
+    crate::rt::sign(x)
 }
 
 #[cfg(test)]

@@ -18,10 +18,6 @@
 //! The emitter only reads the IR; it never changes it. Its output is deterministic:
 //! it iterates the arena, never a hash map.
 
-pub mod helpers;
-#[cfg(test)]
-mod helpers_tests;
-
 use crate::ir::{Expr, Graph, Node, NodeId};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -532,9 +528,9 @@ pub fn emit_function(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStrea
     (tokens, counts)
 }
 
-/// The helpers every generated module carries, as `mod rt` (see [`helpers`]).
+/// The helpers every generated module carries, as `mod rt` (see [`crate::rt`]).
 pub fn runtime_module() -> TokenStream {
-    let src: syn::File = syn::parse_str(include_str!("helpers.rs")).expect("helpers.rs parses");
+    let src: syn::File = syn::parse_str(include_str!("../rt.rs")).expect("rt.rs parses");
     let items = src.items;
     quote! {
         /// Numeric helpers (`core` only): `sin_cos`, `sign`, `sqrt`.

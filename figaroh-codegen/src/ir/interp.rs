@@ -2,7 +2,7 @@
 //! (`f64` path == interpreted graph == generated code).
 
 use super::{Graph, Node};
-use crate::emit::helpers as rt;
+use crate::rt;
 
 /// Values of every node for the given input values (indexed by input number).
 /// Functions are evaluated by the generated code's own helpers ([`rt`]: `sin_cos`,

@@ -1,6 +1,6 @@
 //! The generated code's numeric helpers against `std`.
 
-use super::helpers::{sign, sin_cos, sqrt};
+use super::rt::{sign, sin_cos, sqrt};
 
 #[test]
 fn sin_cos_is_within_two_ulp_of_std() {
