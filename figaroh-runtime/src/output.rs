@@ -3,6 +3,21 @@
 use crate::Error;
 use std::path::Path;
 
+/// Before a command runs: an error naming the first of the files `names` in `dir` that
+/// already exists, unless `force` (so that a refused run writes nothing at all).
+pub fn refuse_existing(dir: &Path, names: &[String], force: bool) -> Result<(), Error> {
+    if force {
+        return Ok(());
+    }
+    match names.iter().map(|n| dir.join(n)).find(|p| p.exists()) {
+        Some(p) => Err(Error::in_file(
+            &p,
+            "already exists; nothing written (pass --force to replace the results)",
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Writes `contents` to `path`, refusing to replace an existing file unless `force`.
 pub fn write_new(path: &Path, contents: &[u8], force: bool) -> Result<(), Error> {
     if path.exists() && !force {

@@ -5,7 +5,7 @@
 use crate::calibration::config::{CalibrationConfig, SolverKind};
 use crate::calibration::results::CalibrationResult;
 use crate::calibration::{calibrate, plots, Overrides};
-use crate::output::write_new;
+use crate::output::{refuse_existing, write_new};
 use crate::Error;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -59,17 +59,7 @@ pub fn calibrate_command(
     }
     // Nothing is written if any output would replace a file (unless `force`).
     let names = output_files(&cfg);
-    if !force {
-        for n in &names {
-            let p = out_dir.join(n);
-            if p.exists() {
-                return Err(Error::in_file(
-                    &p,
-                    "already exists; nothing written (pass --force to replace the results)",
-                ));
-            }
-        }
-    }
+    refuse_existing(out_dir, &names, force)?;
     let result = calibrate(&cfg)?;
     let urdf_text = result.calibrated_urdf()?;
     let check = result.check_calibrated_urdf(&urdf_text)?;

@@ -71,17 +71,7 @@ pub fn identify_command_with(
     let cfg = IdentificationConfig::load_with_solver(project, solver)?;
     let dir = results_dir(&cfg, out);
     let names = export::output_files(&cfg);
-    if !force {
-        for n in &names {
-            let p = dir.join(n);
-            if p.exists() {
-                return Err(Error::in_file(
-                    &p,
-                    "already exists; nothing written (pass --force to replace the results)",
-                ));
-            }
-        }
-    }
+    crate::output::refuse_existing(&dir, &names, force)?;
     let result = identify(&cfg, threads, progress)?;
     progress.step("writing the results", None);
     let outputs = export::render(&result, &dir)?;
