@@ -37,8 +37,10 @@ fn lib_rs(modules: &[String]) -> String {
          //! needs nothing but `core`.\n\n#![no_std]\n#![forbid(unsafe_code)]\n\n",
     );
     for m in modules {
-        // rustfmt leaves the files as prettyplease wrote them.
-        s.push_str(&format!("#[rustfmt::skip]\npub mod {m};\n"));
+        // rustfmt leaves the files as prettyplease wrote them; one feature per module.
+        s.push_str(&format!(
+            "#[cfg(feature = \"{m}\")]\n#[rustfmt::skip]\npub mod {m};\n"
+        ));
     }
     s
 }
@@ -63,6 +65,15 @@ fn generated_code_is_fresh() {
         })
         .collect();
     let modules: Vec<String> = entries.iter().map(|e| e.0.clone()).collect();
+    // Every module has its feature in generated/Cargo.toml, on by default.
+    let manifest_toml = std::fs::read_to_string(repo().join("generated/Cargo.toml")).unwrap();
+    for m in &modules {
+        assert!(
+            manifest_toml.contains(&format!("\n{m} = []"))
+                && manifest_toml.contains(&format!("\"{m}\"")),
+            "generated/Cargo.toml: add the feature `{m} = []` and put \"{m}\" in `default`"
+        );
+    }
     files.push((repo().join("generated/src/lib.rs"), lib_rs(&modules)));
     for (path, want) in &files {
         let have = std::fs::read_to_string(path).unwrap_or_default();

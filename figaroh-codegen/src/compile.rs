@@ -10,42 +10,12 @@ use crate::model::{FrameKind, LoadOptions, MimicPolicy, Model};
 use crate::params::{
     regressor_into, torques_into, Extras, NameStyle, ParamLayout, RegressorWorkspace,
 };
+use crate::project::Project;
 use crate::scalar::Scalar;
+use crate::{Error, ErrorKind};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use std::path::{Path, PathBuf};
-
-/// Why code could not be generated: the file, the line if known, and what was wrong.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CodegenError {
-    /// The file concerned.
-    pub file: String,
-    /// 1-based line, when known.
-    pub line: Option<u32>,
-    /// What was wrong.
-    pub message: String,
-}
-
-impl std::fmt::Display for CodegenError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.line {
-            Some(l) => write!(f, "{}:{l}: {}", self.file, self.message),
-            None => write!(f, "{}: {}", self.file, self.message),
-        }
-    }
-}
-
-impl std::error::Error for CodegenError {}
-
-impl From<crate::ModelError> for CodegenError {
-    fn from(e: crate::ModelError) -> Self {
-        CodegenError {
-            file: e.file,
-            line: e.line,
-            message: e.kind.to_string(),
-        }
-    }
-}
 
 /// What to generate, and from what.
 #[derive(Clone, Debug)]
@@ -149,24 +119,15 @@ impl Config {
     }
 
     /// Loads, traces and emits.
-    pub fn generate(&self) -> Result<Generated, CodegenError> {
+    pub fn generate(&self) -> Result<Generated, Error> {
         let (name, text) = match (&self.urdf, &self.urdf_text) {
             (_, Some((n, t))) => (n.clone(), t.clone()),
             (Some(p), None) => {
-                let t = std::fs::read_to_string(p).map_err(|e| CodegenError {
-                    file: p.display().to_string(),
-                    line: None,
-                    message: format!("cannot read the URDF: {e}"),
-                })?;
+                let t = std::fs::read_to_string(p)
+                    .map_err(|e| Error::io(p, "cannot read the URDF", &e))?;
                 (p.display().to_string(), t)
             }
-            (None, None) => {
-                return Err(CodegenError {
-                    file: "<config>".into(),
-                    line: None,
-                    message: "no URDF given".into(),
-                })
-            }
+            (None, None) => return Err(Error::msg("no URDF given").with_file("<config>")),
         };
         let model = Model::from_urdf_str(&text, &name, &self.load)?;
         let mut extras = Extras::default();
@@ -174,12 +135,9 @@ impl Config {
         let mut tip = None;
         let mut project_text = String::new();
         if let Some(p) = &self.project {
-            project_text = std::fs::read_to_string(p).map_err(|e| CodegenError {
-                file: p.display().to_string(),
-                line: None,
-                message: format!("cannot read the project file: {e}"),
-            })?;
-            let view = read_project(p, &project_text)?;
+            let project = Project::read(p)?;
+            let view = ProjectView::of(&project);
+            project_text = project.text;
             extras = view.extras;
             frames = view.frames;
             tip = view.tip;
@@ -201,7 +159,7 @@ impl Config {
             .module_name
             .clone()
             .unwrap_or_else(|| identifier(&model.name));
-        let hash = fnv1a(&[
+        let hash = crate::model::fnv1a(&[
             text.as_bytes(),
             project_text.as_bytes(),
             format!("{extras:?}{frames:?}{tip:?}{}", self.load.free_flyer).as_bytes(),
@@ -223,103 +181,45 @@ impl Config {
     }
 }
 
-/// Extras, frames of interest and the kinematic frame from a project YAML (only the keys the compiler needs;
-/// the runtime validates the whole file).
-fn read_project(path: &Path, text: &str) -> Result<ProjectView, CodegenError> {
-    let err = |line: Option<u32>, m: String| CodegenError {
-        file: path.display().to_string(),
-        line,
-        message: m,
-    };
-    let v: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| {
-        err(
-            e.location().map(|l| l.line() as u32),
-            format!("not valid YAML: {e}"),
-        )
-    })?;
-    let problem = lookup(&v, &["identification", "problem_params"]);
-    let flag_or = |key: &str, default: bool| -> Result<bool, CodegenError> {
-        match problem.and_then(|p| lookup(p, &[key])) {
-            None | Some(serde_yaml::Value::Null) => Ok(default),
-            Some(serde_yaml::Value::Bool(b)) => Ok(*b),
-            Some(other) => Err(err(
-                None,
-                format!(
-                    "identification.problem_params.{key}: expected true or false, found {other:?}"
-                ),
-            )),
-        }
-    };
-    // The same columns as `figaroh identify` builds from these flags, except the
-    // coupled motors of `has_coupled_wrist`: they need the transmission
-    // (`identification.transmission`), which only the runtime reads.
-    let flag = |key: &str| flag_or(key, false);
-    // Static (gravity-only): `is_static_regressor` without `is_inertia_regressor`
-    // (which FIGAROH defaults to true), as the runtime reads them.
-    let extras = Extras::from_problem(
-        flag("has_friction")?,
-        flag("has_actuator_inertia")?,
-        flag("has_joint_offset")?,
-        flag("is_static_regressor")? && !flag_or("is_inertia_regressor", true)?,
-    );
-    let frames = match lookup(&v, &["codegen", "frames"]) {
-        None => None,
-        Some(serde_yaml::Value::Sequence(s)) => Some(
-            s.iter()
-                .map(|x| {
-                    x.as_str().map(str::to_string).ok_or_else(|| {
-                        err(
-                            None,
-                            format!("codegen.frames: expected frame names, found {x:?}"),
-                        )
-                    })
-                })
-                .collect::<Result<Vec<_>, _>>()?,
-        ),
-        Some(other) => {
-            return Err(err(
-                None,
-                format!("codegen.frames: expected a list of frame names, found {other:?}"),
-            ))
-        }
-    };
-    let tip = match lookup(&v, &["codegen", "kinematic_frame"])
-        .or_else(|| lookup(&v, &["calibration", "tool_frame"]))
-    {
-        None | Some(serde_yaml::Value::Null) => None,
-        Some(serde_yaml::Value::String(s)) => Some(s.clone()),
-        Some(other) => {
-            return Err(err(
-                None,
-                format!("codegen.kinematic_frame: expected a frame name, found {other:?}"),
-            ))
-        }
-    };
-    Ok(ProjectView {
-        extras,
-        frames,
-        tip,
-    })
-}
-
-/// `v[path[0]][path[1]]...`, where FIGAROH's files may wrap a level in a list of maps
-/// (`problem_params: [ {has_friction: True, ...} ]`): a list is searched map by map.
-fn lookup<'a>(v: &'a serde_yaml::Value, path: &[&str]) -> Option<&'a serde_yaml::Value> {
-    let mut cur = v;
-    for key in path {
-        cur = match cur {
-            serde_yaml::Value::Sequence(items) => items.iter().find_map(|m| m.get(*key))?,
-            other => other.get(*key)?,
-        };
-    }
-    Some(cur)
-}
-
 /// What the compiler reads from a project file.
 struct ProjectView {
     extras: Extras,
     frames: Option<Vec<String>>,
     tip: Option<String>,
+}
+
+impl ProjectView {
+    /// FIGAROH's `identification.problem_params` (with FIGAROH's defaults, read by
+    /// [`crate::project`] as for `figaroh identify`), `codegen.frames`, and the
+    /// kinematic frame (`codegen.kinematic_frame`, else `calibration.tool_frame`).
+    fn of(project: &Project) -> Self {
+        let f = &project.file;
+        // The same columns as `figaroh identify` builds from these flags, except the
+        // coupled motors of `has_coupled_wrist`: they need the transmission
+        // (`identification.transmission`), which only the runtime reads. Static
+        // (gravity-only): `is_static_regressor` without `is_inertia_regressor`.
+        let extras = f
+            .identification
+            .as_ref()
+            .and_then(|id| id.problem_params.first())
+            .map_or(Extras::default(), |pp| {
+                Extras::from_problem(
+                    pp.has_friction,
+                    pp.has_actuator_inertia,
+                    pp.has_joint_offset,
+                    pp.is_static_regressor && !pp.is_inertia_regressor,
+                )
+            });
+        let codegen = f.codegen.clone().unwrap_or_default();
+        let tip = codegen
+            .kinematic_frame
+            .or_else(|| f.calibration.as_ref().map(|c| c.tool_frame.clone()));
+        ProjectView {
+            extras,
+            frames: codegen.frames,
+            tip,
+        }
+    }
 }
 
 /// A generated module.
@@ -405,19 +305,6 @@ fn identifier(s: &str) -> String {
     out
 }
 
-fn fnv1a(parts: &[&[u8]]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for p in parts {
-        for b in *p {
-            h ^= *b as u64;
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        h ^= 0xff;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
-}
-
 fn f64_array(xs: &[f64]) -> TokenStream {
     let ls = xs.iter().map(|&x| {
         if x == f64::MAX {
@@ -463,12 +350,13 @@ fn generate_module(
     max_ops: usize,
     hash: u64,
     source: &str,
-) -> Result<Generated, CodegenError> {
+) -> Result<Generated, Error> {
     let (extras, frames) = (sel.extras, sel.frames);
-    let unknown_frame = |f: &str, key: &str| CodegenError {
-        file: source.to_string(),
-        line: None,
-        message: format!("frame '{f}' (asked for in {key}) is not a link or joint of the URDF"),
+    let unknown_frame = |f: &str, key: &str| {
+        Error::new(ErrorKind::Invalid(format!(
+            "frame '{f}' (asked for in {key}) is not a link or joint of the URDF"
+        )))
+        .with_file(source)
     };
     let tip = match sel.tip {
         Some(t) => model
@@ -771,6 +659,7 @@ fn generate_module(
         f64_array(&static_nominal),
     );
     let fnames = str_array(&frame_names);
+    let fingerprint = Literal::u64_unsuffixed(model.fingerprint());
     let module_doc = format!(
         "The model of robot `{robot}`, generated from `{file_name}`: {} joints, {} bodies, {np} parameters ({} base, {} static base), {} frames.",
         model.joints.len(),
@@ -783,6 +672,10 @@ fn generate_module(
         #![doc = #module_doc]
         /// The URDF robot name.
         pub const ROBOT: &str = #robot;
+        /// The fingerprint of the model this module was traced from
+        /// (`figaroh_codegen::Model::fingerprint`): the runtime uses this module for a
+        /// robot it loads only when the fingerprints agree.
+        pub const MODEL_FINGERPRINT: u64 = #fingerprint;
         /// Configuration size.
         pub const NQ: usize = #nq_l;
         /// Velocity size (rows of the regressors).

@@ -8,11 +8,16 @@
 
 pub mod algo;
 pub mod base_params;
+#[cfg(feature = "compiler")]
 pub mod compile;
+#[cfg(feature = "compiler")]
 pub mod emit;
+pub mod error;
+#[cfg(feature = "compiler")]
 pub mod ir;
 pub mod model;
 pub mod params;
+pub mod project;
 pub mod rt;
 #[cfg(test)]
 mod rt_tests;
@@ -20,6 +25,8 @@ pub mod sampling;
 pub mod scalar;
 pub mod spatial;
 
-pub use compile::{CodegenError, Config, Generated};
-pub use model::{LoadOptions, MimicPolicy, Model, ModelError};
+#[cfg(feature = "compiler")]
+pub use compile::{Config, Generated};
+pub use error::{Error, ErrorKind};
+pub use model::{LoadOptions, MimicPolicy, Model, ModelErrorKind};
 pub use scalar::Scalar;

@@ -440,8 +440,31 @@ pub fn regressor_entries_into<S: Scalar>(
 ) {
     assert_eq!(out.len(), entries.len(), "entries buffer size");
     joint_torque_regressor_into(model, &mut rws.ws, q, v, a, gravity, &mut rws.std);
+    entries_from_standard(model, layout, &rws.std, v, a, entries, out);
+}
+
+/// Selected entries of the regressor of `layout`, as [`regressor_entries_into`], from
+/// the standard joint-torque regressor `std` already computed at `(q, v, a)` (row-major,
+/// `model.nv x 10 n_bodies`, Pinocchio order per body), whoever computed it: the `f64`
+/// path or code generated for the robot. `v` and `a` (length `model.nv`) give the extra
+/// columns (friction, rotor inertia, coupled motors).
+pub fn entries_from_standard<S: Scalar>(
+    model: &Model,
+    layout: &ParamLayout,
+    std: &[S],
+    v: &[S],
+    a: &[S],
+    entries: &[(usize, usize)],
+    out: &mut [S],
+) {
+    assert_eq!(out.len(), entries.len(), "entries buffer size");
+    assert_eq!(
+        std.len(),
+        model.nv * 10 * model.n_bodies(),
+        "standard regressor size"
+    );
     for (o, &(r, c)) in out.iter_mut().zip(entries) {
-        *o = entry(model, layout, &rws.std, r, layout.columns[c], v, a);
+        *o = entry(model, layout, std, r, layout.columns[c], v, a);
     }
 }
 

@@ -39,8 +39,10 @@ fn bad_keys_and_frames_are_named() {
         .generate()
         .unwrap_err()
         .to_string();
+    // The one reader of project files (`figaroh_codegen::project`) names the file,
+    // the line, the key and the expected type.
     assert!(
-        e.contains("p.yaml") && e.contains("has_friction: expected true or false"),
+        e.contains("p.yaml:3:") && e.contains("has_friction") && e.contains("expected a boolean"),
         "{e}"
     );
     std::fs::write(&p, "codegen:\n  frames: [tool0, no_such_link]\n").unwrap();
@@ -58,7 +60,7 @@ fn bad_keys_and_frames_are_named() {
         .generate()
         .unwrap_err()
         .to_string();
-    assert!(e.contains("not valid YAML") && !e.contains('\n'), "{e}");
+    assert!(e.contains("p.yaml:") && !e.contains('\n'), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -7,14 +7,18 @@
 
 pub mod calibration;
 pub mod commands;
+pub mod compiled;
 pub mod csv;
 pub mod error;
 pub mod identification;
 pub mod model;
 pub mod output;
 pub mod physical;
+#[cfg(feature = "plots")]
+mod plot_font;
+pub mod progress;
 pub mod signal;
 pub mod solve;
 pub mod states;
 
-pub use error::Error;
+pub use error::{Error, ErrorKind};

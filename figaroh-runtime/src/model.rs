@@ -163,14 +163,7 @@ macro_rules! generated_model {
                 $($m)::+::BASE_COLUMNS.to_vec()
             }
             fn regressor(&mut self, q: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
-                use $($m)::+ as g;
-                let (rows, _) = out.as_chunks_mut::<{ g::N_PARAMS }>();
-                g::regressor(
-                    q.try_into().expect("q has NQ values"),
-                    v.try_into().expect("v has NV values"),
-                    a.try_into().expect("a has NV values"),
-                    rows.try_into().expect("out has NV * N_PARAMS values"),
-                );
+                ($crate::compiled_model!($($m)::+).regressor)(q, v, a, out)
             }
             fn base_regressor(&mut self, q: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
                 use $($m)::+ as g;

@@ -5,6 +5,10 @@
 //!The model of robot `2dof_planar`, generated from `double_pendulum.urdf`: 2 joints, 2 bodies, 20 parameters (6 base, 4 static base), 3 frames.
 /// The URDF robot name.
 pub const ROBOT: &str = "2dof_planar";
+/// The fingerprint of the model this module was traced from
+/// (`figaroh_codegen::Model::fingerprint`): the runtime uses this module for a
+/// robot it loads only when the fingerprints agree.
+pub const MODEL_FINGERPRINT: u64 = 15820302937319325634;
 /// Configuration size.
 pub const NQ: usize = 2;
 /// Velocity size (rows of the regressors).

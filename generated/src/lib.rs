@@ -5,15 +5,21 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+#[cfg(feature = "double_pendulum")]
 #[rustfmt::skip]
 pub mod double_pendulum;
+#[cfg(feature = "ur10")]
 #[rustfmt::skip]
 pub mod ur10;
+#[cfg(feature = "staubli_tx40")]
 #[rustfmt::skip]
 pub mod staubli_tx40;
+#[cfg(feature = "panda")]
 #[rustfmt::skip]
 pub mod panda;
+#[cfg(feature = "tiago")]
 #[rustfmt::skip]
 pub mod tiago;
+#[cfg(feature = "talos_full_v2")]
 #[rustfmt::skip]
 pub mod talos_full_v2;

@@ -5,6 +5,10 @@
 //!The model of robot `panda`, generated from `panda.urdf`: 9 joints, 9 bodies, 90 parameters (51 base, 14 static base), 13 frames.
 /// The URDF robot name.
 pub const ROBOT: &str = "panda";
+/// The fingerprint of the model this module was traced from
+/// (`figaroh_codegen::Model::fingerprint`): the runtime uses this module for a
+/// robot it loads only when the fingerprints agree.
+pub const MODEL_FINGERPRINT: u64 = 14127486210951139716;
 /// Configuration size.
 pub const NQ: usize = 9;
 /// Velocity size (rows of the regressors).

@@ -5,6 +5,10 @@
 //!The model of robot `talos`, generated from `talos_full_v2.urdf`: 45 joints, 45 bodies, 450 parameters (318 base, 92 static base), 60 frames.
 /// The URDF robot name.
 pub const ROBOT: &str = "talos";
+/// The fingerprint of the model this module was traced from
+/// (`figaroh_codegen::Model::fingerprint`): the runtime uses this module for a
+/// robot it loads only when the fingerprints agree.
+pub const MODEL_FINGERPRINT: u64 = 6072189815072380879;
 /// Configuration size.
 pub const NQ: usize = 51;
 /// Velocity size (rows of the regressors).

@@ -5,6 +5,10 @@
 //!The model of robot `tiago`, generated from `tiago_no_hand.urdf`: 12 joints, 12 bodies, 120 parameters (58 base, 19 static base), 38 frames.
 /// The URDF robot name.
 pub const ROBOT: &str = "tiago";
+/// The fingerprint of the model this module was traced from
+/// (`figaroh_codegen::Model::fingerprint`): the runtime uses this module for a
+/// robot it loads only when the fingerprints agree.
+pub const MODEL_FINGERPRINT: u64 = 3021121667777182201;
 /// Configuration size.
 pub const NQ: usize = 14;
 /// Velocity size (rows of the regressors).

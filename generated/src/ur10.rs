@@ -5,6 +5,10 @@
 //!The model of robot `ur10`, generated from `ur10_robot.urdf`: 6 joints, 6 bodies, 60 parameters (36 base, 10 static base), 11 frames.
 /// The URDF robot name.
 pub const ROBOT: &str = "ur10";
+/// The fingerprint of the model this module was traced from
+/// (`figaroh_codegen::Model::fingerprint`): the runtime uses this module for a
+/// robot it loads only when the fingerprints agree.
+pub const MODEL_FINGERPRINT: u64 = 5480482836696181236;
 /// Configuration size.
 pub const NQ: usize = 6;
 /// Velocity size (rows of the regressors).

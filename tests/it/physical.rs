@@ -225,7 +225,7 @@ fn known_truth(sim: &Sim, n: usize, noise: &[f64], opts: PhysicalOptions) -> Out
             sol.status,
             PhysicalStatus::Solved | PhysicalStatus::AlmostSolved
         ),
-        "{}",
+        "{:?}",
         sol.solver_status
     );
 
@@ -803,7 +803,12 @@ fn bad_options_and_infeasible_constraints() {
         ..s.opts.clone()
     })
     .unwrap();
-    assert_eq!(o.status, PhysicalStatus::Infeasible, "{}", o.solver_status);
+    assert_eq!(
+        o.status,
+        PhysicalStatus::Infeasible,
+        "{:?}",
+        o.solver_status
+    );
 }
 
 /// The identified URDF: every identified body written into the text, reloaded with

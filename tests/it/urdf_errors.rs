@@ -12,7 +12,8 @@ fn load_err(text: &str) -> (String, ModelErrorKind) {
     let msg = e.to_string();
     assert!(!msg.contains('\n'), "one line: {msg}");
     assert!(msg.starts_with("bad.urdf:"), "names the file: {msg}");
-    (msg, e.kind)
+    let kind = e.model_kind().expect("a URDF error").clone();
+    (msg, kind)
 }
 
 #[test]
@@ -60,7 +61,10 @@ fn a_mimic_joint_is_rejected_unless_asked() {
     let path = fixture_dir().join("urdf/panda.urdf");
     let e = Model::from_urdf_file(&path, &LoadOptions::default()).unwrap_err();
     let msg = e.to_string();
-    assert!(matches!(e.kind, ModelErrorKind::Mimic { .. }), "{msg}");
+    assert!(
+        matches!(e.model_kind(), Some(ModelErrorKind::Mimic { .. })),
+        "{msg}"
+    );
     assert!(
         msg.contains("joint 'panda_finger_joint2' mimics 'panda_finger_joint1'"),
         "{msg}"
@@ -167,7 +171,10 @@ fn non_physical_inertias_warn_or_fail_when_strict() {
     };
     let e = Model::from_urdf_str(&t, "x.urdf", &strict).unwrap_err();
     assert!(
-        matches!(e.kind, ModelErrorKind::NonPhysicalInertia { .. }),
+        matches!(
+            e.model_kind(),
+            Some(ModelErrorKind::NonPhysicalInertia { .. })
+        ),
         "{e}"
     );
 }

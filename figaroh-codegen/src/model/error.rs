@@ -1,18 +1,7 @@
-//! Why a URDF could not become a [`Model`](super::Model).
+//! Why a URDF could not become a [`Model`](super::Model): the kind of a
+//! [`crate::Error`] (file and line are the error's).
 
 use std::fmt;
-
-/// A URDF that could not be loaded: the file, the line when it is known, and what was
-/// wrong. Displayed on one line: `robot.urdf:64: link 'shoulder_link': negative mass ...`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ModelError {
-    /// The file (or the name given to a string source).
-    pub file: String,
-    /// 1-based line of the offending element, when known.
-    pub line: Option<u32>,
-    /// What was wrong.
-    pub kind: ModelErrorKind,
-}
 
 /// What was wrong with a URDF.
 #[derive(Debug, Clone, PartialEq)]
@@ -140,14 +129,3 @@ impl fmt::Display for ModelErrorKind {
         }
     }
 }
-
-impl fmt::Display for ModelError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(l) => write!(f, "{}:{}: {}", self.file, l, self.kind),
-            None => write!(f, "{}: {}", self.file, self.kind),
-        }
-    }
-}
-
-impl std::error::Error for ModelError {}

@@ -16,7 +16,7 @@ mod inertia;
 mod joint;
 pub mod urdf;
 
-pub use error::{ModelError, ModelErrorKind};
+pub use error::ModelErrorKind;
 pub use inertia::{Inertia, StdParams};
 pub use joint::{project, Axis, JointKind};
 pub use urdf::{LoadOptions, MimicPolicy};
@@ -162,6 +162,19 @@ impl Model {
         s
     }
 
+    /// A 64-bit fingerprint of everything the algorithms read (names, joint kinds,
+    /// axes, placements, bodies, frames, sizes; not the warnings): two models with the
+    /// same fingerprint give the same results. A generated module carries the
+    /// fingerprint of the model it was traced from (`MODEL_FINGERPRINT`), so that the
+    /// runtime can tell which generated code computes a model it loaded.
+    pub fn fingerprint(&self) -> u64 {
+        let text = format!(
+            "{:?}|{:?}|{:?}|{}|{}",
+            self.name, self.joints, self.frames, self.nq, self.nv
+        );
+        fnv1a(&[text.as_bytes()])
+    }
+
     /// The configuration at rest: zero angles, identity quaternion, `[1, 0]` for
     /// continuous joints.
     pub fn neutral(&self) -> Vec<f64> {
@@ -175,4 +188,18 @@ impl Model {
         }
         q
     }
+}
+
+/// FNV-1a (64 bits) over `parts`, each followed by a separator byte.
+pub(crate) fn fnv1a(parts: &[&[u8]]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for p in parts {
+        for b in *p {
+            h ^= *b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        h ^= 0xff;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
 }

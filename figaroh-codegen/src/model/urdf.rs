@@ -18,10 +18,9 @@
 //! | `<visual>`, `<collision>`, `<gazebo>`, `<transmission>`, `<material>`, `<calibration>`, `<safety_controller>` | ignored (visuals, collisions and top-level blocks other than links and joints are not even parsed: a texture or mesh urdf-rs would refuse does not stop the load) |
 //! | a child element given twice (`<origin>`, `<axis>`, `<mass>`, ...), a required one missing (`<parent>`, `<mass>`, `<inertia>`), a number or vector that does not parse | error with the line and the element |
 
-use super::{
-    Axis, Frame, FrameKind, Inertia, Joint, JointKind, Limits, Model, ModelError, ModelErrorKind,
-};
+use super::{Axis, Frame, FrameKind, Inertia, Joint, JointKind, Limits, Model, ModelErrorKind};
 use crate::spatial::{rpy_to_matrix, Mat3, Se3, Vec3};
+use crate::Error;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
@@ -51,19 +50,16 @@ const KNOWN_JOINT_TYPES: [&str; 4] = ["revolute", "continuous", "prismatic", "fi
 
 impl Model {
     /// Reads a URDF file.
-    pub fn from_urdf_file(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Model, ModelError> {
+    pub fn from_urdf_file(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Model, Error> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError {
-            file: file.clone(),
-            line: None,
-            kind: ModelErrorKind::Io(e.to_string()),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::model(file.clone(), None, ModelErrorKind::Io(e.to_string())))?;
         Model::from_urdf_str(&text, &file, opts)
     }
 
     /// Reads a URDF held in a string; `file` names it in errors.
-    pub fn from_urdf_str(text: &str, file: &str, opts: &LoadOptions) -> Result<Model, ModelError> {
+    pub fn from_urdf_str(text: &str, file: &str, opts: &LoadOptions) -> Result<Model, Error> {
         Loader::new(text, file, opts)?.load()
     }
 }
@@ -219,12 +215,8 @@ fn check_elements(
 }
 
 impl<'a> Loader<'a> {
-    fn new(text: &'a str, file: &'a str, opts: &'a LoadOptions) -> Result<Self, ModelError> {
-        let err = |line, kind| ModelError {
-            file: file.to_string(),
-            line,
-            kind,
-        };
+    fn new(text: &'a str, file: &'a str, opts: &'a LoadOptions) -> Result<Self, Error> {
+        let err = |line, kind| Error::model(file, line, kind);
         let doc = roxmltree::Document::parse(text).map_err(|e| {
             let pos = e.pos();
             err(Some(pos.row), ModelErrorKind::Xml(e.to_string()))
@@ -309,30 +301,18 @@ impl<'a> Loader<'a> {
         })
     }
 
-    fn link_err(&self, link: &str, kind: ModelErrorKind) -> ModelError {
-        ModelError {
-            file: self.file.to_string(),
-            line: self.link_lines.get(link).copied(),
-            kind,
-        }
+    fn link_err(&self, link: &str, kind: ModelErrorKind) -> Error {
+        Error::model(self.file, self.link_lines.get(link).copied(), kind)
     }
 
-    fn joint_err(&self, joint: &str, kind: ModelErrorKind) -> ModelError {
-        ModelError {
-            file: self.file.to_string(),
-            line: self.joint_lines.get(joint).copied(),
-            kind,
-        }
+    fn joint_err(&self, joint: &str, kind: ModelErrorKind) -> Error {
+        Error::model(self.file, self.joint_lines.get(joint).copied(), kind)
     }
 
-    fn load(self) -> Result<Model, ModelError> {
+    fn load(self) -> Result<Model, Error> {
         let robot = &self.robot;
         if robot.links.is_empty() {
-            return Err(ModelError {
-                file: self.file.to_string(),
-                line: None,
-                kind: ModelErrorKind::NoLinks,
-            });
+            return Err(Error::model(self.file, None, ModelErrorKind::NoLinks));
         }
         let link_index: HashMap<&str, usize> = robot
             .links
@@ -451,7 +431,7 @@ impl<'a> Loader<'a> {
         parent: Option<usize>,
         placement: Se3<f64>,
         children: &[BTreeMap<&str, (usize, usize)>],
-    ) -> Result<(), ModelError> {
+    ) -> Result<(), Error> {
         let robot = &self.robot;
         let l = &robot.links[link];
         b.visited[link] = true;
@@ -556,7 +536,7 @@ impl<'a> Loader<'a> {
         Ok(())
     }
 
-    fn pose(&self, p: &urdf_rs::Pose, place: impl Fn() -> String) -> Result<Se3<f64>, ModelError> {
+    fn pose(&self, p: &urdf_rs::Pose, place: impl Fn() -> String) -> Result<Se3<f64>, Error> {
         if p.xyz.0.iter().chain(p.rpy.0.iter()).any(|x| !x.is_finite()) {
             let place = place();
             let name = place.split('\'').nth(1).unwrap_or("").to_string();
@@ -573,7 +553,7 @@ impl<'a> Loader<'a> {
     }
 
     /// The inertia of a link in its own frame, and a warning if it is not physical.
-    fn link_inertia(&self, l: &urdf_rs::Link) -> Result<(Inertia, Option<String>), ModelError> {
+    fn link_inertia(&self, l: &urdf_rs::Link) -> Result<(Inertia, Option<String>), Error> {
         if !self.has_inertial.get(&l.name).copied().unwrap_or(false) {
             return Ok((Inertia::ZERO, None));
         }

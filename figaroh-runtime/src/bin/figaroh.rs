@@ -2,10 +2,10 @@
 
 use clap::{Parser, Subcommand};
 use figaroh_runtime::calibration::Overrides;
-use figaroh_runtime::commands::calibrate::{calibrate_command, parse_solver};
+use figaroh_runtime::commands::calibrate::{calibrate_command_with, parse_solver};
 use figaroh_runtime::commands::identify::identify_command_with;
 use figaroh_runtime::commands::{inspect::inspect_report, load_model, regressor::regressor_report};
-use figaroh_runtime::identification::Progress;
+use figaroh_runtime::progress::Progress;
 use figaroh_runtime::{output::write_new, Error};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -149,7 +149,10 @@ fn run(cli: Cli) -> Result<(), Error> {
                 holdout_every,
                 solver,
             };
-            let out = calibrate_command(&project, urdf.as_deref(), &output, force, &o)?;
+            let bar = BarProgress::new();
+            let out = calibrate_command_with(&project, urdf.as_deref(), &output, force, &o, &bar);
+            bar.finish();
+            let out = out?;
             print!("{}", out.result.text_report());
             println!(
                 "wrote {}",

@@ -7,109 +7,11 @@
 //! commands); `calibrate` does not read them.
 
 use crate::Error;
-use serde::Deserialize;
+pub use figaroh_codegen::project::calibration::{
+    CalibLevel, MarkerConfig, MeasurementKind, SolverKind,
+};
+use figaroh_codegen::project::Project;
 use std::path::{Path, PathBuf};
-
-/// The whole project file.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ProjectFile {
-    robot: Option<RobotSection>,
-    calibration: Option<CalibrationSection>,
-    /// FIGAROH's identification settings: accepted, not used here.
-    #[allow(dead_code)]
-    identification: Option<serde_yaml::Value>,
-    /// The compiler's settings (`figaroh-codegen --config`): accepted, not used here.
-    #[allow(dead_code)]
-    codegen: Option<serde_yaml::Value>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RobotSection {
-    urdf: String,
-}
-
-/// Calibration level (`calib_level`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CalibLevel {
-    /// One encoder offset per joint of the chain (about / along its axis).
-    JointOffset,
-    /// Six pose-offset parameters per joint placement.
-    FullParams,
-}
-
-/// What the measurements are.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MeasurementKind {
-    /// Marker poses (or their position / orientation rows) in an external frame:
-    /// motion capture, laser tracker, camera.
-    Pose,
-    /// Marker points in contact with one unknown plane: no external measurement,
-    /// the residual is the point's distance to the plane, whose parameters are
-    /// identified with the robot's.
-    Plane,
-}
-
-/// Which solver.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SolverKind {
-    /// Levenberg-Marquardt (MINPACK's, via the `levenberg-marquardt` crate).
-    Lm,
-    /// Iterated linearised least squares (Gauss-Newton steps).
-    Ils,
-}
-
-/// One marker (FIGAROH `markers:` item).
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MarkerConfig {
-    /// FIGAROH's reference joint; informative (the marker rides on `tool_frame`).
-    pub ref_joint: Option<String>,
-    /// `[x, y, z, phix, phiy, phiz]`: which components are measured.
-    pub measure: [bool; 6],
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CalibrationSection {
-    calib_level: CalibLevel,
-    #[serde(default)]
-    non_geom: bool,
-    #[serde(default = "universe")]
-    base_frame: String,
-    tool_frame: String,
-    markers: Vec<MarkerConfig>,
-    #[serde(default)]
-    free_flyer: bool,
-    nb_sample: Option<usize>,
-    base_pose: Option<[f64; 6]>,
-    tip_pose: Option<[f64; 6]>,
-    #[serde(default)]
-    coeff_regularize: f64,
-    outlier_eps: Option<f64>,
-    data_file: String,
-    /// FIGAROH's candidate postures for optimal-posture selection: accepted, unused.
-    #[allow(dead_code)]
-    sample_configs_file: Option<String>,
-    // --- keys of ours (all optional) ---
-    measurement: Option<MeasurementKind>,
-    solver: Option<SolverKind>,
-    max_iterations: Option<usize>,
-    outlier_rounds: Option<usize>,
-    position_std: Option<f64>,
-    orientation_std: Option<f64>,
-    holdout_every: Option<usize>,
-    validation_data_file: Option<String>,
-    identifiable_tolerance: Option<f64>,
-}
-
-fn universe() -> String {
-    "universe".into()
-}
 
 /// A parsed, checked project.
 #[derive(Clone, Debug)]
@@ -164,15 +66,6 @@ pub struct CalibrationConfig {
     pub identifiable_tolerance: f64,
 }
 
-fn resolve(base: &Path, p: &str) -> PathBuf {
-    let p = Path::new(p);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        base.join(p)
-    }
-}
-
 fn none_str(s: Option<String>) -> Option<String> {
     s.filter(|s| !s.is_empty() && s != "None" && s != "null")
 }
@@ -181,21 +74,25 @@ impl CalibrationConfig {
     /// Reads and checks `path`. `urdf_override` replaces `robot.urdf` (needed for
     /// FIGAROH files, which do not name the URDF).
     pub fn load(path: &Path, urdf_override: Option<&Path>) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::in_file(path, format!("cannot read: {e}")))?;
-        Self::parse(&text, path, urdf_override)
+        Self::from_project(&Project::read(path)?, urdf_override)
     }
 
     /// Parses project text `text` as if read from `path`.
     pub fn parse(text: &str, path: &Path, urdf_override: Option<&Path>) -> Result<Self, Error> {
-        let file: ProjectFile = serde_yaml::from_str(text).map_err(|e| Error::yaml(path, &e))?;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        let c = file
+        Self::from_project(&Project::parse(path, text.to_string())?, urdf_override)
+    }
+
+    /// Checks the `calibration:` section of `project`.
+    pub fn from_project(project: &Project, urdf_override: Option<&Path>) -> Result<Self, Error> {
+        let path = project.path.as_path();
+        let c = project
+            .file
             .calibration
+            .as_ref()
             .ok_or_else(|| Error::in_file(path, "no `calibration:` section"))?;
-        let urdf = match (urdf_override, &file.robot) {
+        let urdf = match (urdf_override, &project.file.robot) {
             (Some(u), _) => u.to_path_buf(),
-            (None, Some(r)) => resolve(dir, &r.urdf),
+            (None, Some(r)) => project.resolve(&r.urdf),
             (None, None) => {
                 return Err(Error::in_file(
                     path,
@@ -264,16 +161,16 @@ impl CalibrationConfig {
             path: path.to_path_buf(),
             urdf,
             level: c.calib_level,
-            base_frame: c.base_frame,
-            tool_frame: c.tool_frame,
-            markers: c.markers,
+            base_frame: c.base_frame.clone(),
+            tool_frame: c.tool_frame.clone(),
+            markers: c.markers.clone(),
             free_flyer: c.free_flyer,
             nb_sample: c.nb_sample,
             base_pose: c.base_pose.unwrap_or([0.0; 6]),
             tip_pose: c.tip_pose.unwrap_or([0.0; 6]),
             coeff_regularize: c.coeff_regularize,
             outlier_eps: c.outlier_eps,
-            data_file: resolve(dir, &c.data_file),
+            data_file: project.resolve(&c.data_file),
             measurement,
             solver: c.solver.unwrap_or(SolverKind::Lm),
             max_iterations: c.max_iterations.unwrap_or(100),
@@ -283,7 +180,8 @@ impl CalibrationConfig {
             // against 1 mm gives the same relative weight.
             orientation_std: pos("orientation_std", c.orientation_std, 2e-3)?,
             holdout_every: c.holdout_every.unwrap_or(0),
-            validation_data_file: none_str(c.validation_data_file).map(|f| resolve(dir, &f)),
+            validation_data_file: none_str(c.validation_data_file.clone())
+                .map(|f| project.resolve(&f)),
             identifiable_tolerance: pos("identifiable_tolerance", c.identifiable_tolerance, 1e-4)?,
         })
     }

@@ -16,7 +16,24 @@ pub mod identify;
 pub mod init;
 pub mod lie;
 pub mod model;
+#[cfg(feature = "plots")]
 pub mod plots;
+/// Plots are not built (the `plots` feature is off): none is listed or written.
+#[cfg(not(feature = "plots"))]
+pub mod plots {
+    use super::config::CalibrationConfig;
+    use super::results::CalibrationResult;
+    use crate::Error;
+    use std::path::{Path, PathBuf};
+    /// No plot stems.
+    pub fn plot_stems(_: &CalibrationConfig) -> Vec<&'static str> {
+        Vec::new()
+    }
+    /// Writes nothing.
+    pub fn write_plots(_: &CalibrationResult, _: &Path) -> Result<Vec<PathBuf>, Error> {
+        Ok(Vec::new())
+    }
+}
 pub mod results;
 pub mod solve;
 
@@ -42,7 +59,10 @@ pub struct Overrides {
 }
 
 /// Runs the whole calibration of `cfg` (nothing written: see [`export`]).
-pub fn calibrate(cfg: &CalibrationConfig) -> Result<CalibrationResult, Error> {
+pub fn calibrate(
+    cfg: &CalibrationConfig,
+    progress: &dyn crate::progress::Progress,
+) -> Result<CalibrationResult, Error> {
     let model = load_model(cfg)?;
     let mut cm = CalibModel::new(model, cfg)?;
     // Plane contacts have no measured columns: one all-NaN measurement per marker.
@@ -115,8 +135,7 @@ pub fn calibrate(cfg: &CalibrationConfig) -> Result<CalibrationResult, Error> {
         0,
     );
 
-    let pb = indicatif::ProgressBar::new_spinner();
-    pb.set_message(format!("fitting {} parameters", selected.len()));
+    progress.step(&format!("fitting {} parameters", selected.len()), None);
     let fit = solve::fit(
         &mut cm,
         &train,
@@ -128,7 +147,6 @@ pub fn calibrate(cfg: &CalibrationConfig) -> Result<CalibrationResult, Error> {
         cfg.outlier_eps,
         cfg.outlier_rounds,
     );
-    pb.finish_and_clear();
 
     let before_train = cm.evaluate(&nominal.theta, &train, false);
     let after_train = cm.evaluate(&fit.theta, &train, false);

@@ -122,6 +122,7 @@ pub fn plot_stems(cfg: &CalibrationConfig) -> Vec<&'static str> {
 
 /// Writes the residual plots into `dir`; returns the files written.
 pub fn write_plots(r: &CalibrationResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    crate::plot_font::register();
     let held = if r.heldout.is_empty() {
         ""
     } else {

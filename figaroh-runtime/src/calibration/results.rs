@@ -149,7 +149,7 @@ impl CalibrationResult {
         let orient = self.config.measures_orientation()
             && self.config.measurement == super::config::MeasurementKind::Pose;
         let mut s = json!({
-            "status": self.fit.status,
+            "status": self.fit.status.as_str(),
             "solver_message": self.fit.message,
             "solver": format!("{:?}", self.config.solver).to_lowercase(),
             "iterations": self.fit.iterations,

@@ -14,15 +14,45 @@ use super::config::SolverKind;
 use super::data::Posture;
 use super::model::{CalibModel, Group};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
-use nalgebra::{DMatrix, DVector};
-use nalgebra034 as na34;
+use nalgebra::{DMatrix, DVector, Dyn, VecStorage, U1};
 use std::cell::RefCell;
+
+/// How a calibration solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum FitStatus {
+    /// The solver's convergence test passed (LM: MINPACK's `ftol`/`xtol`/`gtol`, or
+    /// zero residuals; ILS: step or relative cost change below tolerance).
+    Converged,
+    /// The iteration cap (`max_iterations`) was reached first.
+    MaxIterations,
+    /// The solver could not go on (non-finite residuals, a failed SVD, a degenerate
+    /// problem): the parameters are not a solution.
+    Failed,
+}
+
+impl FitStatus {
+    /// The word used in `summary.json` and the report.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FitStatus::Converged => "converged",
+            FitStatus::MaxIterations => "max_iterations",
+            FitStatus::Failed => "failed",
+        }
+    }
+}
+
+impl std::fmt::Display for FitStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
 
 /// How a fit ended.
 #[derive(Clone, Debug)]
 pub struct FitReport {
-    /// `converged`, `max_iterations` or `failed`.
-    pub status: String,
+    /// How the (last) solve ended.
+    pub status: FitStatus,
     /// The solver's own words.
     pub message: String,
     /// Jacobian evaluations (LM) / linearisations (ILS), over all outlier rounds.
@@ -104,12 +134,12 @@ impl Problem<'_> {
     }
 }
 
-impl LeastSquaresProblem<f64, na34::Dyn, na34::Dyn> for Problem<'_> {
-    type ResidualStorage = na34::VecStorage<f64, na34::Dyn, na34::U1>;
-    type JacobianStorage = na34::VecStorage<f64, na34::Dyn, na34::Dyn>;
-    type ParameterStorage = na34::VecStorage<f64, na34::Dyn, na34::U1>;
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
+    type ResidualStorage = VecStorage<f64, Dyn, U1>;
+    type JacobianStorage = VecStorage<f64, Dyn, Dyn>;
+    type ParameterStorage = VecStorage<f64, Dyn, U1>;
 
-    fn set_params(&mut self, x: &na34::DVector<f64>) {
+    fn set_params(&mut self, x: &DVector<f64>) {
         let xs: Vec<f64> = x.iter().copied().collect();
         *self.evals.borrow_mut() += 1;
         let (r, _) = self.eval_with(&xs, false);
@@ -119,43 +149,38 @@ impl LeastSquaresProblem<f64, na34::Dyn, na34::Dyn> for Problem<'_> {
         *self.cache.borrow_mut() = Some((r, None));
     }
 
-    fn params(&self) -> na34::DVector<f64> {
-        na34::DVector::from_vec(self.x0())
+    fn params(&self) -> DVector<f64> {
+        DVector::from_vec(self.x0())
     }
 
-    fn residuals(&self) -> Option<na34::DVector<f64>> {
+    fn residuals(&self) -> Option<DVector<f64>> {
         let c = self.cache.borrow();
         let (r, _) = c.as_ref()?;
         r.iter()
             .all(|x| x.is_finite())
-            .then(|| na34::DVector::from_vec(r.clone()))
+            .then(|| DVector::from_vec(r.clone()))
     }
 
-    fn jacobian(&self) -> Option<na34::DMatrix<f64>> {
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
         *self.jacs.borrow_mut() += 1;
         let mut c = self.cache.borrow_mut();
         let (_, j) = c.as_mut()?;
         if j.is_none() {
             *j = self.eval_with(&self.x0(), true).1;
         }
-        let j = j.as_ref().expect("just computed");
-        Some(na34::DMatrix::from_column_slice(
-            j.nrows(),
-            j.ncols(),
-            j.as_slice(),
-        ))
+        j.clone()
     }
 }
 
-fn termination_words(t: &TerminationReason) -> (String, String) {
+fn termination_words(t: &TerminationReason) -> (FitStatus, String) {
     let status = match t {
         TerminationReason::ResidualsZero
         | TerminationReason::Orthogonal
-        | TerminationReason::Converged { .. } => "converged",
-        TerminationReason::LostPatience => "max_iterations",
-        _ => "failed",
+        | TerminationReason::Converged { .. } => FitStatus::Converged,
+        TerminationReason::LostPatience => FitStatus::MaxIterations,
+        _ => FitStatus::Failed,
     };
-    (status.into(), format!("{t:?}"))
+    (status, format!("{t:?}"))
 }
 
 /// One fit of the `selected` parameters of `theta` on `postures`.
@@ -168,7 +193,7 @@ fn fit_once(
     coeff_regularize: f64,
     solver: SolverKind,
     max_iterations: usize,
-) -> (Vec<f64>, String, String, usize, usize) {
+) -> (Vec<f64>, FitStatus, String, usize, usize) {
     let reg: Vec<bool> = selected
         .iter()
         .map(|&i| coeff_regularize > 0.0 && matches!(cm.params[i].group, Group::Joint(_)))
@@ -205,14 +230,14 @@ fn fit_once(
             let mut x = prob.x0();
             let (mut r, mut j) = prob.eval(&x);
             let mut cost = r.iter().map(|v| v * v).sum::<f64>();
-            let mut status = "max_iterations".to_string();
+            let mut status = FitStatus::MaxIterations;
             let mut msg = format!("{max_iterations} linearisations without convergence");
             let mut its = 0;
             for _ in 0..max_iterations {
                 its += 1;
                 let rv = DVector::from_vec(r.clone());
                 let Ok(step) = j.clone().svd(true, true).solve(&rv, 1e-12) else {
-                    status = "failed".into();
+                    status = FitStatus::Failed;
                     msg = "SVD failed".into();
                     break;
                 };
@@ -220,7 +245,7 @@ fn fit_once(
                 let (rn, jn) = prob.eval(&xn);
                 let cn = rn.iter().map(|v| v * v).sum::<f64>();
                 if !cn.is_finite() {
-                    status = "failed".into();
+                    status = FitStatus::Failed;
                     msg = "non-finite residuals".into();
                     break;
                 }
@@ -232,7 +257,7 @@ fn fit_once(
                 j = jn;
                 cost = cn;
                 if snorm <= 1e-10 * (xnorm + 1e-10) || dcost <= 1e-12 {
-                    status = "converged".into();
+                    status = FitStatus::Converged;
                     msg = format!(
                         "step {snorm:.1e} / relative cost change {dcost:.1e} below tolerance"
                     );
@@ -289,7 +314,7 @@ pub fn fit(
         iterations += its;
         evaluations += ev;
         let Some(eps) = outlier_eps else { break };
-        if round >= outlier_rounds || status == "failed" {
+        if round >= outlier_rounds || status == FitStatus::Failed {
             break;
         }
         let evn = cm.evaluate(&theta, postures, false);

@@ -6,6 +6,7 @@ use crate::calibration::config::{CalibrationConfig, SolverKind};
 use crate::calibration::results::CalibrationResult;
 use crate::calibration::{calibrate, plots, Overrides};
 use crate::output::{refuse_existing, write_new};
+use crate::progress::Progress;
 use crate::Error;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -49,6 +50,18 @@ pub fn calibrate_command(
     force: bool,
     overrides: &Overrides,
 ) -> Result<CalibrateOutcome, Error> {
+    calibrate_command_with(project, urdf, out_dir, force, overrides, &())
+}
+
+/// [`calibrate_command`], reporting progress to `progress`.
+pub fn calibrate_command_with(
+    project: &Path,
+    urdf: Option<&Path>,
+    out_dir: &Path,
+    force: bool,
+    overrides: &Overrides,
+    progress: &dyn Progress,
+) -> Result<CalibrateOutcome, Error> {
     let t0 = Instant::now();
     let mut cfg = CalibrationConfig::load(project, urdf)?;
     if let Some(k) = overrides.holdout_every {
@@ -60,7 +73,7 @@ pub fn calibrate_command(
     // Nothing is written if any output would replace a file (unless `force`).
     let names = output_files(&cfg);
     refuse_existing(out_dir, &names, force)?;
-    let result = calibrate(&cfg)?;
+    let result = calibrate(&cfg, progress)?;
     let urdf_text = result.calibrated_urdf()?;
     let check = result.check_calibrated_urdf(&urdf_text)?;
     let mut files = Vec::new();

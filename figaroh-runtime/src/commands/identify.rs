@@ -48,13 +48,7 @@ pub fn identify_command(
 
 /// Parses a `--solver` value of `figaroh identify`.
 pub fn parse_solver(s: &str) -> Result<SolverKind, String> {
-    match s {
-        "ols" => Ok(SolverKind::Ols),
-        "wls" => Ok(SolverKind::Wls),
-        "tls" => Ok(SolverKind::Tls),
-        "physical" => Ok(SolverKind::Physical),
-        _ => Err(format!("`{s}`: expected ols, wls, tls or physical")),
-    }
+    SolverKind::from_name(s)
 }
 
 /// [`identify_command`] with the project's solver replaced by `solver` if given

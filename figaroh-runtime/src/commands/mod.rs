@@ -20,5 +20,5 @@ pub fn load_model(urdf: &Path, free_flyer: bool, mimic_independent: bool) -> Res
         },
         strict_inertia: false,
     };
-    Ok(Model::from_urdf_file(urdf, &opts)?)
+    Model::from_urdf_file(urdf, &opts)
 }

@@ -6,291 +6,20 @@
 //! naming the URDF. The schema is documented in `docs/identification.md`.
 //!
 //! Unknown keys and wrong types are errors naming the file, the line and the key.
-//! Other sections of the file (`calibration:`, `codegen:`) are accepted and not read.
+//! The file is read by [`figaroh_codegen::project`] (its syntax, FIGAROH's defaults);
+//! this module checks the `identification:` section and resolves its paths.
 //! FIGAROH writes Python's `None` for "not given": `None`, `null` and `~` are all
 //! accepted as absent.
 
 use crate::Error;
-use serde::Deserialize;
+use figaroh_codegen::project::identification::ValidationSpec;
+pub use figaroh_codegen::project::identification::{
+    AngleUnit, DataSpec, EffortKind, EffortsSpec, PositionsSpec, Side, SolverKind, VelocitiesSpec,
+};
+pub use figaroh_codegen::project::PhysicalConfig;
+use figaroh_codegen::project::Project;
 use serde_yaml::Value;
 use std::path::{Path, PathBuf};
-
-// ------------------------------------------------------------------ the file as written
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ProjectFile {
-    robot: Option<RobotSection>,
-    identification: Option<IdentificationSection>,
-    /// FIGAROH's calibration settings: accepted, not read here.
-    #[allow(dead_code)]
-    calibration: Option<Value>,
-    /// The compiler's settings (`figaroh-codegen`): accepted, not read here.
-    #[allow(dead_code)]
-    codegen: Option<Value>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RobotSection {
-    urdf: String,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct IdentificationSection {
-    robot_params: Vec<RobotParams>,
-    problem_params: Vec<ProblemParams>,
-    processing_params: Vec<ProcessingParams>,
-    #[serde(default)]
-    tls_params: Vec<TlsParams>,
-    // --- ours ---
-    data: Option<DataSpec>,
-    payload_data: Option<DataSpec>,
-    validation: Option<ValidationSpec>,
-    transmission: Option<TransmissionSpec>,
-    processing: Option<ProcessingSpec>,
-    solver: Option<SolverKind>,
-    /// The physically consistent solver's options (`solver: physical`).
-    physical: Option<crate::physical::PhysicalConfig>,
-    output: Option<String>,
-}
-
-/// FIGAROH's `robot_params` (values that may be `None` are read as YAML values and
-/// checked afterwards, so that `None` is accepted).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RobotParams {
-    q_lim_def: Option<Value>,
-    dq_lim_def: Option<Value>,
-    ddq_lim_def: Option<Value>,
-    tau_lim_def: Option<Value>,
-    fv: Option<Value>,
-    fs: Option<Value>,
-    #[serde(rename = "Ia")]
-    ia: Option<Value>,
-    offset: Option<Value>,
-    #[serde(rename = "Iam6")]
-    iam6: Option<Value>,
-    fvm6: Option<Value>,
-    fsm6: Option<Value>,
-    /// `N` in FIGAROH's older configs.
-    #[serde(alias = "N")]
-    reduction_ratio: Option<Value>,
-    ratio_essential: Option<Value>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ProblemParams {
-    #[serde(default)]
-    is_external_wrench: bool,
-    #[serde(default = "yes")]
-    is_joint_torques: bool,
-    /// FIGAROH's force/torque sensor selection (external wrenches): not used.
-    #[allow(dead_code)]
-    force_torque: Option<Value>,
-    #[serde(default)]
-    external_wrench_offsets: bool,
-    #[serde(default)]
-    has_friction: bool,
-    #[serde(default)]
-    has_joint_offset: bool,
-    #[serde(default)]
-    has_actuator_inertia: bool,
-    #[serde(default)]
-    has_coupled_wrist: bool,
-    #[serde(default = "yes")]
-    is_static_regressor: bool,
-    #[serde(default = "yes")]
-    is_inertia_regressor: bool,
-    #[serde(default)]
-    embedded_forces: bool,
-    active_joints: Option<Vec<String>>,
-}
-
-fn yes() -> bool {
-    true
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ProcessingParams {
-    cut_off_frequency_butterworth: f64,
-    ts: f64,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TlsParams {
-    mass_load: Option<Value>,
-    which_body_loaded: Option<Value>,
-    /// FIGAROH's flag for synchronised joint motion in TLS: not used.
-    #[allow(dead_code)]
-    sync_joint_motion: Option<Value>,
-}
-
-/// Where the recorded signals are (ours).
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DataSpec {
-    /// Joint or motor positions.
-    pub positions: PositionsSpec,
-    /// Measured velocities (optional: otherwise differentiated from the positions).
-    pub velocities: Option<VelocitiesSpec>,
-    /// Joint torques, motor torques or motor currents.
-    pub efforts: EffortsSpec,
-    /// Only the data rows `[first, end)` (0-based, header excluded).
-    pub rows: Option<[usize; 2]>,
-}
-
-/// Positions in a CSV file.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PositionsSpec {
-    /// CSV file (relative to the project file).
-    pub file: String,
-    /// One column name per active joint (motor), in the joints' order.
-    pub columns: Vec<String>,
-    /// `rad` (default) or `deg` (`m` for prismatic joints is `rad`'s "no conversion").
-    #[serde(default)]
-    pub unit: AngleUnit,
-    /// `joint` (default) or `motor`: motor-side positions are turned into joint
-    /// positions by the transmission (`q = K^-1 q_motor`).
-    #[serde(default)]
-    pub side: Side,
-    /// Added to the joint positions after conversion (the encoders' zero in the URDF's
-    /// convention), one per joint, in radians.
-    pub offsets: Option<Vec<f64>>,
-}
-
-/// Velocities in a CSV file.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VelocitiesSpec {
-    /// CSV file.
-    pub file: String,
-    /// One column per joint.
-    pub columns: Vec<String>,
-    /// `rad` (rad/s, default) or `deg` (deg/s).
-    #[serde(default)]
-    pub unit: AngleUnit,
-    /// `joint` (default) or `motor`.
-    #[serde(default)]
-    pub side: Side,
-}
-
-/// Efforts in a CSV file.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EffortsSpec {
-    /// CSV file.
-    pub file: String,
-    /// One column per joint (motor).
-    pub columns: Vec<String>,
-    /// What the values are (default `joint_torque`).
-    #[serde(default)]
-    pub kind: EffortKind,
-}
-
-/// Angle unit of positions (and of velocities, per second).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AngleUnit {
-    /// Radians (or metres for a prismatic joint): no conversion.
-    #[default]
-    Rad,
-    /// Degrees, converted to radians.
-    Deg,
-}
-
-/// Which side of the transmission a signal is measured on.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Side {
-    /// Joint side.
-    #[default]
-    Joint,
-    /// Motor side (through the reduction and coupling matrix `K`).
-    Motor,
-}
-
-/// What the effort columns are.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EffortKind {
-    /// Joint torques [N·m] (forces [N] for prismatic joints).
-    #[default]
-    JointTorque,
-    /// Motor torques: joint torques are `K^T tau_motor`.
-    MotorTorque,
-    /// Motor currents: joint torques are `K^T (g ∘ i)` with the drive gains `g`.
-    MotorCurrent,
-}
-
-/// Held-out data for cross-validation (ours): the last `fraction` of the record, or a
-/// second record.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ValidationSpec {
-    fraction: Option<f64>,
-    data: Option<DataSpec>,
-}
-
-/// The transmission (ours): motor positions are `q_motor = K q`, joint torques
-/// `tau = K^T tau_motor`. `K` is `diag(reduction_ratio)` plus the `coupling` entries,
-/// or the full `matrix`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TransmissionSpec {
-    matrix: Option<Vec<Vec<f64>>>,
-    #[serde(default)]
-    coupling: Vec<CouplingEntry>,
-    drive_gains: Option<Vec<f64>>,
-}
-
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CouplingEntry {
-    /// 1-based motor.
-    motor: usize,
-    /// 1-based joint.
-    joint: usize,
-    /// `K[motor][joint]`.
-    ratio: f64,
-}
-
-/// Processing choices (ours).
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ProcessingSpec {
-    filter_order: Option<usize>,
-    median_kernel: Option<usize>,
-    trim: Option<usize>,
-    decimation: Option<Value>,
-    dead_band: Option<Value>,
-    essential: Option<bool>,
-}
-
-/// Which solver gives the reported parameters.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SolverKind {
-    /// Ordinary least squares.
-    Ols,
-    /// Weighted least squares (Gautier: rows of joint `j` weighted by the inverse of
-    /// its OLS residual standard deviation).
-    #[default]
-    Wls,
-    /// Total least squares with a known payload: drive gains (one per joint) and base
-    /// parameters from the record and a second record with the payload
-    /// (`payload_data`, `tls_params`), then WLS on the gain-corrected torques.
-    Tls,
-    /// Physically consistent standard parameters (every body's pseudo-inertia PSD,
-    /// the project's `physical:` constraints) fitted to the WLS-weighted torques
-    /// ([`crate::physical`]); the base statistics are WLS's.
-    Physical,
-}
 
 // ------------------------------------------------------------------ the checked project
 
@@ -324,7 +53,7 @@ pub struct IdentificationConfig {
     /// Solver.
     pub solver: SolverKind,
     /// Options of the physically consistent solver (`identification.physical`).
-    pub physical: crate::physical::PhysicalConfig,
+    pub physical: PhysicalConfig,
     /// Known payload for TLS (`tls_params`): mass [kg] and 1-based body.
     pub payload: Option<(f64, usize)>,
     /// The record with the payload (TLS).
@@ -393,6 +122,9 @@ pub struct Processing {
     pub dead_band: Option<DeadBand>,
     /// Compute the essential parameters (default: when `ratio_essential` is given).
     pub essential: bool,
+    /// Compute the regressor with generated code when code generated for this robot
+    /// is at hand ([`crate::compiled`]; default `true`); `false`: the `f64` path.
+    pub compiled: bool,
 }
 
 /// Where the dead band comes from.
@@ -427,27 +159,22 @@ impl IdentificationConfig {
     /// given (`figaroh identify --solver`): what the chosen solver needs (TLS: the
     /// payload and its record) is checked either way.
     pub fn load_with_solver(path: &Path, solver: Option<SolverKind>) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::in_file(path, format!("cannot read: {e}")))?;
-        Self::parse(path, &text, solver)
+        Self::from_project(&Project::read(path)?, solver)
     }
 
-    /// Parses and checks `text`, the contents of `path` (relative paths in it are
-    /// resolved against `path`'s folder).
-    fn parse(path: &Path, text: &str, solver: Option<SolverKind>) -> Result<Self, Error> {
-        let file: ProjectFile = serde_yaml::from_str(text).map_err(|e| Error::yaml(path, &e))?;
-        let at = |keys: &[&str], msg: String| -> Error {
-            match locate(text, keys) {
-                Some(line) => Error::at_line(path, line, format!("{}: {msg}", keys.join("."))),
-                None => Error::in_file(path, format!("{}: {msg}", keys.join("."))),
-            }
-        };
-        let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
-        let robot = file.robot.ok_or_else(|| {
+    /// Checks the `identification:` section of `project` (relative paths in it are
+    /// resolved against the project file's folder), with `identification.solver`
+    /// replaced by `solver` if given.
+    pub fn from_project(project: &Project, solver: Option<SolverKind>) -> Result<Self, Error> {
+        let path = project.path.as_path();
+        let file = &project.file;
+        let at = |keys: &[&str], msg: String| -> Error { project.error_at(keys, msg) };
+        let robot = file.robot.as_ref().ok_or_else(|| {
             Error::in_file(path, "no `robot:` section (with `urdf:`, the robot's URDF)")
         })?;
         let id = file
             .identification
+            .as_ref()
             .ok_or_else(|| Error::in_file(path, "no `identification:` section"))?;
         let one = |n: usize, key: &str| -> Result<(), Error> {
             if n != 1 {
@@ -802,6 +529,7 @@ impl IdentificationConfig {
             decimation,
             dead_band,
             essential,
+            compiled: sp.compiled.unwrap_or(true),
         };
         let solver = solver.or(id.solver).unwrap_or_default();
         if solver == SolverKind::Tls {
@@ -828,7 +556,7 @@ impl IdentificationConfig {
         }
         Ok(IdentificationConfig {
             path: path.to_path_buf(),
-            urdf: dir.join(&robot.urdf),
+            urdf: project.resolve(&robot.urdf),
             model,
             robot: robot_values,
             ts: pr.ts,
@@ -842,7 +570,7 @@ impl IdentificationConfig {
             physical: id.physical.clone().unwrap_or_default(),
             payload,
             payload_data: id.payload_data.clone(),
-            output: id.output.as_ref().map(|o| dir.join(o)),
+            output: id.output.as_ref().map(|o| project.resolve(o)),
         })
     }
 
@@ -974,33 +702,9 @@ fn number(v: &Option<Value>) -> Result<Option<f64>, String> {
 /// A serde_yaml error as `file:line: path: message`.
 /// The 1-based line of the key path `keys` in `text` (each key searched after the
 /// previous one; `- key:` list items included), if found.
-fn locate(text: &str, keys: &[&str]) -> Option<u32> {
-    let mut start = 0usize;
-    let mut found = None;
-    let lines: Vec<&str> = text.lines().collect();
-    for key in keys {
-        let i = (start..lines.len()).find(|&i| {
-            let t = lines[i].trim_start().trim_start_matches("- ").trim_start();
-            t.strip_prefix(key)
-                .is_some_and(|rest| rest.trim_start().starts_with(':'))
-        })?;
-        found = Some(i as u32 + 1);
-        start = i + 1;
-    }
-    found
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn locate_finds_nested_keys() {
-        let t = "a:\n  b:\n    - c: 1\n      d : 2\n";
-        assert_eq!(locate(t, &["a", "b", "d"]), Some(4));
-        assert_eq!(locate(t, &["a", "b", "c"]), Some(3));
-        assert_eq!(locate(t, &["a", "x"]), None);
-    }
 
     #[test]
     fn none_and_numbers() {

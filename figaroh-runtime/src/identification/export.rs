@@ -10,7 +10,6 @@
 //! *recoverable* when it is a base parameter by itself (its own base expression has no
 //! other term).
 
-use super::config::SolverKind;
 use super::pipeline::IdentificationResult;
 use super::plots;
 use crate::solve::{Fit, Status};
@@ -217,7 +216,7 @@ fn parameters_doc(
         .collect();
     json!({
         "robot": m.model.name,
-        "solver": solver_name(r.config.solver),
+        "solver": r.config.solver.name(),
         "status": overall_status(r),
         "tls": tls_json(r),
         "base_parameters": base_rows(r),
@@ -266,16 +265,6 @@ pub fn physical_urdf(
         })
         .collect();
     crate::physical::urdf_with_bodies(&text, &path.display().to_string(), &m.model, &bodies)
-}
-
-/// `ols` / `wls` / `tls`.
-pub fn solver_name(s: SolverKind) -> &'static str {
-    match s {
-        SolverKind::Ols => "ols",
-        SolverKind::Wls => "wls",
-        SolverKind::Tls => "tls",
-        SolverKind::Physical => "physical",
-    }
 }
 
 fn validation_json(v: &Option<crate::solve::Validation>) -> Value {
@@ -355,7 +344,8 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
     json!({
         "robot": m.model.name,
         "status": overall_status(r),
-        "solver": solver_name(r.config.solver),
+        "solver": r.config.solver.name(),
+        "regressor": regressor_source(r),
         "tls": tls_json(r),
         "n_samples": r.n_samples,
         "n_decimated": r.n_decimated,
@@ -384,8 +374,17 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
         "non_physical_bodies": o.non_physical.iter().map(|(j, w)| json!({"joint": j, "reason": w})).collect::<Vec<_>>(),
         "physical": physical,
         "plots": o.plots,
+        "plots_note": (!cfg!(feature = "plots")).then_some("plots not written: figaroh-runtime was built without its `plots` feature"),
         "warnings": warnings,
     })
+}
+
+/// What computed the regressor: `generated code (<robot>)` or `f64 path`.
+fn regressor_source(r: &IdentificationResult) -> String {
+    match r.model.compiled_name() {
+        Some(name) => format!("generated code ({name})"),
+        None => "f64 path".into(),
+    }
 }
 
 /// The short summary `figaroh identify` prints.
@@ -404,9 +403,10 @@ pub fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
         s,
         "identification of '{}' ({} solver): {}",
         m.model.name,
-        solver_name(r.config.solver),
+        r.config.solver.name(),
         overall_status(r)
     );
+    let _ = writeln!(s, "  regressor: {}", regressor_source(r));
     if let Some(t) = &r.tls {
         let _ = writeln!(
             s,

@@ -19,9 +19,27 @@ pub mod config;
 pub mod export;
 pub mod model;
 pub mod pipeline;
+#[cfg(feature = "plots")]
 pub mod plots;
+/// Plots are not built (the `plots` feature is off): none is listed or written, and
+/// the report says so.
+#[cfg(not(feature = "plots"))]
+pub mod plots {
+    use super::IdentificationResult;
+    use crate::Error;
+    use std::path::Path;
+    /// No plot files.
+    pub fn plot_files() -> Vec<String> {
+        Vec::new()
+    }
+    /// Writes nothing.
+    pub fn write_plots(_: &IdentificationResult, _: &Path) -> Result<Vec<String>, Error> {
+        Ok(Vec::new())
+    }
+}
 pub mod process;
 pub mod regress;
 
+pub use crate::progress::Progress;
 pub use config::IdentificationConfig;
-pub use pipeline::{identify, IdentificationResult, Progress};
+pub use pipeline::{identify, identify_using, IdentificationResult};

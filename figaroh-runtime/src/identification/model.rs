@@ -17,6 +17,7 @@
 //! ([`figaroh_codegen::base_params`]) on random states of the active joints.
 
 use super::config::IdentificationConfig;
+use crate::compiled::CompiledModel;
 use crate::Error;
 use figaroh_codegen::base_params::{
     stacked_regressor_active, BaseParamOptions, BaseParams, RegressorKind,
@@ -54,11 +55,20 @@ pub struct IdentModel {
     pub k: Option<DMatrix<f64>>,
     /// Gravity only.
     pub static_only: bool,
+    /// The generated code that computes the standard regressor, if any (else the
+    /// `f64` path).
+    pub compiled: Option<CompiledModel>,
 }
 
 impl IdentModel {
-    /// Builds the model of `cfg` for `model`.
-    pub fn new(model: Model, cfg: &IdentificationConfig) -> Result<Self, Error> {
+    /// Builds the model of `cfg` for `model`, computed by the first of `compiled` (then
+    /// of the shipped generated models) that computes it, unless the project turns
+    /// generated code off (`processing.compiled: false`).
+    pub fn new(
+        model: Model,
+        cfg: &IdentificationConfig,
+        compiled: &[CompiledModel],
+    ) -> Result<Self, Error> {
         let file = cfg.path.as_path();
         if model.joints.iter().any(|j| j.kind == JointKind::FreeFlyer) {
             return Err(Error::in_file(
@@ -265,6 +275,11 @@ impl IdentModel {
             })
             .collect();
         let expressions = base.expressions(&names);
+        let compiled = if cfg.processing.compiled {
+            crate::compiled::find(&model, compiled)
+        } else {
+            None
+        };
         Ok(IdentModel {
             model,
             layout,
@@ -277,7 +292,13 @@ impl IdentModel {
             row_columns,
             k,
             static_only: flags.static_only,
+            compiled,
         })
+    }
+
+    /// The generated model that computes the regressor (`None`: the `f64` path).
+    pub fn compiled_name(&self) -> Option<&'static str> {
+        self.compiled.map(|c| c.name)
     }
 
     /// The layout columns of body `body`'s `[Ixx, Ixy, Ixz, Iyy, Iyz, Izz, mx, my, mz]`

@@ -9,6 +9,9 @@ use super::regress::{equations, joint_blocks, Equations, JointBlocks};
 /// held-out part of one record.
 const GUARD: usize = 5;
 use crate::commands::load_model;
+use crate::compiled::CompiledModel;
+use crate::physical::PhysicalConfigExt;
+use crate::progress::Progress;
 use crate::solve::{
     Essential, EssentialOptions, Fit, JointRows, JointVariance, LsProblem, Ranking, Status,
     StopRule, TlsInput, TlsProblem, TlsSolution, TlsStatus, Validation,
@@ -16,19 +19,6 @@ use crate::solve::{
 use crate::Error;
 use nalgebra::DVector;
 use std::time::Instant;
-
-/// Receives progress reports: a step's name when it starts (with its amount of work
-/// if known), then increments.
-pub trait Progress: Sync {
-    /// A new step starts; `total` units of work if known.
-    fn step(&self, name: &str, total: Option<u64>);
-    /// `n` more units of the current step are done.
-    fn inc(&self, _n: u64) {}
-}
-
-impl Progress for () {
-    fn step(&self, _: &str, _: Option<u64>) {}
-}
 
 /// The result of an identification.
 #[derive(Clone, Debug)]
@@ -73,27 +63,38 @@ pub struct IdentificationResult {
 impl IdentificationResult {
     /// The base fit of the chosen solver.
     pub fn fit(&self) -> &Fit {
-        match self.config.solver {
-            SolverKind::Ols => &self.ols,
-            _ => &self.wls,
-        }
+        self.config.solver.pick(&self.ols, &self.wls)
     }
 
     /// The essential fit of the chosen solver, if any.
     pub fn essential_fit(&self) -> Option<&Fit> {
         let e = self.essential.as_ref()?;
-        match self.config.solver {
-            SolverKind::Ols => Some(&e.ols),
-            _ => e.wls.as_ref(),
+        if self.config.solver.weighted() {
+            e.wls.as_ref()
+        } else {
+            Some(&e.ols)
         }
     }
 }
 
-/// Runs the identification of `cfg` (threads: how many to use for the regressor).
+/// Runs the identification of `cfg` (threads: how many to use for the regressor), on
+/// the shipped generated code when it computes the project's robot
+/// ([`crate::compiled`]), else on the `f64` path.
 pub fn identify(
     cfg: &IdentificationConfig,
     threads: usize,
     progress: &dyn Progress,
+) -> Result<IdentificationResult, Error> {
+    identify_using(cfg, threads, progress, &[])
+}
+
+/// [`identify`], with `compiled` (generated models of the caller's, e.g. from
+/// `robot_model!`) tried before the shipped ones.
+pub fn identify_using(
+    cfg: &IdentificationConfig,
+    threads: usize,
+    progress: &dyn Progress,
+    compiled: &[CompiledModel],
 ) -> Result<IdentificationResult, Error> {
     let mut timings = Vec::new();
     let mut clock = Instant::now();
@@ -105,7 +106,7 @@ pub fn identify(
 
     progress.step("model and base parameters", None);
     let model = load_model(&cfg.urdf, false, false)?;
-    let model = IdentModel::new(model, cfg)?;
+    let model = IdentModel::new(model, cfg, compiled)?;
     lap("model and base parameters", &mut timings);
 
     progress.step("reading and filtering the record", None);
@@ -129,16 +130,14 @@ pub fn identify(
     let stages = &cfg.processing.decimation;
     let blocks_of = |t: &Trajectory, what: &str| -> Result<JointBlocks, Error> {
         joint_blocks(&model, t, stages, &[], threads, progress)
-            .map_err(|e| Error::in_file(&cfg.path, format!("{what}: {}", e.message)))
+            .map_err(|e| e.context(what).with_file(&cfg.path))
     };
     let eqs_of = |b: &JointBlocks, what: &str, band: Option<&[f64]>| -> Result<Equations, Error> {
-        equations(&model, b, band, false)
-            .map_err(|e| Error::in_file(&cfg.path, format!("{what}: {}", e.message)))
+        equations(&model, b, band, false).map_err(|e| e.context(what).with_file(&cfg.path))
     };
     // Held-out rows: a joint may have none (it stands still there).
     let val_of = |b: &JointBlocks, what: &str, band: Option<&[f64]>| -> Result<Equations, Error> {
-        equations(&model, b, band, true)
-            .map_err(|e| Error::in_file(&cfg.path, format!("{what}: {}", e.message)))
+        equations(&model, b, band, true).map_err(|e| e.context(what).with_file(&cfg.path))
     };
     let blocks = blocks_of(&traj, "the record")?;
     let mut eqs = eqs_of(&blocks, "the record", dead_band.as_deref())?;
@@ -200,9 +199,8 @@ pub fn identify(
             let mut extra = pay.clone();
             extra.push(mass_col);
             let lt = load_trajectory(cfg, &model, spec)?;
-            let lb = joint_blocks(&model, &lt, stages, &extra, threads, progress).map_err(|e| {
-                Error::in_file(&cfg.path, format!("the payload record: {}", e.message))
-            })?;
+            let lb = joint_blocks(&model, &lt, stages, &extra, threads, progress)
+                .map_err(|e| e.context("the payload record").with_file(&cfg.path))?;
             let le = eqs_of(&lb, "the payload record", dead_band.as_deref())?;
             let ru = JointRows::per_joint(&eqs.counts).map_err(|e| Error::msg(e.to_string()))?;
             let rl = JointRows::per_joint(&le.counts).map_err(|e| Error::msg(e.to_string()))?;
@@ -254,10 +252,7 @@ pub fn identify(
     let problem = problem_of(&eqs)?;
     let ols = problem.ols();
     let wls = problem.wls_from(&ols, JointVariance::Gautier);
-    let chosen = match cfg.solver {
-        SolverKind::Ols => &ols,
-        _ => &wls,
-    };
+    let chosen = cfg.solver.pick(&ols, &wls);
     if chosen.status != Status::Solved {
         warnings.push(format!(
             "the base fit did not solve ({:?}; rank {} of {} columns)",
@@ -275,9 +270,10 @@ pub fn identify(
                 format!("identification.robot_params.ratio_essential: {e}"),
             )
         })?;
-        opts.ranking = match cfg.solver {
-            SolverKind::Ols => Ranking::Ols,
-            _ => Ranking::Wls(JointVariance::Gautier),
+        opts.ranking = if cfg.solver.weighted() {
+            Ranking::Wls(JointVariance::Gautier)
+        } else {
+            Ranking::Ols
         };
         opts.refit_weights = true;
         Some(opts)
@@ -302,12 +298,7 @@ pub fn identify(
         f.validate(&e.w, &e.tau, &rows).ok()
     };
     let all_rows_stats = all_rows.as_ref().and_then(|a| stats(chosen, a));
-    let pick = |o: &Fit, w: &Fit| -> Fit {
-        match cfg.solver {
-            SolverKind::Ols => o.clone(),
-            _ => w.clone(),
-        }
-    };
+    let pick = |o: &Fit, w: &Fit| -> Fit { cfg.solver.pick(o, w).clone() };
     // The training part's problem and fits, when the held-out part comes from the same
     // record (for the validation of the base, essential and physical fits).
     let train_fits = match &cv {
@@ -329,23 +320,23 @@ pub fn identify(
                     let b = pick(o, w);
                     let e = match (&essential, &ess_opts) {
                         (Some(e), Some(_)) => {
-                            let w = match cfg.solver {
-                                SolverKind::Ols => vec![1.0; e.ols.weights.len()],
-                                _ => {
-                                    let o = p
-                                        .fit(
-                                            &e.kept,
-                                            &vec![1.0; t.counts.len()],
-                                            crate::solve::Covariance::Estimated,
-                                        )
-                                        .map_err(|e| Error::msg(e.to_string()))?;
-                                    p.wls_weights(&o, JointVariance::Gautier)
-                                        .unwrap_or_else(|_| vec![1.0; t.counts.len()])
-                                }
-                            };
-                            let cov = match cfg.solver {
-                                SolverKind::Ols => crate::solve::Covariance::Estimated,
-                                _ => crate::solve::Covariance::FromWeights,
+                            let (w, cov) = if cfg.solver.weighted() {
+                                let o = p
+                                    .fit(
+                                        &e.kept,
+                                        &vec![1.0; t.counts.len()],
+                                        crate::solve::Covariance::Estimated,
+                                    )
+                                    .map_err(|e| Error::msg(e.to_string()))?;
+                                let w = p
+                                    .wls_weights(&o, JointVariance::Gautier)
+                                    .unwrap_or_else(|_| vec![1.0; t.counts.len()]);
+                                (w, crate::solve::Covariance::FromWeights)
+                            } else {
+                                (
+                                    vec![1.0; e.ols.weights.len()],
+                                    crate::solve::Covariance::Estimated,
+                                )
                             };
                             Some(
                                 p.fit(&e.kept, &w, cov)
@@ -357,9 +348,9 @@ pub fn identify(
                     (b, e)
                 }
                 _ => {
-                    let e = essential.as_ref().map(|e| match cfg.solver {
-                        SolverKind::Ols => e.ols.clone(),
-                        _ => e.wls.clone().unwrap_or_else(|| e.ols.clone()),
+                    let e = essential.as_ref().map(|e| {
+                        let wls = e.wls.as_ref().unwrap_or(&e.ols);
+                        cfg.solver.pick(&e.ols, wls).clone()
                     });
                     (chosen.clone(), e)
                 }
@@ -419,7 +410,7 @@ pub fn identify(
             crate::physical::PhysicalStatus::Solved | crate::physical::PhysicalStatus::AlmostSolved
         ) {
             warnings.push(format!(
-                "physical solver: {:?} ({}); the standard parameters and the URDF's bodies \
+                "physical solver: {:?} ({:?}); the standard parameters and the URDF's bodies \
                  are its last iterate",
                 sol.status, sol.solver_status
             ));

@@ -191,6 +191,7 @@ fn draw_sigma<DB: DrawingBackend>(
 
 /// Writes the plots of `r` into `dir`; returns the file names.
 pub fn write_plots(r: &IdentificationResult, dir: &Path) -> Result<Vec<String>, Error> {
+    crate::plot_font::register();
     std::fs::create_dir_all(dir)
         .map_err(|err| Error::in_file(dir, format!("cannot create the folder: {err}")))?;
     let fit = r.fit();

@@ -10,7 +10,7 @@ use super::process::Trajectory;
 use crate::signal::{decimation_filter, SignalError, Sos};
 use crate::Error;
 use figaroh_codegen::algo::GRAVITY;
-use figaroh_codegen::params::{regressor_entries_into, RegressorWorkspace};
+use figaroh_codegen::params::{entries_from_standard, regressor_entries_into, RegressorWorkspace};
 use nalgebra::{DMatrix, DVector};
 
 /// Signals filtered together (independent recursions interleaved).
@@ -180,7 +180,7 @@ pub fn joint_blocks(
     stages: &[usize],
     extra: &[usize],
     threads: usize,
-    progress: &dyn super::Progress,
+    progress: &dyn crate::progress::Progress,
 ) -> Result<JointBlocks, Error> {
     let n = traj.n;
     let nj = model.active.len();
@@ -286,7 +286,7 @@ fn regressor_chunk(
     b: usize,
     extra: &[usize],
     cols: &mut [&mut [f64]],
-    progress: &dyn super::Progress,
+    progress: &dyn crate::progress::Progress,
 ) {
     let m = &model.model;
     let layout = &model.layout;
@@ -323,7 +323,15 @@ fn regressor_chunk(
             }
             model.fill_q(&theta, &mut q);
             let row = &mut e[(t - t0) * ne..(t - t0 + 1) * ne];
-            regressor_entries_into(m, layout, &mut rws, &q, &v, &acc, GRAVITY, &entries, row);
+            match &model.compiled {
+                Some(c) => {
+                    (c.regressor)(&q, &v, &acc, &mut rws.std);
+                    entries_from_standard(m, layout, &rws.std, &v, &acc, &entries, row);
+                }
+                None => regressor_entries_into(
+                    m, layout, &mut rws, &q, &v, &acc, GRAVITY, &entries, row,
+                ),
+            }
         }
         for (k, col) in cols.iter_mut().enumerate() {
             let dst = &mut col[t0 - a..t1 - a];

@@ -19,63 +19,20 @@
 //! ```
 
 use super::{Formulation, PhysicalOptions};
+pub use figaroh_codegen::project::physical::{ComBox, PhysicalConfig, TotalMass};
 use figaroh_codegen::Model;
-use serde::Deserialize;
-use std::collections::BTreeMap;
 
-/// A total mass: a value in kg, or the URDF's.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(untagged)]
-pub enum TotalMass {
-    /// kg.
-    Value(f64),
-    /// `urdf`: the URDF's moving mass.
-    Named(String),
+/// [`PhysicalConfig`] turned into solver options.
+pub trait PhysicalConfigExt {
+    /// The options for `model`.
+    fn options(&self, model: &Model) -> Result<PhysicalOptions, String>;
 }
 
-/// An absolute centre-of-mass box (m, joint frame).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ComBox {
-    /// Lower corner.
-    pub lo: [f64; 3],
-    /// Upper corner.
-    pub hi: [f64; 3],
-}
-
-/// The `physical` block (see the module docs); every key is optional.
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PhysicalConfig {
-    /// Prior weight.
-    pub alpha: Option<f64>,
-    /// `lmi` or `sampled`.
-    pub formulation: Option<String>,
-    /// Sampled directions per body.
-    pub directions: Option<usize>,
-    /// Sampled lower bound of `v^T I v`.
-    pub epsilon: Option<f64>,
-    /// Seed of the sampled directions.
-    pub seed: Option<u64>,
-    /// Mass bounds as ratios of the URDF mass.
-    pub mass_ratio: Option<[f64; 2]>,
-    /// Absolute mass bounds per joint name.
-    pub mass_bounds: Option<BTreeMap<String, [f64; 2]>>,
-    /// Total mass.
-    pub total_mass: Option<TotalMass>,
-    /// Centre-of-mass box half-width around the URDF's (m).
-    pub com_margin: Option<f64>,
-    /// Absolute centre-of-mass boxes per joint name.
-    pub com_bounds: Option<BTreeMap<String, ComBox>>,
-    /// `Ia, fv, fs >= 0`.
-    pub nonneg_friction: Option<bool>,
-}
-
-impl PhysicalConfig {
+impl PhysicalConfigExt for PhysicalConfig {
     /// The options for `model`. Errors name the key (`physical.<key>`) and what was
     /// expected: an unknown joint, a bound that is not an interval, a negative margin,
     /// an unknown formulation.
-    pub fn options(&self, model: &Model) -> Result<PhysicalOptions, String> {
+    fn options(&self, model: &Model) -> Result<PhysicalOptions, String> {
         let mut o = PhysicalOptions::default();
         if let Some(a) = self.alpha {
             if !(a > 0.0 && a.is_finite()) {

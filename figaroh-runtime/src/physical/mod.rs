@@ -31,7 +31,7 @@ mod problem;
 pub mod psd;
 mod urdf;
 
-pub use config::{ComBox, PhysicalConfig, TotalMass};
+pub use config::{ComBox, PhysicalConfig, PhysicalConfigExt, TotalMass};
 pub use inertia::{min_pseudo_inertia_eigenvalue, pseudo_inertia};
 pub use problem::{
     solve_physical, solve_physical_base, BodyReport, ConstraintReport, Formulation,
@@ -40,7 +40,8 @@ pub use problem::{
 pub use urdf::{urdf_with_bodies, UrdfBody};
 
 /// An invalid input to [`solve_physical`], or a solver that could not start.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PhysicalError {
     /// The parameter layout does not fit the problem.
     #[error("parameter layout: {0}")]
@@ -51,7 +52,7 @@ pub enum PhysicalError {
     /// The least-squares data.
     #[error(transparent)]
     Solve(#[from] crate::solve::SolveError),
-    /// clarabel refused the problem.
+    /// clarabel refused the problem (its error, as a value).
     #[error("clarabel: {0}")]
-    Solver(String),
+    Solver(#[from] clarabel::solver::SolverError),
 }

@@ -85,6 +85,7 @@ impl Default for PhysicalOptions {
 
 /// The outcome of the solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum PhysicalStatus {
     /// Solved to full accuracy (clarabel's gap and residuals below `1e-10`).
     Solved,
@@ -138,8 +139,8 @@ pub struct BodyReport {
 pub struct PhysicalSolution {
     /// The outcome.
     pub status: PhysicalStatus,
-    /// clarabel's status, as it names it.
-    pub solver_status: String,
+    /// clarabel's own status (the value; [`PhysicalSolution::status`] is ours).
+    pub solver_status: SolverStatus,
     /// One value per column of the regressor.
     pub phi: DVector<f64>,
     /// Every standard-parameter body of the layout.
@@ -185,7 +186,7 @@ impl PhysicalSolution {
         };
         json!({
             "status": format!("{:?}", self.status),
-            "solver_status": self.solver_status,
+            "solver_status": format!("{:?}", self.solver_status),
             "solve_time_s": self.solve_time,
             "iterations": self.iterations,
             "data_term": fin(self.data_term),
@@ -637,7 +638,7 @@ fn solve_mapped(
         }
     }
     let settings = DefaultSettings {
-        verbose: false,
+        verbose: std::env::var_os("FIGAROH_CLARABEL_VERBOSE").is_some(),
         max_iter: 500,
         tol_gap_abs: 1e-10,
         tol_gap_rel: 1e-10,
@@ -648,12 +649,15 @@ fn solve_mapped(
         reduced_tol_gap_abs: 1e-8,
         reduced_tol_gap_rel: 1e-8,
         reduced_tol_feas: 1e-8,
+        iterative_refinement_max_iter: 50,
+        iterative_refinement_stop_ratio: 1.0,
         ..DefaultSettings::default()
     };
     // The BLAS/LAPACK routines of the PSD cone come from figaroh-lapack.
+    #[cfg(feature = "lapack")]
     figaroh_lapack::ensure_linked();
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-        .map_err(|e| PhysicalError::Solver(format!("{e:?}")))?;
+    let mut solver =
+        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(PhysicalError::Solver)?;
     solver.solve();
     let sol = &solver.solution;
     let status = match sol.status {
@@ -756,7 +760,7 @@ fn solve_mapped(
     let fit = ls.evaluate(&all, &x).map_err(PhysicalError::Solve)?;
     Ok(PhysicalSolution {
         status,
-        solver_status: format!("{:?}", sol.status),
+        solver_status: sol.status,
         phi,
         bodies: body_reports,
         constraints,

@@ -128,6 +128,7 @@ mod tests {
             verbose: false,
             ..DefaultSettings::default()
         };
+        #[cfg(feature = "lapack")]
         figaroh_lapack::ensure_linked();
         let mut s = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).unwrap();
         s.solve();

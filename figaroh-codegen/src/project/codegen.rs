@@ -1,0 +1,15 @@
+//! The `codegen:` section as written: what `figaroh-codegen --config` and
+//! `robot_model!(..., config = ...)` read beyond FIGAROH's `problem_params`.
+
+use serde::Deserialize;
+
+/// `codegen:`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CodegenSection {
+    /// The frames whose placements are generated (default: every link frame).
+    pub frames: Option<Vec<String>>,
+    /// The frame of `kinematic_regressor` (default: `calibration.tool_frame`, else the
+    /// last frame attached to the last joint).
+    pub kinematic_frame: Option<String>,
+}
