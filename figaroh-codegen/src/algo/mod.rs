@@ -7,6 +7,14 @@
 //! Inputs follow Pinocchio's conventions (see [`crate::model`]): `q` has length
 //! `model.nq`, `v` and `a` length `model.nv`. Gravity is `9.81 m/s^2` along `-z` of
 //! the world unless an algorithm takes it as an argument.
+//!
+//! Every public algorithm documents the dimension of each argument and checks them
+//! once at its top: a wrong size is a broken invariant of the caller (the runtime and
+//! the compiler size everything from the model), so it panics with a message naming
+//! the function, the argument and the expected size (`rnea: q has 5 values, expected
+//! model.nq = 6`) instead of indexing out of bounds deep inside, or silently reading
+//! too few values. The checks compare lengths only, never a `Scalar`, so they cost
+//! nothing per joint and trace to nothing.
 
 mod fk;
 mod kinematic_regressor;
@@ -72,6 +80,54 @@ impl<S: Scalar> Workspace<S> {
             jac,
         }
     }
+}
+
+/// Panics unless `got == expected`, with a message naming the function, the argument
+/// and the expected size in terms of the model, e.g. `rnea: q has 5 values, expected
+/// model.nq = 6`. The algorithms call it once per argument at their top (never per
+/// joint); the message is only formatted on failure, and the sizes are plain data of
+/// the model, so a traced (symbolic) call records nothing for it.
+#[inline]
+#[track_caller]
+pub(crate) fn check_len(func: &str, arg: &str, got: usize, what: &str, expected: usize) {
+    assert_eq!(
+        got, expected,
+        "{func}: {arg} has {got} values, expected {what} = {expected}"
+    );
+}
+
+/// [`check_len`] of `q` (`model.nq`), `v` and `a` (`model.nv`).
+#[inline]
+#[track_caller]
+pub(crate) fn check_state<S>(func: &str, model: &Model, q: &[S], v: &[S], a: &[S]) {
+    check_len(func, "q", q.len(), "model.nq", model.nq);
+    check_len(func, "v", v.len(), "model.nv", model.nv);
+    check_len(func, "a", a.len(), "model.nv", model.nv);
+}
+
+/// Panics unless `ws` was made for a model with as many joints as `model` (a
+/// [`Workspace`] of another robot), naming the function.
+#[inline]
+#[track_caller]
+pub(crate) fn check_workspace<S>(func: &str, model: &Model, ws: &Workspace<S>) {
+    assert_eq!(
+        ws.li_m_i.len(),
+        model.joints.len(),
+        "{func}: ws has {} joints, expected model.joints.len() = {} (a Workspace of another model?)",
+        ws.li_m_i.len(),
+        model.joints.len()
+    );
+}
+
+/// Panics unless `frame` indexes `model.frames`, naming the function and the argument.
+#[inline]
+#[track_caller]
+pub(crate) fn check_frame(func: &str, arg: &str, model: &Model, frame: usize) {
+    assert!(
+        frame < model.frames.len(),
+        "{func}: {arg} = {frame} is not a frame, expected < model.frames.len() = {}",
+        model.frames.len()
+    );
 }
 
 /// The joint placements `li_m_i` at `q`.

@@ -11,7 +11,7 @@
 //! transported down the tree with one motion transform per joint, so the cost is one
 //! 6-vector pairing per (supporting dof, body, parameter).
 
-use super::{forward_pass, Workspace};
+use super::{check_len, check_state, check_workspace, forward_pass, Workspace};
 use crate::model::Model;
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion, Vec3};
@@ -23,6 +23,10 @@ use crate::spatial::{Force, Motion, Vec3};
 /// - `m`:   `[a'; 0]`
 /// - `h_k`: `[alpha x e_k + w x (w x e_k); e_k x a']`
 /// - `I_kl`: `[0; L(alpha) + w x L(w)]`, where `I x = L(x) theta`.
+///
+/// # Arguments
+/// - `v`: the body's spatial velocity, in its frame.
+/// - `a`: the body's spatial acceleration (gravity folded in), in its frame.
 pub fn body_regressor<S: Scalar>(v: &Motion<S>, a: &Motion<S>) -> [Force<S>; 10] {
     let w = v.ang;
     let alpha = a.ang;
@@ -71,9 +75,23 @@ pub fn body_regressor<S: Scalar>(v: &Motion<S>, a: &Motion<S>) -> [Force<S>; 10]
     ]
 }
 
-/// Fills `y` (row-major, `model.nv` rows x `10 * n_bodies` columns, fully overwritten)
-/// with the joint torque regressor at `q`, `v`, `a` under `gravity`.
+/// Fills `y` with the joint torque regressor at `q`, `v`, `a` under `gravity`.
 /// Overwrites `ws.li_m_i`, `ws.v`, `ws.a`, `ws.jac`.
+///
+/// # Arguments
+/// - `model`: the robot.
+/// - `ws`: a [`Workspace`] of `model`.
+/// - `q`: the configuration (dim `model.nq`).
+/// - `v`: the velocity (dim `model.nv`).
+/// - `a`: the acceleration (dim `model.nv`).
+/// - `gravity`: the gravity acceleration in the world (m/s^2).
+/// - `y`: the regressor, row-major, `model.nv` rows x `10 * model.n_bodies()` columns
+///   (dim `model.nv * 10 * model.n_bodies()`), fully overwritten.
+///
+/// # Panics
+/// If `q.len() != model.nq`, `v.len() != model.nv`, `a.len() != model.nv`,
+/// `y.len() != model.nv * 10 * model.n_bodies()`, or `ws` was made for a model with
+/// another number of joints.
 pub fn joint_torque_regressor_into<S: Scalar>(
     model: &Model,
     ws: &mut Workspace<S>,
@@ -83,8 +101,17 @@ pub fn joint_torque_regressor_into<S: Scalar>(
     gravity: [f64; 3],
     y: &mut [S],
 ) {
+    const F: &str = "joint_torque_regressor_into";
+    check_workspace(F, model, ws);
+    check_state(F, model, q, v, a);
     let ncols = 10 * model.joints.len();
-    assert_eq!(y.len(), model.nv * ncols, "regressor buffer size");
+    check_len(
+        F,
+        "y",
+        y.len(),
+        "model.nv * 10 * model.n_bodies()",
+        model.nv * ncols,
+    );
     y.iter_mut().for_each(|x| *x = S::zero());
     forward_pass(model, ws, q, v, a, gravity);
     for (i, joint) in model.joints.iter().enumerate() {
@@ -115,7 +142,18 @@ pub fn joint_torque_regressor_into<S: Scalar>(
 }
 
 /// [`joint_torque_regressor_into`] with standard gravity, returning a new row-major
-/// `nv x 10 n_bodies` buffer.
+/// `model.nv` x `10 * model.n_bodies()` buffer.
+///
+/// # Arguments
+/// - `model`: the robot.
+/// - `ws`: a [`Workspace`] of `model`.
+/// - `q`: the configuration (dim `model.nq`).
+/// - `v`: the velocity (dim `model.nv`).
+/// - `a`: the acceleration (dim `model.nv`).
+///
+/// # Panics
+/// If `q.len() != model.nq`, `v.len() != model.nv`, `a.len() != model.nv`, or `ws` was
+/// made for a model with another number of joints.
 pub fn joint_torque_regressor<S: Scalar>(
     model: &Model,
     ws: &mut Workspace<S>,
@@ -123,6 +161,9 @@ pub fn joint_torque_regressor<S: Scalar>(
     v: &[S],
     a: &[S],
 ) -> Vec<S> {
+    const F: &str = "joint_torque_regressor";
+    check_workspace(F, model, ws);
+    check_state(F, model, q, v, a);
     let mut y = vec![S::zero(); model.nv * 10 * model.joints.len()];
     joint_torque_regressor_into(model, ws, q, v, a, super::GRAVITY, &mut y);
     y

@@ -4,7 +4,7 @@
 //! body given (so the same code gives the nominal torques and, traced with symbolic
 //! parameters, the generated `torques` function).
 
-use super::{forward_pass, Workspace};
+use super::{check_len, check_state, check_workspace, forward_pass, Workspace};
 use crate::model::{project, Model};
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion, Vec3};
@@ -26,9 +26,24 @@ fn inertia_mul<S: Scalar>(p: &[S], v: &Motion<S>) -> Force<S> {
     }
 }
 
-/// Joint torques `tau` (length `model.nv`) for `q`, `v`, `a`, standard parameters
-/// `params` (length `10 * n_bodies`, Pinocchio order per body) and `gravity`.
+/// Joint torques `tau` for `q`, `v`, `a`, standard parameters `params` and `gravity`.
 /// Overwrites `ws.li_m_i`, `ws.v`, `ws.a`, `ws.f`.
+///
+/// # Arguments
+/// - `model`: the robot.
+/// - `ws`: a [`Workspace`] of `model`.
+/// - `params`: the standard parameters of every body, Pinocchio order per body (dim
+///   `10 * model.n_bodies()`).
+/// - `q`: the configuration (dim `model.nq`).
+/// - `v`: the velocity (dim `model.nv`).
+/// - `a`: the acceleration (dim `model.nv`).
+/// - `gravity`: the gravity acceleration in the world (m/s^2).
+/// - `tau`: the joint torques (dim `model.nv`), overwritten.
+///
+/// # Panics
+/// If `params.len() != 10 * model.n_bodies()`, `q.len() != model.nq`, `v.len()` or
+/// `a.len()` or `tau.len()` `!= model.nv`, or `ws` was made for a model with another
+/// number of joints.
 #[allow(clippy::too_many_arguments)]
 pub fn rnea_into<S: Scalar>(
     model: &Model,
@@ -40,6 +55,9 @@ pub fn rnea_into<S: Scalar>(
     gravity: [f64; 3],
     tau: &mut [S],
 ) {
+    const F: &str = "rnea_into";
+    check_rnea_args(F, model, ws, params, q, v, a);
+    check_len(F, "tau", tau.len(), "model.nv", model.nv);
     forward_pass(model, ws, q, v, a, gravity);
     for j in 0..model.joints.len() {
         let p = &params[10 * j..10 * j + 10];
@@ -59,7 +77,20 @@ pub fn rnea_into<S: Scalar>(
     }
 }
 
-/// [`rnea_into`] returning a new vector, with standard gravity.
+/// [`rnea_into`] returning a new vector (dim `model.nv`), with standard gravity.
+///
+/// # Arguments
+/// - `model`: the robot.
+/// - `ws`: a [`Workspace`] of `model`.
+/// - `params`: the standard parameters of every body, Pinocchio order per body (dim
+///   `10 * model.n_bodies()`).
+/// - `q`: the configuration (dim `model.nq`).
+/// - `v`: the velocity (dim `model.nv`).
+/// - `a`: the acceleration (dim `model.nv`).
+///
+/// # Panics
+/// If `params.len() != 10 * model.n_bodies()`, `q.len() != model.nq`, `v.len()` or
+/// `a.len()` `!= model.nv`, or `ws` was made for a model with another number of joints.
 pub fn rnea<S: Scalar>(
     model: &Model,
     ws: &mut Workspace<S>,
@@ -68,7 +99,25 @@ pub fn rnea<S: Scalar>(
     v: &[S],
     a: &[S],
 ) -> Vec<S> {
+    check_rnea_args("rnea", model, ws, params, q, v, a);
     let mut tau = vec![S::zero(); model.nv];
     rnea_into(model, ws, params, q, v, a, super::GRAVITY, &mut tau);
     tau
+}
+
+/// The checks shared by [`rnea`] and [`rnea_into`].
+#[track_caller]
+fn check_rnea_args<S>(
+    func: &str,
+    model: &Model,
+    ws: &Workspace<S>,
+    params: &[S],
+    q: &[S],
+    v: &[S],
+    a: &[S],
+) {
+    check_workspace(func, model, ws);
+    let n = 10 * model.n_bodies();
+    check_len(func, "params", params.len(), "10 * model.n_bodies()", n);
+    check_state(func, model, q, v, a);
 }
