@@ -11,7 +11,7 @@
 //!
 //! Rows of a regressor are always the velocity coordinates of the model (`nv`).
 
-use crate::algo::{joint_torque_regressor_into, Workspace};
+use crate::algo::{check_len, check_state, joint_torque_regressor_into, Workspace};
 use crate::model::Model;
 use crate::scalar::Scalar;
 
@@ -354,8 +354,23 @@ impl ParamLayout {
     }
 
     /// Converts values in this layout to the standard parameters in Pinocchio order
-    /// (`10 * n_bodies`); standard parameters absent from the layout are zero.
+    /// (dim `10 * model.n_bodies()`); standard parameters absent from the layout are
+    /// zero.
+    ///
+    /// # Arguments
+    /// - `model`: the robot of the layout.
+    /// - `values`: a value per column (dim `self.len()`).
+    ///
+    /// # Panics
+    /// If `values.len() != self.len()`.
     pub fn to_pinocchio_std(&self, model: &Model, values: &[f64]) -> Vec<f64> {
+        check_len(
+            "ParamLayout::to_pinocchio_std",
+            "values",
+            values.len(),
+            "layout.len()",
+            self.len(),
+        );
         let mut out = vec![0.0; 10 * model.n_bodies()];
         for (c, v) in self.columns.iter().zip(values) {
             if let Column::Std { body, param } = c {
@@ -365,9 +380,32 @@ impl ParamLayout {
         out
     }
 
-    /// Values of this layout taken from standard parameters in Pinocchio order
-    /// (extras get zero).
+    /// Values of this layout (dim `self.len()`) taken from standard parameters in
+    /// Pinocchio order (extras get zero).
+    ///
+    /// # Arguments
+    /// - `std`: standard parameters, 10 per body in Pinocchio order (dim `10 *
+    ///   model.n_bodies()` for the layout's model; at least 10 per body up to the last
+    ///   body the layout names).
+    ///
+    /// # Panics
+    /// If `std` is too short for the bodies of the layout (or not 10 per body).
     pub fn from_pinocchio_std(&self, std: &[f64]) -> Vec<f64> {
+        let bodies = self
+            .columns
+            .iter()
+            .filter_map(|c| match c {
+                Column::Std { body, .. } => Some(body + 1),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0);
+        assert!(
+            std.len().is_multiple_of(10) && std.len() >= 10 * bodies,
+            "ParamLayout::from_pinocchio_std: std has {} values, expected 10 per body \
+             and at least 10 * {bodies} (the bodies of the layout)",
+            std.len()
+        );
         self.columns
             .iter()
             .map(|c| match c {
@@ -400,8 +438,22 @@ impl<S: Scalar> RegressorWorkspace<S> {
     }
 }
 
-/// The regressor of `layout` at `q`, `v`, `a` under `gravity`: `y` (row-major,
-/// `model.nv x layout.len()`, fully overwritten).
+/// The regressor of `layout` at `q`, `v`, `a` under `gravity`.
+///
+/// # Arguments
+/// - `model`: the robot.
+/// - `layout`: the columns.
+/// - `rws`: a [`RegressorWorkspace`] of `model`.
+/// - `q`: the configuration (dim `model.nq`).
+/// - `v`: the velocity (dim `model.nv`).
+/// - `a`: the acceleration (dim `model.nv`).
+/// - `gravity`: the gravity acceleration in the world (m/s^2).
+/// - `y`: the regressor, row-major, `model.nv` rows x `layout.len()` columns (dim
+///   `model.nv * layout.len()`), fully overwritten.
+///
+/// # Panics
+/// If `q.len() != model.nq`, `v.len()` or `a.len()` `!= model.nv`, `y.len() !=
+/// model.nv * layout.len()`, or `rws` was made for another model.
 #[allow(clippy::too_many_arguments)]
 pub fn regressor_into<S: Scalar>(
     model: &Model,
@@ -413,8 +465,10 @@ pub fn regressor_into<S: Scalar>(
     gravity: [f64; 3],
     y: &mut [S],
 ) {
+    const F: &str = "regressor_into";
+    check_regressor_args(F, model, rws, q, v, a);
     let n = layout.len();
-    assert_eq!(y.len(), model.nv * n, "regressor buffer size");
+    check_len(F, "y", y.len(), "model.nv * layout.len()", model.nv * n);
     joint_torque_regressor_into(model, &mut rws.ws, q, v, a, gravity, &mut rws.std);
     for r in 0..model.nv {
         for (c, col) in layout.columns.iter().enumerate() {
@@ -426,6 +480,21 @@ pub fn regressor_into<S: Scalar>(
 /// Selected entries of the regressor of `layout` at `q`, `v`, `a`:
 /// `out[k] = Y[entries[k].0][entries[k].1]` (row = velocity index, column of the
 /// layout), the values [`regressor_into`] would give, without filling the whole matrix.
+///
+/// # Arguments
+/// - `model`: the robot.
+/// - `layout`: the columns.
+/// - `rws`: a [`RegressorWorkspace`] of `model`.
+/// - `q`: the configuration (dim `model.nq`).
+/// - `v`: the velocity (dim `model.nv`).
+/// - `a`: the acceleration (dim `model.nv`).
+/// - `gravity`: the gravity acceleration in the world (m/s^2).
+/// - `entries`: `(row < model.nv, column < layout.len())` pairs, any number.
+/// - `out`: the entries' values (dim `entries.len()`), overwritten.
+///
+/// # Panics
+/// If `q.len() != model.nq`, `v.len()` or `a.len()` `!= model.nv`, `out.len() !=
+/// entries.len()`, `rws` was made for another model, or an entry is out of range.
 #[allow(clippy::too_many_arguments)]
 pub fn regressor_entries_into<S: Scalar>(
     model: &Model,
@@ -438,11 +507,37 @@ pub fn regressor_entries_into<S: Scalar>(
     entries: &[(usize, usize)],
     out: &mut [S],
 ) {
-    assert_eq!(out.len(), entries.len(), "entries buffer size");
+    const F: &str = "regressor_entries_into";
+    check_regressor_args(F, model, rws, q, v, a);
+    check_len(F, "out", out.len(), "entries.len()", entries.len());
     joint_torque_regressor_into(model, &mut rws.ws, q, v, a, gravity, &mut rws.std);
     for (o, &(r, c)) in out.iter_mut().zip(entries) {
         *o = entry(model, layout, &rws.std, r, layout.columns[c], v, a);
     }
+}
+
+/// The checks shared by the regressors and [`torques_into`]: the state's sizes, and
+/// `rws` sized for `model`.
+#[track_caller]
+fn check_regressor_args<S>(
+    func: &str,
+    model: &Model,
+    rws: &RegressorWorkspace<S>,
+    q: &[S],
+    v: &[S],
+    a: &[S],
+) {
+    let nstd = 10 * model.n_bodies();
+    assert!(
+        rws.std.len() == model.nv * nstd && rws.std_params.len() == nstd,
+        "{func}: rws holds a {}-entry regressor and {} parameters, expected model.nv * 10 * \
+         model.n_bodies() = {} and 10 * model.n_bodies() = {nstd} (a RegressorWorkspace of \
+         another model?)",
+        rws.std.len(),
+        rws.std_params.len(),
+        model.nv * nstd,
+    );
+    check_state(func, model, q, v, a);
 }
 
 /// Entry `(r, col)` of a layout's regressor, from the standard regressor `std`.
@@ -513,8 +608,22 @@ fn motor_term<S: Scalar>(
 
 /// Joint torques for the parameters `params` of `layout` (rigid bodies by the
 /// recursive Newton-Euler algorithm, plus every extra: `Ia a + fv v + fs sign(v) + off`,
-/// and the coupled motors' terms).
-/// `tau` has length `model.nv` and is overwritten.
+/// and the coupled motors' terms): the regressor of [`regressor_into`] times `params`.
+///
+/// # Arguments
+/// - `model`: the robot.
+/// - `layout`: the columns.
+/// - `rws`: a [`RegressorWorkspace`] of `model`.
+/// - `params`: a value per column of `layout` (dim `layout.len()`).
+/// - `q`: the configuration (dim `model.nq`).
+/// - `v`: the velocity (dim `model.nv`).
+/// - `a`: the acceleration (dim `model.nv`).
+/// - `gravity`: the gravity acceleration in the world (m/s^2).
+/// - `tau`: the joint torques (dim `model.nv`), overwritten.
+///
+/// # Panics
+/// If `params.len() != layout.len()`, `q.len() != model.nq`, `v.len()`, `a.len()` or
+/// `tau.len()` `!= model.nv`, or `rws` was made for another model.
 #[allow(clippy::too_many_arguments)]
 pub fn torques_into<S: Scalar>(
     model: &Model,
@@ -527,6 +636,10 @@ pub fn torques_into<S: Scalar>(
     gravity: [f64; 3],
     tau: &mut [S],
 ) {
+    const F: &str = "torques_into";
+    check_regressor_args(F, model, rws, q, v, a);
+    check_len(F, "params", params.len(), "layout.len()", layout.len());
+    check_len(F, "tau", tau.len(), "model.nv", model.nv);
     let std = &mut rws.std_params;
     std.fill(S::zero());
     for (col, p) in layout.columns.iter().zip(params) {
