@@ -13,4 +13,5 @@ mod physical;
 mod physical_identify;
 mod pinocchio_fixtures;
 mod regressor_command;
+mod size_checks;
 mod urdf_errors;
