@@ -12,6 +12,7 @@ mod no_panic;
 mod physical;
 mod physical_identify;
 mod pinocchio_fixtures;
+mod random_robots;
 mod regressor_command;
 mod size_checks;
 mod urdf_errors;
