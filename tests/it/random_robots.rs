@@ -703,6 +703,10 @@ fn perturbed_free_flyer(q: &[f64], k: usize, h: f64) -> Vec<f64> {
 #[test]
 fn kinematic_regressor_is_the_derivative_of_frame_placements() {
     let fd = Observed::new("|K - central differences|");
+    // Robots whose frame moves at all with its joints' placements (a frame welded to
+    // the world has K = 0 and checks nothing): most of them must, or the property is
+    // vacuous.
+    let moving = Cell::new(0u32);
     run(
         "kinematic regressor",
         (robot(), any::<u64>(), any::<u64>()),
@@ -724,6 +728,9 @@ fn kinematic_regressor_is_the_derivative_of_frame_placements() {
                 prop_assert_eq!(&k, &frame_kinematic_regressor(&m, &ws, tip));
             }
             let kmax = k.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+            if kmax > 0.0 {
+                moving.set(moving.get() + 1);
+            }
             // Central differences with h = 1e-6: truncation ~h^2 |K|^3 (the lever arms are
             // below ~10 m), round-off ~eps |M| / h (with the URDF's rpy written and read
             // back) ~1e-10 (1 + |K|). sqrt(eps) (1 + max|K|) ~ 1.5e-8 (1 + max|K|) bounds
@@ -779,6 +786,12 @@ fn kinematic_regressor_is_the_derivative_of_frame_placements() {
             }
             Ok(())
         },
+    );
+    let cases = config().cases;
+    assert!(
+        moving.get() >= cases / 2,
+        "only {} of {cases} robots had a nonzero kinematic regressor",
+        moving.get()
     );
 }
 
