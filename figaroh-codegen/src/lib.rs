@@ -4,6 +4,7 @@
 //! The `f64` instantiation of the algorithms is the reference numeric path used by the
 //! runtime; the symbolic instantiation is what the compiler traces.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod algo;

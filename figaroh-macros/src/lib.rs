@@ -16,6 +16,8 @@
 //!
 //! The macro only parses its input and calls `figaroh_codegen::Config`: no logic here.
 
+#![forbid(unsafe_code)]
+
 use proc_macro::TokenStream;
 use quote::quote;
 use std::path::PathBuf;

@@ -3,6 +3,7 @@
 //! `regressor`). The rigid-body model and algorithms come from `figaroh-codegen`
 //! (its `f64` path) or from code it generated.
 
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod calibration;

@@ -2,6 +2,8 @@
 //! in `fixtures/SCHEMA.md`) read with `serde_json::Value` only, independently of the
 //! runtime's own reader, and tolerance checks that report the worst error.
 
+#![forbid(unsafe_code)]
+
 use figaroh_codegen::model::{LoadOptions, MimicPolicy, Model};
 use figaroh_codegen::spatial::{Mat3, Se3, Vec3};
 use serde_json::Value;

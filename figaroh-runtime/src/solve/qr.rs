@@ -69,8 +69,12 @@ fn absorb(r: &mut [f64], n: usize, c: &mut [f64], b: usize, ur: &mut [f64]) {
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU supports AVX2 and FMA, checked just above; that is the only
-            // requirement of a `#[target_feature(enable = "avx2,fma")]` function.
-            unsafe { absorb_avx2_fma(r, n, c, b, ur) };
+            // requirement of a `#[target_feature(enable = "avx2,fma")]` function. (The
+            // crate denies `unsafe` everywhere else.)
+            #[allow(unsafe_code)]
+            unsafe {
+                absorb_avx2_fma(r, n, c, b, ur)
+            };
             return;
         }
     }
@@ -79,6 +83,7 @@ fn absorb(r: &mut [f64], n: usize, c: &mut [f64], b: usize, ur: &mut [f64]) {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
+#[allow(unsafe_code)]
 unsafe fn absorb_avx2_fma(r: &mut [f64], n: usize, c: &mut [f64], b: usize, ur: &mut [f64]) {
     absorb_generic::<true>(r, n, c, b, ur);
 }
