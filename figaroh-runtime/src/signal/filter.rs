@@ -23,7 +23,8 @@ pub fn sosfilt(sos: &Sos, x: &[f64]) -> Result<Vec<f64>, SignalError> {
 /// Near the ends, the steady state of a constant is not that of a moving signal, so a
 /// sloped signal shows a transient as in scipy: with the TX40 filter (order 4,
 /// 100 Hz at 5 kHz) a 5 Hz unit sine is off by 0.04 at the last sample, by 1e-3 up
-/// to ~60 samples in and 1e-6 up to ~200. Trim the ends if that matters.
+/// to ~60 samples in and 1e-6 up to ~200. Trim the ends if that matters
+/// ([`Sos::zero_phase_settling`] says by how much).
 ///
 /// Errors: `x` not longer than the padding (the message says how many samples are
 /// needed), a non-finite sample.
@@ -88,6 +89,54 @@ pub fn filtfilt_into(
     run_backward(sections, ws, &mut state);
     out.copy_from_slice(&ws[edge..edge + n]);
     Ok(())
+}
+
+impl Sos {
+    /// How many samples the edge transient of [`filtfilt`] with this filter lasts: the
+    /// smallest `k` from which the forward-backward impulse response `g[k] = sum_n
+    /// h[n] h[n + k]` (`h` the causal impulse response; `g` is what a unit impulse
+    /// becomes after [`filtfilt`] away from the ends) stays below `fraction` of its peak
+    /// `g[0]`. An error at an end (the padding's mismatch with the signal's past) reaches
+    /// `k` samples in through `g`, so after `zero_phase_settling(1e-6)` samples it is a
+    /// millionth of its size at the end.
+    ///
+    /// It depends on the cut-off relative to the sample rate, not only on the order: the
+    /// order-4 Butterworth low-pass gives 142 samples at 20 Hz / 500 Hz, 282 at
+    /// 100 Hz / 5 kHz (scipy: the same, from `sosfilt` of an impulse). `fraction` is
+    /// clamped to `[1e-15, 1]`.
+    pub fn zero_phase_settling(&self, fraction: f64) -> usize {
+        // Impulse responses longer than this (cut-offs below ~1e-5 of the sample rate)
+        // are cut there: the count is then a lower bound.
+        const MAX_LEN: usize = 1 << 22;
+        let fraction = if fraction.is_nan() {
+            1.0
+        } else {
+            fraction.clamp(1e-15, 1.0)
+        };
+        let sections = self.sections();
+        let zero = vec![[0.0; 2]; sections.len()];
+        let mut len = 256;
+        let h = loop {
+            let mut h = vec![0.0; len];
+            h[0] = 1.0;
+            run_forward(sections, &mut h, &mut zero.clone());
+            let peak = h.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let tail = h[len / 2..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            // The tail left out of g is below a thousandth of the threshold.
+            if tail <= 1e-3 * fraction * peak || len >= MAX_LEN {
+                break h;
+            }
+            len *= 2;
+        };
+        // g[k] = y[len - 1 - k] where y is the causal filter run over h reversed.
+        let mut g: Vec<f64> = h.iter().rev().copied().collect();
+        run_forward(sections, &mut g, &mut zero.clone());
+        g.reverse();
+        let threshold = fraction * g[0].abs();
+        g.iter()
+            .rposition(|v| v.abs() >= threshold)
+            .map_or(0, |k| k + 1)
+    }
 }
 
 fn scale_state(zi: &[[f64; 2]], c: f64, state: &mut [[f64; 2]]) {

@@ -1406,3 +1406,59 @@ fn tx40_pipeline_matches_scipy() {
         );
     }
 }
+
+/// The forward-backward impulse response's settling against scipy: with
+/// `h = sosfilt(sos, impulse)`, `g = np.correlate(h, h, 'full')[n - 1:]`, the first
+/// index from which `|g| < frac * g[0]` (scipy 1.17.1, n = 4000):
+///
+/// | order | cut-off / rate | 1e-3 | 1e-6 | 1e-9 |
+/// |---|---|---|---|---|
+/// | 4 | 20 Hz / 500 Hz | 64 | 142 | 211 |
+/// | 4 | 100 Hz / 5 kHz | 127 | 282 | 422 |
+/// | 4 | 10 Hz / 100 Hz | 29 | 57 | 89 |
+/// | 2 | 20 Hz / 500 Hz | 41 | 79 | 116 |
+/// | 8 | 20 Hz / 500 Hz | 122 | 263 | 403 |
+#[test]
+fn zero_phase_settling_matches_scipy() {
+    for (order, fc, fs, want) in [
+        (4, 20.0, 500.0, [64, 142, 211]),
+        (4, 100.0, 5000.0, [127, 282, 422]),
+        (4, 10.0, 100.0, [29, 57, 89]),
+        (2, 20.0, 500.0, [41, 79, 116]),
+        (8, 20.0, 500.0, [122, 263, 403]),
+    ] {
+        let sos = butterworth_lowpass(order, fc, fs).unwrap();
+        let got = [1e-3, 1e-6, 1e-9].map(|f| sos.zero_phase_settling(f));
+        assert_eq!(got, want, "order {order}, {fc} Hz at {fs} Hz");
+    }
+}
+
+/// What the settling count promises: a filtered curved signal's error beyond
+/// `zero_phase_settling(1e-6)` samples from the ends is at most ~1e-6 of its error at
+/// the ends (here: a sum of slow sines through the 20 Hz / 500 Hz filter; the error
+/// away from the ends is the filter's in-band attenuation, ~1e-13).
+#[test]
+fn zero_phase_edge_transient_is_gone_after_the_settling_samples() {
+    let fs = 500.0;
+    let sos = butterworth_lowpass(4, 20.0, fs).unwrap();
+    let x: Vec<f64> = (0..5000)
+        .map(|i| {
+            let t = i as f64 / fs;
+            (2.0 * PI * 0.4 * t + 0.7).sin() + 0.5 * (2.0 * PI * 1.3 * t + 2.0).sin()
+        })
+        .collect();
+    let y = filtfilt(&sos, &x).unwrap();
+    let d = gradient(&y, 1.0 / fs).unwrap();
+    let dx = gradient(&x, 1.0 / fs).unwrap();
+    let err: Vec<f64> = d.iter().zip(&dx).map(|(a, b)| (a - b).abs()).collect();
+    let k = sos.zero_phase_settling(1e-6);
+    let edge = err[0].max(err[err.len() - 1]);
+    let inner = err[k..err.len() - k].iter().fold(0.0f64, |m, e| m.max(*e));
+    // 5 x the order, the former default trim, leaves a thousand times more.
+    let old = err[20..err.len() - 20]
+        .iter()
+        .fold(0.0f64, |m, e| m.max(*e));
+    eprintln!("velocity error: ends {edge:.2e}, beyond {k} {inner:.2e}, beyond 20 {old:.2e}");
+    assert!(inner < 1e-5 * edge, "{inner} vs {edge}");
+    assert!(old > 1e-3 * edge, "{old} vs {edge}");
+}
