@@ -383,8 +383,11 @@ pub struct Processing {
     pub filter_order: usize,
     /// Median pre-filter kernel (odd; 0 = none, default).
     pub median_kernel: usize,
-    /// Samples cut at both ends of every signal after filtering (default 5 x order).
+    /// Samples cut at both ends of every signal after filtering (default: the
+    /// filter's edge transient, [`default_trim`](super::process::default_trim)).
     pub trim: usize,
+    /// `trim` was given in the project (not derived from the filter).
+    pub trim_given: bool,
     /// Decimation stages (`scipy.signal.decimate` factors, applied in turn to the
     /// torques and to every regressor column); empty = none.
     pub decimation: Vec<usize>,
@@ -798,7 +801,10 @@ impl IdentificationConfig {
         let processing = Processing {
             filter_order,
             median_kernel,
-            trim: sp.trim.unwrap_or(5 * filter_order),
+            trim: sp.trim.unwrap_or_else(|| {
+                super::process::default_trim(filter_order, median_kernel, cutoff, pr.ts)
+            }),
+            trim_given: sp.trim.is_some(),
             decimation,
             dead_band,
             essential,

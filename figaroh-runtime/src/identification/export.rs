@@ -358,6 +358,7 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
         "solver": solver_name(r.config.solver),
         "tls": tls_json(r),
         "n_samples": r.n_samples,
+        "trim": trim_json(r),
         "n_decimated": r.n_decimated,
         "n_rows": r.equations.tau.len(),
         "rows_per_joint": r.equations.counts,
@@ -386,6 +387,26 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
         "plots": o.plots,
         "warnings": warnings,
     })
+}
+
+/// The samples trimmed at each end and where that number comes from.
+fn trim_json(r: &IdentificationResult) -> Value {
+    let p = &r.config.processing;
+    json!({
+        "samples": p.trim,
+        "source": trim_source(r),
+    })
+}
+
+fn trim_source(r: &IdentificationResult) -> String {
+    if r.config.processing.trim_given {
+        "identification.processing.trim".into()
+    } else {
+        format!(
+            "derived: the zero-phase filter's impulse response below {:e} of its peak",
+            super::process::TRIM_FRACTION
+        )
+    }
 }
 
 /// The short summary `figaroh identify` prints.
@@ -417,6 +438,12 @@ pub fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
             r.config.payload.map_or(0, |p| p.1)
         );
     }
+    let _ = writeln!(
+        s,
+        "  trim {} samples at each end ({})",
+        r.config.processing.trim,
+        trim_source(r)
+    );
     let _ = writeln!(
         s,
         "  samples per joint {} -> {} after decimation; {} equations (per joint {})",

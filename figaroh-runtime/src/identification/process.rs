@@ -14,6 +14,26 @@ use crate::Error;
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 
+/// The fraction of its peak the zero-phase filter's impulse response has fallen below
+/// after the default trim ([`default_trim`]).
+pub const TRIM_FRACTION: f64 = 1e-6;
+
+/// The default `processing.trim`: the samples at each end that the edge transients of
+/// the processing reach, for the filter actually applied (order, cut-off, sample
+/// period): [`Sos::zero_phase_settling`](crate::signal::Sos::zero_phase_settling) at
+/// [`TRIM_FRACTION`], plus half the median kernel (the median filter's zero-padded
+/// edges are the first error the low-pass spreads). 142 samples for the order-4
+/// 20 Hz low-pass at 500 Hz, 282 for the TX40's 100 Hz at 5 kHz (5 x the order, the
+/// earlier default, is 20: there the transient is still ~1e-3 of its size at the
+/// end). A filter that cannot be designed gives `5 * filter_order` (the design error
+/// is reported when a record is processed).
+pub fn default_trim(filter_order: usize, median_kernel: usize, cutoff_hz: f64, ts: f64) -> usize {
+    match butterworth_lowpass(filter_order, cutoff_hz, 1.0 / ts) {
+        Ok(sos) => median_kernel / 2 + sos.zero_phase_settling(TRIM_FRACTION),
+        Err(_) => 5 * filter_order,
+    }
+}
+
 /// Aligned joint signals, column-major (`n` samples per active joint).
 #[derive(Clone, Debug, Default)]
 pub struct Trajectory {
@@ -218,8 +238,9 @@ pub fn load_trajectory(
         return Err(Error::in_file(
             &pos_path,
             format!(
-                "has {n} samples; trimming {} at each end (identification.processing.trim) leaves none",
-                p.trim
+                "has {n} samples; trimming {} at each end (identification.processing.trim{}) leaves none",
+                p.trim,
+                if p.trim_given { "" } else { ", by default the filter's settling" }
             ),
         ));
     }
