@@ -171,14 +171,8 @@ fn ur10_parameters_are_identified_back_within_their_sigma() {
         let truth = r.model.base.base_values(&phi);
         // 36 rigid-body base parameters of the UR10 (as `figaroh inspect`) + fv, fs.
         assert_eq!(truth.len(), 36 + 12);
-        let mut worst = (0.0f64, String::new());
-        for i in 0..truth.len() {
-            let z = (fit.phi[i] - truth[i]) / fit.std[i];
-            if z.abs() > worst.0 {
-                worst = (z.abs(), r.model.expressions[i].clone());
-            }
-            zs.push(z);
-        }
+        let (z, worst) = crate::identification_pinocchio::z_scores(&r, &truth);
+        zs.extend(z);
         // The residual of each joint is the injected noise.
         for j in 0..6 {
             sigma_ratio.push(fit.rmse_per_joint[j] / (NOISE * rms[j]));
@@ -530,13 +524,7 @@ fn tx40_coupled_wrist_from_motor_signals() {
     assert_eq!(r.model.n_base(), 61);
     let truth = r.model.base.base_values(&phi);
     let fit = r.fit();
-    let mut worst = (0.0f64, String::new());
-    for i in 0..truth.len() {
-        let z = (fit.phi[i] - truth[i]) / fit.std[i];
-        if z.abs() > worst.0 {
-            worst = (z.abs(), r.model.expressions[i].clone());
-        }
-    }
+    let (_, worst) = crate::identification_pinocchio::z_scores(&r, &truth);
     for name in ["Iam6", "fvm6", "fsm6", "fs1", "Ia5"] {
         let i = r.model.expressions.iter().position(|e| e == name).unwrap();
         eprintln!(

@@ -1,9 +1,11 @@
 //! End-to-end tests: one binary, one module per concern.
 
 mod calibration;
+mod calibration_pinocchio;
 mod calibration_regressor;
 mod generated_models;
 mod identification_errors;
+mod identification_pinocchio;
 mod identification_truth;
 mod identification_tx40;
 mod identities;
