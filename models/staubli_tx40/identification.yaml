@@ -67,8 +67,9 @@ identification:
     drive_gains: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
   processing:
     filter_order: 4
-    # Samples cut at both ends of every signal after filtering (aligned).
-    trim: 20
+    # No `trim`: the default cuts, at both ends of every signal, the samples the
+    # zero-phase filter's edge transient reaches (282 here; FIGAROH's 5 x the order,
+    # 20, leaves transients of ~1e-3 that bias the friction: issue 19).
     # scipy.signal.decimate by 10, twice (the run behind the published tables).
     decimation: [10, 10]
     # Rows where a joint turns slower than dq_lim_def leave that joint's equations
