@@ -61,7 +61,10 @@ fn the_small_project_runs() {
     let dir = setup("ok", 600);
     let cfg = IdentificationConfig::load(&dir.join("project.yaml")).unwrap();
     let r = identify(&cfg, 2, &()).unwrap();
-    assert_eq!(r.n_samples, 600 - 2 * 20);
+    // The default trim: the filter's settling, not 5 x the order.
+    assert!(!r.config.processing.trim_given);
+    assert!(r.config.processing.trim > 20);
+    assert_eq!(r.n_samples, 600 - 2 * r.config.processing.trim);
     assert_eq!(r.model.n_base(), 36 + 12);
 }
 
