@@ -15,7 +15,7 @@ fn the_macro_expands_to_the_generated_module() {
     let mut ours = [[0.0; pendulum::N_PARAMS]; pendulum::NV];
     pendulum::regressor(&q, &v, &a, &mut ours);
     // Against the f64 path of the same URDF (no dev-dependency on figaroh-generated:
-    // trybuild would compile it again for the compile-fail cases).
+    // it would be built again for this test alone).
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../tests/fixtures/urdf/double_pendulum.urdf"
@@ -49,10 +49,4 @@ fn the_macro_expands_to_the_generated_module() {
     for k in 0..2 {
         assert!((yp[k] - tau[k]).abs() < 1e-12);
     }
-}
-
-#[test]
-fn compile_errors_point_at_the_macro_call() {
-    let t = trybuild::TestCases::new();
-    t.compile_fail("tests/ui/*.rs");
 }

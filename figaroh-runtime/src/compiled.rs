@@ -30,7 +30,7 @@ pub type RegressorFn = fn(&[f64], &[f64], &[f64], &mut [f64]);
 /// The standard regressor of one robot, as compiled code.
 #[derive(Clone, Copy, Debug)]
 pub struct CompiledModel {
-    /// The robot's name (the generated module's `ROBOT`).
+    /// The generated module's name.
     pub name: &'static str,
     /// `MODEL_FINGERPRINT` of the module: the [`Model::fingerprint`] it was traced from.
     pub fingerprint: u64,
@@ -85,7 +85,7 @@ macro_rules! compiled_model {
             );
         }
         $crate::compiled::CompiledModel {
-            name: $($m)::+::ROBOT,
+            name: $crate::compiled::last_segment(stringify!($($m)::+)),
             fingerprint: $($m)::+::MODEL_FINGERPRINT,
             nq: $($m)::+::NQ,
             nv: $($m)::+::NV,
@@ -93,6 +93,21 @@ macro_rules! compiled_model {
             regressor,
         }
     }};
+}
+
+/// The last segment of a path as `stringify!` writes it (`a :: b` -> `b`), for
+/// [`compiled_model!`].
+#[doc(hidden)]
+pub const fn last_segment(path: &'static str) -> &'static str {
+    let b = path.as_bytes();
+    let mut i = b.len();
+    while i > 0 && b[i - 1] != b':' && b[i - 1] != b' ' {
+        i -= 1;
+    }
+    match core::str::from_utf8(b.split_at(i).1) {
+        Ok(s) => s,
+        Err(_) => path,
+    }
 }
 
 /// The generated models this build of the runtime carries (feature `generated`): the

@@ -165,6 +165,10 @@ fn reference(name: &str) -> Option<(f64, &'static str)> {
 #[test]
 fn tx40_base_parameters_are_figaroh_s() {
     let r = result();
+    // The shipped project's URDF is the one of figaroh-generated's TX40 module: the
+    // regressor comes from the generated code (tests/examples/identify_generated.rs
+    // compares it with the f64 path).
+    assert_eq!(r.model.compiled_name(), Some("staubli_tx40"));
     assert_eq!(r.model.n_base(), 61);
     for e in BP5 {
         assert!(
