@@ -439,19 +439,16 @@ fn generate_module(
     let mut functions = Vec::new();
     let mut trace_stats = Vec::new();
     let mut items = TokenStream::new();
-    // Operations on constants are counted per trace (reset before each one).
+    // Each trace has its own graph, which counts its operations on constants too.
     let mut emit = |name: &str, f: &Function<'_>, g: &Graph| {
         let (t, c) = emit_function(g, f, max_ops);
         items.extend(t);
         functions.push((name.to_string(), c));
-        let mut st = g.stats();
-        st.constants = crate::ir::constant_operations();
-        trace_stats.push((name.to_string(), st));
+        trace_stats.push((name.to_string(), g.stats()));
     };
 
     // regressor and base_regressor
     {
-        crate::ir::reset_constant_operations();
         let g = Graph::new();
         let (q, v, a) = inputs_qva(&g, nq, nv);
         let mut rws = RegressorWorkspace::<Expr>::new(model);
@@ -496,7 +493,6 @@ fn generate_module(
     }
     // static_base_regressor
     {
-        crate::ir::reset_constant_operations();
         let g = Graph::new();
         let q: Vec<Expr> = (0..nq).map(|i| g.input(format!("q[{i}]"))).collect();
         let z = vec![Expr::zero(); nv];
@@ -528,7 +524,6 @@ fn generate_module(
     }
     // torques
     {
-        crate::ir::reset_constant_operations();
         let g = Graph::new();
         let (q, v, a) = inputs_qva(&g, nq, nv);
         let p: Vec<Expr> = (0..np).map(|i| g.input(format!("params[{i}]"))).collect();
@@ -554,7 +549,6 @@ fn generate_module(
     }
     // frame_placements
     {
-        crate::ir::reset_constant_operations();
         let g = Graph::new();
         let q: Vec<Expr> = (0..nq).map(|i| g.input(format!("q[{i}]"))).collect();
         let mut ws = Workspace::<Expr>::new(model);
@@ -581,7 +575,6 @@ fn generate_module(
 
     // kinematic_regressor
     {
-        crate::ir::reset_constant_operations();
         let g = Graph::new();
         let q: Vec<Expr> = (0..nq).map(|i| g.input(format!("q[{i}]"))).collect();
         let mut ws = Workspace::<Expr>::new(model);

@@ -3,7 +3,7 @@
 //! problem (a missing column, a short line, a value that is not a number, a NaN) is an
 //! error naming the file, the line and the column.
 
-use crate::Error;
+use crate::{Error, ErrorKind};
 use std::path::Path;
 
 /// Columns read from a CSV file.
@@ -33,22 +33,58 @@ pub fn parse_columns(path: &Path, text: &str, names: &[String]) -> Result<Vec<Ve
     Ok(parse_table(path, text, names)?.columns)
 }
 
-/// [`read_table`] on the contents `text` of `path`.
+/// [`read_table`] on the contents `text` of `path`. The `csv` crate splits the
+/// records (quoted fields, a UTF-8 byte-order mark, CRLF line ends, blank lines) and
+/// gives each record's line, so errors keep naming the file, the line and the column.
 pub fn parse_table(path: &Path, text: &str, names: &[String]) -> Result<Table, Error> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((header_at, header)) = lines.next() else {
-        return Err(Error::in_file(
-            path,
-            "is empty: expected a header line of column names",
-        ));
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    // The line from the record's byte offset (the crate's own line count is off by one
+    // after CRLF line ends), counted on from the previous record's: records come in
+    // order, so the whole text is scanned once.
+    let t = text.as_bytes();
+    let last = std::cell::Cell::new((0usize, 1u32));
+    let line_at = |byte: u64| {
+        let mut b = (byte as usize).min(t.len());
+        // After CRLF the crate's offset is that of the '\n' ending the previous record.
+        while b < t.len() && (t[b] == b'\n' || t[b] == b'\r') {
+            b += 1;
+        }
+        let (from, line) = last.get();
+        let line = if b >= from {
+            line + t[from..b].iter().filter(|&&c| c == b'\n').count() as u32
+        } else {
+            t[..b].iter().filter(|&&c| c == b'\n').count() as u32 + 1
+        };
+        last.set((b, line));
+        line
     };
-    let header: Vec<&str> = header
-        .split(',')
-        .map(|h| h.trim().trim_matches('"').trim())
-        .collect();
+    let line_of = |r: &csv::StringRecord| r.position().map_or(0, |p| line_at(p.byte()));
+    let syntax = |e: csv::Error| {
+        let err =
+            Error::new(ErrorKind::Syntax(format!("not a valid CSV record: {e}"))).with_file(path);
+        match e.position() {
+            Some(p) => err.with_line(line_at(p.byte())),
+            None => err,
+        }
+    };
+    // Lines of white space only are blank lines too.
+    let mut records = reader
+        .records()
+        .filter(|r| !matches!(r, Ok(r) if r.iter().all(str::is_empty)));
+    let header = match records.next() {
+        None => {
+            return Err(Error::in_file(
+                path,
+                "is empty: expected a header line of column names",
+            ))
+        }
+        Some(r) => r.map_err(syntax)?,
+    };
+    let header_line = line_of(&header);
     let mut index = Vec::with_capacity(names.len());
     for name in names {
         match header.iter().position(|h| h == name) {
@@ -56,8 +92,11 @@ pub fn parse_table(path: &Path, text: &str, names: &[String]) -> Result<Table, E
             None => {
                 return Err(Error::at_line(
                     path,
-                    header_at as u32 + 1,
-                    format!("no column '{name}' (the header has: {})", header.join(", ")),
+                    header_line,
+                    format!(
+                        "no column '{name}' (the header has: {})",
+                        header.iter().collect::<Vec<_>>().join(", ")
+                    ),
                 ))
             }
         }
@@ -65,23 +104,21 @@ pub fn parse_table(path: &Path, text: &str, names: &[String]) -> Result<Table, E
     let width = header.len();
     let mut cols: Vec<Vec<f64>> = names.iter().map(|_| Vec::new()).collect();
     let mut line_numbers = Vec::new();
-    let mut fields: Vec<&str> = Vec::with_capacity(width);
-    for (i, line) in lines {
-        let line_no = i as u32 + 1;
-        fields.clear();
-        fields.extend(line.split(','));
-        if fields.len() != width {
+    for record in records {
+        let record = record.map_err(syntax)?;
+        let line_no = line_of(&record);
+        if record.len() != width {
             return Err(Error::at_line(
                 path,
                 line_no,
                 format!(
                     "{} values, but the header has {width} columns",
-                    fields.len()
+                    record.len()
                 ),
             ));
         }
         for (k, &c) in index.iter().enumerate() {
-            let s = fields[c].trim();
+            let s = &record[c];
             let v: f64 = s.parse().map_err(|_| {
                 Error::at_line(
                     path,
@@ -146,5 +183,13 @@ mod tests {
         assert_eq!(e.to_string(), "x.csv:2: column 'b': 'x' is not a number");
         let e = parse_columns(p, "a,b\n", &names(&["b"])).unwrap_err();
         assert_eq!(e.to_string(), "x.csv: has a header but no data line");
+    }
+
+    #[test]
+    fn quoted_fields_bom_and_crlf() {
+        let t = "\u{feff}\"time\",\"q, 1\"\r\n0.0,\"1.5\"\r\n   \r\n0.1,2\r\n";
+        let tab = parse_table(Path::new("x.csv"), t, &names(&["q, 1", "time"])).unwrap();
+        assert_eq!(tab.columns, vec![vec![1.5, 2.0], vec![0.0, 0.1]]);
+        assert_eq!(tab.lines, vec![2, 4]);
     }
 }

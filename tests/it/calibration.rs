@@ -77,7 +77,7 @@ fn postures(cm: &CalibModel, n: usize, seed: u64) -> Vec<Posture> {
 /// non-zero parameters (frames and joint errors of a few mm / mrad).
 fn check_jacobian(r: &Robot, level: &str, measure: &str, extra: &str) {
     let cfg = config(r, level, measure, extra);
-    let mut cm = CalibModel::new(load_model(&cfg).unwrap(), &cfg).unwrap();
+    let cm = CalibModel::new(load_model(&cfg).unwrap(), &cfg).unwrap();
     let ps = postures(&cm, 5, 7);
     let mut rng = Rng::new(3);
     let theta: Vec<f64> = cm
@@ -157,7 +157,7 @@ fn identifiable_parameter_counts_match_numpy() {
         (&TALOS, "full_params", pos3, [0.0, 0.0, -0.1], 39),
     ] {
         let cfg = config(r, level, measure, "");
-        let mut cm = CalibModel::new(load_model(&cfg).unwrap(), &cfg).unwrap();
+        let cm = CalibModel::new(load_model(&cfg).unwrap(), &cfg).unwrap();
         let ps = postures(&cm, 60, 11);
         let mut theta = vec![0.0; cm.n_params()];
         let s = cm.group_start(Group::Tip(0)).unwrap();

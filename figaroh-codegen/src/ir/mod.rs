@@ -102,8 +102,9 @@ pub struct Stats {
     pub created: u64,
     /// Times an operation found an identical node already in the graph (CSE).
     pub shared: u64,
-    /// Operations on constants only, done at trace time (counted per thread by
-    /// [`constant_operations`]; filled in by the compiler).
+    /// Operations on constants only, done at trace time, on this thread since the
+    /// graph was created (a constant carries no graph, so these are counted per
+    /// thread; while two graphs trace at once on one thread, each counts both).
     pub constants: u64,
 }
 
@@ -111,21 +112,24 @@ thread_local! {
     static CONST_OPS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
-/// Operations performed on constants only by this thread since the last reset: the
-/// part of an algorithm that tracing evaluates once, at trace time.
-pub fn constant_operations() -> u64 {
+/// Operations performed on constants only by this thread so far (never reset: a
+/// [`Graph`] counts from its creation, see [`Stats::constants`]).
+fn constant_operations() -> u64 {
     CONST_OPS.with(|c| c.get())
 }
 
-/// Resets [`constant_operations`].
-pub fn reset_constant_operations() {
-    CONST_OPS.with(|c| c.set(0));
-}
-
 /// A hash-consed expression arena (see the module doc).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Graph {
     inner: RefCell<Inner>,
+    /// [`constant_operations`] when the graph was created.
+    constants_at_creation: u64,
+}
+
+impl Default for Graph {
+    fn default() -> Self {
+        Graph::new()
+    }
 }
 
 #[derive(Debug, Default)]
@@ -169,7 +173,10 @@ fn snap(c: f64) -> f64 {
 impl Graph {
     /// An empty graph.
     pub fn new() -> Self {
-        Graph::default()
+        Graph {
+            inner: RefCell::new(Inner::default()),
+            constants_at_creation: constant_operations(),
+        }
     }
 
     /// A new input called `name` (e.g. `q[3]`).
@@ -208,7 +215,10 @@ impl Graph {
 
     /// The counters.
     pub fn stats(&self) -> Stats {
-        self.inner.borrow().stats
+        Stats {
+            constants: constant_operations() - self.constants_at_creation,
+            ..self.inner.borrow().stats
+        }
     }
 
     /// The value of a constant node, if it is one.

@@ -238,8 +238,7 @@ impl CalibrationResult {
                 "calibrated URDF: joints differ from the original",
             ));
         }
-        let mut cm = self.cm.clone();
-        let ev = cm.evaluate(&self.fit.theta, &self.train, false);
+        let ev = self.cm.evaluate(&self.fit.theta, &self.train, false);
         let base = match self.config.measurement {
             MeasurementKind::Pose => {
                 let mut x = [0.0; 6];

@@ -124,7 +124,7 @@ pub fn calibrate(
         .filter(|&i| !matches!(cm.params[i].group, Group::Joint(_)))
         .collect();
     let nominal = solve::fit(
-        &mut cm,
+        &cm,
         &train,
         &theta0,
         &frames,
@@ -137,7 +137,7 @@ pub fn calibrate(
 
     progress.step(&format!("fitting {} parameters", selected.len()), None);
     let fit = solve::fit(
-        &mut cm,
+        &cm,
         &train,
         &nominal.theta,
         &selected,

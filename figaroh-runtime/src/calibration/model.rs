@@ -71,8 +71,8 @@ pub struct Param {
 /// The calibration model of one robot and project.
 #[derive(Clone, Debug)]
 pub struct CalibModel {
-    /// A working copy of the robot (its chain placements are overwritten by every
-    /// evaluation; [`CalibModel::placements`] gives them for given parameters).
+    /// The robot as loaded (nominal placements; [`CalibModel::placements`] gives them
+    /// for given parameters). Never changed by an evaluation.
     pub model: Model,
     nominal: Vec<Se3<f64>>,
     /// Joints whose placements move the tool in the base frame: the base frame's
@@ -95,6 +95,13 @@ pub struct CalibModel {
     pub weights: [f64; 2],
     /// Rotation of the plane parameterisation (`n = R0 normalize([a, b, 1])`).
     pub plane_frame: [[f64; 3]; 3],
+}
+
+/// What an evaluation overwrites: a copy of the robot whose chain placements are set
+/// to the evaluated parameters, and the algorithms' workspace.
+#[derive(Clone, Debug)]
+pub struct CalibData {
+    model: Model,
     ws: Workspace<f64>,
 }
 
@@ -243,7 +250,6 @@ impl CalibModel {
             }
         }
         let nominal = model.joints.iter().map(|j| j.placement).collect();
-        let ws = Workspace::new(&model);
         Ok(CalibModel {
             model,
             nominal,
@@ -256,7 +262,6 @@ impl CalibModel {
             params,
             weights: [1.0 / cfg.position_std, 1.0 / cfg.orientation_std],
             plane_frame: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            ws,
         })
     }
 
@@ -373,12 +378,33 @@ impl CalibModel {
         (mul3(&self.plane_frame, &uh), [dn(0), dn(1)], d)
     }
 
-    /// Residuals (and Jacobian) at `theta` for `postures`.
-    pub fn evaluate(&mut self, theta: &[f64], postures: &[Posture], jacobian: bool) -> Evaluation {
+    /// The working state of [`CalibModel::evaluate_with`] (Pinocchio's model/data
+    /// split: the model stays as built, every evaluation writes only into this).
+    pub fn data(&self) -> CalibData {
+        CalibData {
+            model: self.model.clone(),
+            ws: Workspace::new(&self.model),
+        }
+    }
+
+    /// Residuals (and Jacobian) at `theta` for `postures`, with a fresh working state.
+    pub fn evaluate(&self, theta: &[f64], postures: &[Posture], jacobian: bool) -> Evaluation {
+        self.evaluate_with(&mut self.data(), theta, postures, jacobian)
+    }
+
+    /// Residuals (and Jacobian) at `theta` for `postures`, in the working state `data`
+    /// (from [`CalibModel::data`]; overwritten).
+    pub fn evaluate_with(
+        &self,
+        data: &mut CalibData,
+        theta: &[f64],
+        postures: &[Posture],
+        jacobian: bool,
+    ) -> Evaluation {
         assert_eq!(theta.len(), self.params.len());
         let placements = self.placements(theta);
         for (j, p) in placements.iter().enumerate() {
-            self.model.joints[j].placement = *p;
+            data.model.joints[j].placement = *p;
         }
         let nj = self.model.joints.len();
         let rows_pp = self.rows_per_posture();
@@ -421,16 +447,16 @@ impl CalibModel {
             })
             .collect();
         for (i, posture) in postures.iter().enumerate() {
-            forward_kinematics(&self.model, &mut self.ws, &posture.q);
-            let o_m_t = frame_placement(&self.model, &self.ws, self.tool_frame);
+            forward_kinematics(&data.model, &mut data.ws, &posture.q);
+            let o_m_t = frame_placement(&data.model, &data.ws, self.tool_frame);
             let b_m_t = match self.base_frame {
-                Some(b) => frame_placement(&self.model, &self.ws, b).inverse() * o_m_t,
+                Some(b) => frame_placement(&data.model, &data.ws, b).inverse() * o_m_t,
                 None => o_m_t,
             };
             if jacobian {
                 relative_kinematic_regressor_into(
-                    &self.model,
-                    &self.ws,
+                    &data.model,
+                    &data.ws,
                     self.base_frame,
                     self.tool_frame,
                     &mut kreg,

@@ -173,10 +173,8 @@ pub fn write_plots(r: &CalibrationResult, dir: &Path) -> Result<Vec<PathBuf>, Er
     for (s, stem) in series.iter().zip(plot_stems(&r.config)) {
         let png = dir.join(format!("{stem}.png"));
         let svg = dir.join(format!("{stem}.svg"));
-        {
-            let area = BitMapBackend::new(&png, (1000, 480)).into_drawing_area();
-            draw(&area, s).map_err(|e| Error::in_file(&png, format!("cannot draw: {e}")))?;
-        }
+        crate::plot_font::write_png(&png, (1000, 480), |area| draw(area, s))
+            .map_err(|e| Error::in_file(&png, format!("cannot draw: {e}")))?;
         {
             let area = SVGBackend::new(&svg, (1000, 480)).into_drawing_area();
             draw(&area, s).map_err(|e| Error::in_file(&svg, format!("cannot draw: {e}")))?;

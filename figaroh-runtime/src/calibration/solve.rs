@@ -12,7 +12,7 @@
 
 use super::config::SolverKind;
 use super::data::Posture;
-use super::model::{CalibModel, Group};
+use super::model::{CalibData, CalibModel, Group};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::{DMatrix, DVector, Dyn, VecStorage, U1};
 use std::cell::RefCell;
@@ -73,7 +73,9 @@ pub struct FitReport {
 type Evaluated = (Vec<f64>, Option<DMatrix<f64>>);
 
 struct Problem<'a> {
-    cm: RefCell<&'a mut CalibModel>,
+    cm: &'a CalibModel,
+    /// The evaluations' working state (the model itself is never changed).
+    data: RefCell<CalibData>,
     postures: &'a [Posture],
     selected: &'a [usize],
     reg: Vec<bool>,
@@ -98,7 +100,9 @@ impl Problem<'_> {
     /// Residuals (with the regularisation rows) at `x`, and their Jacobian if asked.
     fn eval_with(&self, x: &[f64], jacobian: bool) -> Evaluated {
         let t = self.full(x);
-        let ev = self.cm.borrow_mut().evaluate(&t, self.postures, jacobian);
+        let ev = self
+            .cm
+            .evaluate_with(&mut self.data.borrow_mut(), &t, self.postures, jacobian);
         let nreg = self.reg.iter().filter(|&&b| b).count();
         let m = ev.residuals.len();
         let mut r = ev.residuals;
@@ -186,7 +190,7 @@ fn termination_words(t: &TerminationReason) -> (FitStatus, String) {
 /// One fit of the `selected` parameters of `theta` on `postures`.
 #[allow(clippy::too_many_arguments)]
 fn fit_once(
-    cm: &mut CalibModel,
+    cm: &CalibModel,
     postures: &[Posture],
     theta: &[f64],
     selected: &[usize],
@@ -201,7 +205,8 @@ fn fit_once(
     let reg_scale = cm.weights[0];
 
     let mut prob = Problem {
-        cm: RefCell::new(cm),
+        cm,
+        data: RefCell::new(cm.data()),
         postures,
         selected,
         reg,
@@ -275,7 +280,7 @@ fn fit_once(
 /// `sigma^2 (J^T J)^-1` at the solution with `sigma^2 = |r|^2 / (rows - params)`.
 #[allow(clippy::too_many_arguments)]
 pub fn fit(
-    cm: &mut CalibModel,
+    cm: &CalibModel,
     postures: &[Posture],
     theta0: &[f64],
     selected: &[usize],

@@ -253,18 +253,17 @@ pub fn write_plots(r: &IdentificationResult, dir: &Path) -> Result<Vec<String>, 
                 (1400, h)
             };
             let res = match ext {
-                "png" => {
-                    let area = BitMapBackend::new(&path, size).into_drawing_area();
+                "png" => crate::plot_font::write_png(&path, size, |area| {
                     draw_one(
                         stem,
-                        &area,
+                        area,
                         &torque_panels,
                         &resid_panels,
                         &names,
                         &sigma,
                         &essential,
                     )
-                }
+                }),
                 _ => {
                     let area = SVGBackend::new(&path, size).into_drawing_area();
                     draw_one(
