@@ -35,9 +35,6 @@ pub enum ErrorKind {
     Invalid(String),
     /// Something the project does not do (yet), named.
     Unsupported(String),
-    /// The data cannot give the result asked for (too few rows, a parameter nothing
-    /// in the record excites, a solver that cannot start).
-    Unsolvable(String),
     /// An output file exists and would be replaced (`--force` replaces it).
     Exists,
 }
@@ -48,10 +45,11 @@ impl fmt::Display for ErrorKind {
             ErrorKind::Io(m)
             | ErrorKind::Syntax(m)
             | ErrorKind::Invalid(m)
-            | ErrorKind::Unsupported(m)
-            | ErrorKind::Unsolvable(m) => f.write_str(m),
+            | ErrorKind::Unsupported(m) => f.write_str(m),
             ErrorKind::Model(k) => k.fmt(f),
-            ErrorKind::Exists => f.write_str("exists; not replaced without --force"),
+            ErrorKind::Exists => {
+                f.write_str("already exists; nothing written (pass --force to replace it)")
+            }
         }
     }
 }
@@ -106,6 +104,11 @@ impl Error {
         }
     }
 
+    /// `file` exists and would be replaced ([`ErrorKind::Exists`]).
+    pub fn exists(file: impl AsRef<std::path::Path>) -> Self {
+        Error::new(ErrorKind::Exists).with_file(file)
+    }
+
     /// A URDF error of `file`.
     pub fn model(file: impl Into<String>, line: Option<u32>, kind: ModelErrorKind) -> Self {
         Error(Box::new(Inner {
@@ -128,12 +131,6 @@ impl Error {
         self
     }
 
-    /// The same error, at `line` if known.
-    pub fn with_line_opt(mut self, line: Option<u32>) -> Self {
-        self.0.line = line.or(self.0.line);
-        self
-    }
-
     /// The same error, naming the element, key or column (`identification.data.rows`).
     pub fn with_element(mut self, element: impl Into<String>) -> Self {
         self.0.element = Some(element.into());
@@ -147,8 +144,7 @@ impl Error {
             ErrorKind::Io(m)
             | ErrorKind::Syntax(m)
             | ErrorKind::Invalid(m)
-            | ErrorKind::Unsupported(m)
-            | ErrorKind::Unsolvable(m) => wrap(m),
+            | ErrorKind::Unsupported(m) => wrap(m),
             ErrorKind::Model(_) | ErrorKind::Exists => {
                 self.0.element = Some(match self.0.element.take() {
                     Some(e) => format!("{context}: {e}"),

@@ -519,6 +519,10 @@ pub fn regressor_entries_into<S: Scalar>(
 /// `model.nv x 10 n_bodies`, Pinocchio order per body), whoever computed it: the `f64`
 /// path or code generated for the robot. `v` and `a` (length `model.nv`) give the extra
 /// columns (friction, rotor inertia, coupled motors).
+///
+/// # Panics
+/// If `out.len() != entries.len()`, `std.len() != model.nv * 10 * model.n_bodies()`,
+/// or `v.len()` or `a.len()` `!= model.nv`.
 pub fn entries_from_standard<S: Scalar>(
     model: &Model,
     layout: &ParamLayout,
@@ -528,12 +532,18 @@ pub fn entries_from_standard<S: Scalar>(
     entries: &[(usize, usize)],
     out: &mut [S],
 ) {
-    assert_eq!(out.len(), entries.len(), "entries buffer size");
-    assert_eq!(
+    const F: &str = "entries_from_standard";
+    check_len(F, "out", out.len(), "entries.len()", entries.len());
+    let nstd = model.nv * 10 * model.n_bodies();
+    check_len(
+        F,
+        "std",
         std.len(),
-        model.nv * 10 * model.n_bodies(),
-        "standard regressor size"
+        "model.nv * 10 * model.n_bodies()",
+        nstd,
     );
+    check_len(F, "v", v.len(), "model.nv", model.nv);
+    check_len(F, "a", a.len(), "model.nv", model.nv);
     for (o, &(r, c)) in out.iter_mut().zip(entries) {
         *o = entry(model, layout, std, r, layout.columns[c], v, a);
     }

@@ -10,10 +10,7 @@ pub fn refuse_existing(dir: &Path, names: &[String], force: bool) -> Result<(), 
         return Ok(());
     }
     match names.iter().map(|n| dir.join(n)).find(|p| p.exists()) {
-        Some(p) => Err(Error::in_file(
-            &p,
-            "already exists; nothing written (pass --force to replace the results)",
-        )),
+        Some(p) => Err(Error::exists(&p)),
         None => Ok(()),
     }
 }
@@ -21,16 +18,13 @@ pub fn refuse_existing(dir: &Path, names: &[String], force: bool) -> Result<(), 
 /// Writes `contents` to `path`, refusing to replace an existing file unless `force`.
 pub fn write_new(path: &Path, contents: &[u8], force: bool) -> Result<(), Error> {
     if path.exists() && !force {
-        return Err(Error::in_file(
-            path,
-            "already exists; not overwritten (pass --force to replace it)",
-        ));
+        return Err(Error::exists(path));
     }
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
             std::fs::create_dir_all(dir)
-                .map_err(|e| Error::in_file(dir, format!("cannot create the folder: {e}")))?;
+                .map_err(|e| Error::io(dir, "cannot create the folder", &e))?;
         }
     }
-    std::fs::write(path, contents).map_err(|e| Error::in_file(path, format!("cannot write: {e}")))
+    std::fs::write(path, contents).map_err(|e| Error::io(path, "cannot write", &e))
 }
