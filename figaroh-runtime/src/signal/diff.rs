@@ -1,5 +1,7 @@
-//! Numerical differentiation, as `numpy.gradient` (`edge_order=1`): second-order
-//! central differences inside, first-order one-sided differences at both ends.
+//! Numerical differentiation of evenly sampled signals: [`gradient`] as
+//! `numpy.gradient` (`edge_order=1`, FIGAROH's), second-order central differences
+//! inside; [`five_point`], fourth-order central differences inside. Both use
+//! first-order one-sided differences at both ends.
 
 use super::{check_finite, for_each_column, SignalError};
 
@@ -21,6 +23,41 @@ pub fn gradient_columns(data: &[f64], n_rows: usize, dt: f64) -> Result<Vec<f64>
     let mut out = vec![0.0; data.len()];
     for_each_column(data, n_rows, &mut out, |x, y| gradient_into(x, dt, y))?;
     Ok(out)
+}
+
+/// Derivative of `x` sampled every `dt` seconds by the fourth-order central
+/// difference `(x[i-2] - 8 x[i-1] + 8 x[i+1] - x[i+2]) / (12·dt)` (exact for a quartic;
+/// on a sine of angular frequency `w` its relative error is about `(w dt)^4 / 30`,
+/// against `(w dt)^2 / 6` for [`gradient`]); the three-point central difference at the
+/// second and the second-to-last samples, [`gradient`]'s one-sided differences at the
+/// ends.
+///
+/// Errors: those of [`gradient`].
+pub fn five_point(x: &[f64], dt: f64) -> Result<Vec<f64>, SignalError> {
+    let mut out = vec![0.0; x.len()];
+    five_point_into(x, dt, &mut out)?;
+    Ok(out)
+}
+
+/// [`five_point`] of every column of a column-major matrix of `n_rows` rows (same
+/// layout out). Errors name the column.
+pub fn five_point_columns(
+    data: &[f64],
+    n_rows: usize,
+    dt: f64,
+) -> Result<Vec<f64>, SignalError> {
+    let mut out = vec![0.0; data.len()];
+    for_each_column(data, n_rows, &mut out, |x, y| five_point_into(x, dt, y))?;
+    Ok(out)
+}
+
+fn five_point_into(x: &[f64], dt: f64, out: &mut [f64]) -> Result<(), SignalError> {
+    gradient_into(x, dt, out)?;
+    let twelve_dt = 12.0 * dt;
+    for i in 2..x.len().saturating_sub(2) {
+        out[i] = ((x[i - 2] - x[i + 2]) + 8.0 * (x[i + 1] - x[i - 1])) / twelve_dt;
+    }
+    Ok(())
 }
 
 fn gradient_into(x: &[f64], dt: f64, out: &mut [f64]) -> Result<(), SignalError> {

@@ -12,6 +12,7 @@
 //! | causal filtering | [`sosfilt`] | `scipy.signal.sosfilt` from rest |
 //! | median filter | [`medfilt`], [`medfilt_columns`] | `scipy.signal.medfilt` (zero-padded edges) |
 //! | differentiation | [`gradient`], [`gradient_columns`], [`gradient_nonuniform`] | `numpy.gradient` (`edge_order=1`) |
+//! | differentiation, fourth order | [`five_point`], [`five_point_columns`] | the five-point central stencil (`numpy.gradient` at the ends) |
 //! | decimation | [`decimate`], [`decimate_columns`] | `scipy.signal.decimate(x, q)` (IIR, zero phase) |
 //! | sub-sampling | [`keep_every`] | `x[::n]` |
 //! | near-zero-velocity rows | [`moving_mask`] | per joint `abs(dq_j) > thr_j` |
@@ -44,7 +45,7 @@ mod resample;
 mod tests;
 
 pub use design::{butterworth_lowpass, chebyshev1_lowpass, Sos, MAX_ORDER};
-pub use diff::{gradient, gradient_columns, gradient_nonuniform};
+pub use diff::{five_point, five_point_columns, gradient, gradient_columns, gradient_nonuniform};
 pub use filter::{filtfilt, filtfilt_columns, filtfilt_into, sosfilt};
 pub use median::{medfilt, medfilt_columns};
 pub use motion::{moving_mask, MovingMask};
