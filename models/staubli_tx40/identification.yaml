@@ -68,7 +68,7 @@ identification:
   processing:
     filter_order: 4
     # No `trim`: the default cuts, at both ends of every signal, the samples the
-    # zero-phase filter's edge transient reaches (282 here; FIGAROH's 5 x the order,
+    # zero-phase filter's edge transient reaches (422 here; FIGAROH's 5 x the order,
     # 20, leaves transients of ~1e-3 that bias the friction: issue 19).
     # scipy.signal.decimate by 10, twice (the run behind the published tables).
     decimation: [10, 10]

@@ -123,6 +123,22 @@ fn a_wrong_type_names_the_key() {
 }
 
 #[test]
+fn an_unknown_differentiation_names_the_line_and_the_choices() {
+    let dir = setup("diff", 600);
+    edit(
+        &dir.join("project.yaml"),
+        "  data:\n",
+        "  processing:\n    differentiation: spline\n  data:\n",
+    );
+    let e = error_of(&dir);
+    assert!(e.contains("project.yaml:22:"), "{e}");
+    assert!(
+        e.contains("spline") && e.contains("five_point") && e.contains("gradient"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_record_shorter_than_the_filter_names_the_file() {
     let dir = setup("short", 10);
     let e = error_of(&dir);

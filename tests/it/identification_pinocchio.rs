@@ -258,8 +258,8 @@ fn noise_free(rec: &Record, n_base: Option<usize>) -> Vec<f64> {
         "the default trim is derived"
     );
     // The derived trim for the order-4 20 Hz low-pass at 500 Hz (scipy's sosfilt of an
-    // impulse: the forward-backward response stays below 1e-6 of its peak from 142).
-    assert_eq!(r.config.processing.trim, 142, "{}", rec.name);
+    // impulse: the forward-backward response stays below 1e-9 of its peak from 211).
+    assert_eq!(r.config.processing.trim, 211, "{}", rec.name);
     if let Some(n) = n_base {
         assert_eq!(r.model.n_base(), n, "{}", rec.name);
     }
@@ -320,14 +320,23 @@ fn noise_free(rec: &Record, n_base: Option<usize>) -> Vec<f64> {
         rec.name,
         fit.rmse
     );
+    // Issue 19's criterion: every base parameter within 1e-6 relative or 1e-9
+    // absolute (with the five-point derivatives and the 1e-9 trim; numpy's gradient
+    // or the 1e-6 trim leave up to 7 of them at 1e-5 relative, 2e-9 absolute).
+    assert_eq!(
+        outside, 0,
+        "{}: worst {} {} vs {}",
+        rec.name, worst.1, worst.2, worst.3
+    );
     std::fs::remove_dir_all(&d).ok();
     (0..truth.len()).map(|i| fit.phi[i] - truth[i]).collect()
 }
 
-/// Noisy records over `SEEDS`: every base parameter within 3 sigma, the RMS of the
-/// normalised errors between 0.8 and 1.2, and the noise-free errors `bias` (the
-/// numerical differentiation's: central differences are off by `(w ts)^2 / 6` in
-/// velocity, `/ 3` in acceleration) a small part of each sigma.
+/// Noisy records over `SEEDS`: the normalised errors `z = (value - truth) / sigma` as
+/// standard normal values (at most 4 of ~300 beyond 3 sigma, none beyond 4, their RMS
+/// between 0.8 and 1.2), and the noise-free errors `bias` a negligible part of each
+/// sigma. (Every one of ~300 normal values within 3 sigma has a chance of 45%: the
+/// test asks what the noise allows, and that the bias is not part of it.)
 fn noisy(rec: &Record, bias: &[f64]) {
     let d = tmp(&format!("{}-noisy", rec.name));
     let mut zs = Vec::new();
@@ -342,9 +351,10 @@ fn noisy(rec: &Record, bias: &[f64]) {
                 "{}: largest noise-free error {:.2e} sigma ({})",
                 rec.name, b, r.model.expressions[k]
             );
-            // A bias of 0.05 sigma moves the RMS of z by about 0.1%.
+            // The processing's bias is 1e-8 sigma here (1e-5 with numpy's gradient
+            // and the 1e-6 trim): nothing of the z below is bias.
             assert!(
-                b < 0.05,
+                b < 1e-6,
                 "{}: {} is off by {b} sigma without noise",
                 rec.name,
                 r.model.expressions[k]

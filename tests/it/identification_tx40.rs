@@ -265,10 +265,10 @@ fn tx40_torque_rmse_is_below_figaroh_s() {
     assert!(r.validation.as_ref().unwrap().rmse < FIGAROH_RMSE);
     assert!(f.correlation > 0.99);
     // 45 000 samples, the default trim at each end: the order-4 100 Hz low-pass at
-    // 5 kHz settles to 1e-6 in 282 samples (scipy); decimated by 10 twice.
+    // 5 kHz settles to 1e-9 in 422 samples (scipy); decimated by 10 twice.
     assert!(!r.config.processing.trim_given);
-    assert_eq!(r.config.processing.trim, 282);
-    assert_eq!(r.n_samples, 45_000 - 2 * 282);
+    assert_eq!(r.config.processing.trim, 422);
+    assert_eq!(r.n_samples, 45_000 - 2 * 422);
     assert_eq!(r.n_decimated, r.n_samples.div_ceil(10).div_ceil(10));
 }
 

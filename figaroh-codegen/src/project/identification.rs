@@ -246,10 +246,34 @@ pub struct ProcessingSpec {
     pub filter_order: Option<usize>,
     pub median_kernel: Option<usize>,
     pub trim: Option<usize>,
+    pub differentiation: Option<Differentiation>,
     pub decimation: Option<Value>,
     pub dead_band: Option<Value>,
     pub essential: Option<bool>,
     pub compiled: Option<bool>,
+}
+
+/// How velocities and accelerations are computed from the filtered positions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Differentiation {
+    /// Fourth-order central differences (the five-point stencil): relative error
+    /// about `(w ts)^4 / 30` on a sine of angular frequency `w`.
+    #[default]
+    FivePoint,
+    /// `numpy.gradient`, FIGAROH's: second-order central differences, relative error
+    /// about `(w ts)^2 / 6`.
+    Gradient,
+}
+
+impl Differentiation {
+    /// The name in the project file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Differentiation::FivePoint => "five_point",
+            Differentiation::Gradient => "gradient",
+        }
+    }
 }
 
 /// Which solver gives the reported parameters.

@@ -14,7 +14,8 @@
 use crate::Error;
 use figaroh_codegen::project::identification::ValidationSpec;
 pub use figaroh_codegen::project::identification::{
-    AngleUnit, DataSpec, EffortKind, EffortsSpec, PositionsSpec, Side, SolverKind, VelocitiesSpec,
+    AngleUnit, DataSpec, Differentiation, EffortKind, EffortsSpec, PositionsSpec, Side, SolverKind,
+    VelocitiesSpec,
 };
 pub use figaroh_codegen::project::PhysicalConfig;
 use figaroh_codegen::project::Project;
@@ -117,6 +118,9 @@ pub struct Processing {
     pub trim: usize,
     /// `trim` was given in the project (not derived from the filter).
     pub trim_given: bool,
+    /// How velocities (unless recorded) and accelerations are computed from the
+    /// filtered positions (default: five-point differences).
+    pub differentiation: Differentiation,
     /// Decimation stages (`scipy.signal.decimate` factors, applied in turn to the
     /// torques and to every regressor column); empty = none.
     pub decimation: Vec<usize>,
@@ -532,6 +536,7 @@ impl IdentificationConfig {
                 super::process::default_trim(filter_order, median_kernel, cutoff, pr.ts)
             }),
             trim_given: sp.trim.is_some(),
+            differentiation: sp.differentiation.unwrap_or_default(),
             decimation,
             dead_band,
             essential,

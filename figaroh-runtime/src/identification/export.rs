@@ -349,6 +349,7 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
         "tls": tls_json(r),
         "n_samples": r.n_samples,
         "trim": trim_json(r),
+        "differentiation": r.config.processing.differentiation.name(),
         "n_decimated": r.n_decimated,
         "n_rows": r.equations.tau.len(),
         "rows_per_joint": r.equations.counts,

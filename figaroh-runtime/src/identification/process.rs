@@ -6,26 +6,34 @@
 //! example trims the torques at both ends and the positions at one end only, a 4 ms
 //! lag).
 
+use super::config::Differentiation;
 use super::config::{AngleUnit, DataSpec, EffortKind, IdentificationConfig, Side};
 use super::model::IdentModel;
 use crate::csv::read_columns;
-use crate::signal::{butterworth_lowpass, filtfilt_into, gradient_columns, medfilt};
+use crate::signal::{
+    butterworth_lowpass, filtfilt_into, five_point_columns, gradient_columns, medfilt,
+};
 use crate::Error;
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 
 /// The fraction of its peak the zero-phase filter's impulse response has fallen below
 /// after the default trim ([`default_trim`]).
-pub const TRIM_FRACTION: f64 = 1e-6;
+pub const TRIM_FRACTION: f64 = 1e-9;
 
 /// The default `processing.trim`: the samples at each end that the edge transients of
 /// the processing reach, for the filter actually applied (order, cut-off, sample
 /// period): [`Sos::zero_phase_settling`](crate::signal::Sos::zero_phase_settling) at
 /// [`TRIM_FRACTION`], plus half the median kernel (the median filter's zero-padded
-/// edges are the first error the low-pass spreads). 142 samples for the order-4
-/// 20 Hz low-pass at 500 Hz, 282 for the TX40's 100 Hz at 5 kHz (5 x the order, the
+/// edges are the first error the low-pass spreads). 211 samples for the order-4
+/// 20 Hz low-pass at 500 Hz, 422 for the TX40's 100 Hz at 5 kHz (5 x the order, the
 /// earlier default, is 20: there the transient is still ~1e-3 of its size at the
-/// end). A filter that cannot be designed gives `5 * filter_order` (the design error
+/// end). Why 1e-9 and not 1e-6 (142 and 282 samples): the accelerations are the
+/// positions differentiated twice, which multiplies what is left of a transient by
+/// about `(2 pi fc)^2` (1.6e4 at 20 Hz); at 1e-6 the noise-free known-truth records of
+/// `tests/fixtures/identification_truth` still gave base parameters off by 1e-5
+/// relative (2e-9 absolute), at 1e-9 by under 1e-6. The cost is 0.6% of a 45 000-sample
+/// record. A filter that cannot be designed gives `5 * filter_order` (the design error
 /// is reported when a record is processed).
 pub fn default_trim(filter_order: usize, median_kernel: usize, cutoff_hz: f64, ts: f64) -> usize {
     match butterworth_lowpass(filter_order, cutoff_hz, 1.0 / ts) {
@@ -221,18 +229,22 @@ pub fn load_trajectory(
         Ok(())
     };
     lowpass(&mut q, &pos_path)?;
+    let derive = |x: &[f64]| {
+        match p.differentiation {
+            Differentiation::FivePoint => five_point_columns(x, n, cfg.ts),
+            Differentiation::Gradient => gradient_columns(x, n, cfg.ts),
+        }
+        .map_err(|e| Error::in_file(&pos_path, e.to_string()))
+    };
     let dq = match v {
         Some(mut vv) => {
             let vpath = cfg.resolve(&spec.velocities.as_ref().expect("velocities given").file);
             lowpass(&mut vv, &vpath)?;
             vv
         }
-        None => {
-            gradient_columns(&q, n, cfg.ts).map_err(|e| Error::in_file(&pos_path, e.to_string()))?
-        }
+        None => derive(&q)?,
     };
-    let ddq =
-        gradient_columns(&dq, n, cfg.ts).map_err(|e| Error::in_file(&pos_path, e.to_string()))?;
+    let ddq = derive(&dq)?;
     let t = Trajectory { n, q, dq, ddq, tau };
     if 2 * p.trim >= n {
         return Err(Error::in_file(

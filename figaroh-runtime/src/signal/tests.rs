@@ -201,6 +201,56 @@ fn gradient_of_polynomials() {
 }
 
 #[test]
+fn five_point_is_exact_for_a_quartic_and_fourth_order_on_a_sine() {
+    let dt = 0.01;
+    let t: Vec<f64> = (0..60).map(|i| 0.3 + i as f64 * dt).collect();
+    let n = t.len();
+    // Quartic: the five-point stencil is exact from the third to the third-to-last
+    // sample; the second and second-to-last are three-point differences, the ends
+    // numpy's one-sided differences (both as `gradient`).
+    let p = |t: f64| 0.5 - 1.2 * t + 0.8 * t * t - 2.0 * t.powi(3) + 1.5 * t.powi(4);
+    let dp = |t: f64| -1.2 + 1.6 * t - 6.0 * t * t + 6.0 * t.powi(3);
+    let f: Vec<f64> = t.iter().map(|&t| p(t)).collect();
+    let d = five_point(&f, dt).unwrap();
+    for i in 2..n - 2 {
+        assert!(
+            (d[i] - dp(t[i])).abs() < 1e-10,
+            "row {i}: {} vs {}",
+            d[i],
+            dp(t[i])
+        );
+    }
+    let g = gradient(&f, dt).unwrap();
+    for i in [0, 1, n - 2, n - 1] {
+        assert_eq!(d[i], g[i], "row {i}");
+    }
+    // A sine of angular frequency w: relative error (w dt)^4 / 30, against
+    // (w dt)^2 / 6 for numpy's gradient.
+    let (w, dt) = (2.0 * PI * 2.0, 0.002);
+    let x: Vec<f64> = (0..2000).map(|i| (w * i as f64 * dt).sin()).collect();
+    let exact = |i: usize| w * (w * i as f64 * dt).cos();
+    let worst = |d: &[f64]| {
+        (10..d.len() - 10)
+            .map(|i| (d[i] - exact(i)).abs() / w)
+            .fold(0.0f64, f64::max)
+    };
+    let e4 = worst(&five_point(&x, dt).unwrap());
+    let e2 = worst(&gradient(&x, dt).unwrap());
+    let wh = w * dt;
+    assert!((e4 / (wh.powi(4) / 30.0) - 1.0).abs() < 0.01, "{e4:e}");
+    assert!((e2 / (wh * wh / 6.0) - 1.0).abs() < 0.01, "{e2:e}");
+    // The errors of `gradient`: too short, a bad step, a non-finite sample.
+    assert!(five_point(&[1.0], dt).is_err());
+    assert!(five_point(&x, 0.0).is_err());
+    assert!(five_point(&[0.0, f64::NAN, 1.0], dt).is_err());
+    // Columns: each column as alone.
+    let two: Vec<f64> = f.iter().chain(&x[..n]).copied().collect();
+    let c = five_point_columns(&two, n, 0.01).unwrap();
+    assert_eq!(&c[..n], &d[..]);
+    assert_eq!(&c[n..], &five_point(&x[..n], 0.01).unwrap()[..]);
+}
+
+#[test]
 fn gradient_nonuniform_is_exact_for_a_quadratic() {
     let t = t_ref(30);
     let (b, c) = (0.7, -4.0);
