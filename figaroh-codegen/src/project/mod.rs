@@ -48,6 +48,10 @@ pub struct ProjectFile {
 pub struct RobotSection {
     /// The URDF, relative to the project file.
     pub urdf: String,
+    /// `<mimic>` joints: `reject` (default: an error, the model would silently be
+    /// wrong) or `independent` (each its own coordinate, as Pinocchio and FIGAROH).
+    #[serde(default)]
+    pub mimic: Option<String>,
 }
 
 /// A project file, read and parsed.

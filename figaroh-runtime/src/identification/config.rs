@@ -31,6 +31,9 @@ pub struct IdentificationConfig {
     pub path: PathBuf,
     /// The URDF (resolved against the project file's folder).
     pub urdf: PathBuf,
+    /// `robot.mimic: independent`: `<mimic>` joints are independent joints (as
+    /// Pinocchio); default: an error.
+    pub mimic_independent: bool,
     /// The model's regressor: which columns.
     pub model: ModelFlags,
     /// FIGAROH's `robot_params`, per joint where FIGAROH gives lists.
@@ -568,6 +571,16 @@ impl IdentificationConfig {
         Ok(IdentificationConfig {
             path: path.to_path_buf(),
             urdf: project.resolve(&robot.urdf),
+            mimic_independent: match robot.mimic.as_deref() {
+                None | Some("reject") => false,
+                Some("independent") => true,
+                Some(other) => {
+                    return Err(project.error_at(
+                        &["robot", "mimic"],
+                        format!("`{other}`, expected `reject` or `independent`"),
+                    ))
+                }
+            },
             model,
             robot: robot_values,
             ts: pr.ts,

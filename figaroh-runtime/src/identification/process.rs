@@ -99,7 +99,19 @@ pub fn load_trajectory(
         None => None,
     };
     let len = q[0].len();
-    if e[0].len() != len {
+    // With `rows`, every file gives the same rows [a, b) (files of other lengths are
+    // fine when each has them); without, the files must be aligned.
+    if let Some([a, b]) = spec.rows {
+        let short = std::iter::once((&eff_path, e[0].len()))
+            .chain(v.as_ref().map(|(p, vv)| (p, vv[0].len())))
+            .find(|(_, l)| *l < b);
+        if let Some((p, l)) = short {
+            return Err(Error::in_file(
+                p,
+                format!("has {l} samples; identification.data.rows asks for [{a}, {b})"),
+            ));
+        }
+    } else if e[0].len() != len {
         return Err(Error::in_file(
             &eff_path,
             format!(
@@ -109,7 +121,7 @@ pub fn load_trajectory(
             ),
         ));
     }
-    if let Some((p, vv)) = &v {
+    if let (Some((p, vv)), None) = (&v, spec.rows) {
         if vv[0].len() != len {
             return Err(Error::in_file(
                 p,
