@@ -16,6 +16,12 @@
 //!   com_bounds:              # absolute, per joint (overrides com_margin)
 //!     joint_3: {lo: [-0.1, -0.1, 0.0], hi: [0.1, 0.1, 0.3]}
 //!   nonneg_friction: true    # Ia, fv, fs >= 0 (default true)
+//!   prior: entropic          # entropic (log-det divergence, default) | euclidean
+//!   entropic_weight: 0.1     # weight of the entropic prior per body (default 0.1)
+//!   bounding_ellipsoids: true  # every body's mass in its ellipsoid (default true)
+//!   ellipsoids:              # per joint, over the URDF's (collision or kinematic)
+//!     joint_3: {center: [0, 0, 0.1], semi_axes: [0.1, 0.1, 0.3], rpy: [0, 0, 0]}
+//!   write_unsolved: false    # write the identified URDF when the solve is not `Solved`
 //! ```
 
 use serde::Deserialize;
@@ -39,6 +45,19 @@ pub struct ComBox {
     pub lo: [f64; 3],
     /// Upper corner.
     pub hi: [f64; 3],
+}
+
+/// A bounding ellipsoid in a joint frame (m, rad).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EllipsoidSpec {
+    /// Centre.
+    pub center: [f64; 3],
+    /// Semi-axes (> 0), along the axes rotated by `rpy`.
+    pub semi_axes: [f64; 3],
+    /// Roll, pitch, yaw of the axes (default none).
+    #[serde(default)]
+    pub rpy: [f64; 3],
 }
 
 /// The `physical` block (see the module docs); every key is optional.
@@ -67,4 +86,14 @@ pub struct PhysicalConfig {
     pub com_bounds: Option<BTreeMap<String, ComBox>>,
     /// `Ia, fv, fs >= 0`.
     pub nonneg_friction: Option<bool>,
+    /// `entropic` or `euclidean`.
+    pub prior: Option<String>,
+    /// Weight of the entropic prior.
+    pub entropic_weight: Option<f64>,
+    /// Bound every body's mass by its ellipsoid.
+    pub bounding_ellipsoids: Option<bool>,
+    /// Ellipsoids per joint name.
+    pub ellipsoids: Option<BTreeMap<String, EllipsoidSpec>>,
+    /// Write the identified URDF from a solve that is not `Solved`.
+    pub write_unsolved: Option<bool>,
 }

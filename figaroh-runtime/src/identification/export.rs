@@ -21,6 +21,9 @@ use serde_json::{json, Value};
 pub struct Outputs {
     /// `(file name, contents)` to write into the results folder.
     pub files: Vec<(String, Vec<u8>)>,
+    /// The identified URDF is among `files` (not when the physical solve did not end
+    /// `Solved`, unless the project asked).
+    pub urdf_written: bool,
     /// How far (in base standard deviations, at most) the physical bodies are from
     /// the identified base parameters.
     pub physical_deviation: Option<f64>,
@@ -106,14 +109,42 @@ pub fn render(r: &IdentificationResult, dir: &std::path::Path) -> Result<Outputs
             .fold(0.0, f64::max)
     });
     // Every physical body written as identified; the writer's warnings are about links
-    // outside every body.
-    let (urdf, urdf_warnings) = physical_urdf(r, ps)?;
+    // outside every body. No URDF from a solve that is not `Solved` unless the project
+    // asks (`physical.write_unsolved`), and then its header says so.
     let non_physical: Vec<(String, String)> = ps
         .bodies
         .iter()
         .filter_map(|b| b.defect.clone().map(|d| (b.joint.clone(), d)))
         .collect();
-    let mut files = vec![(urdf_name(&r.config), urdf.into_bytes())];
+    let solved = ps.status == crate::physical::PhysicalStatus::Solved;
+    let write_unsolved = r.config.physical.write_unsolved.unwrap_or(false);
+    let mut files = Vec::new();
+    let mut urdf_warnings = Vec::new();
+    let urdf_written = solved || write_unsolved;
+    if urdf_written {
+        let (urdf, w) = physical_urdf(r, ps)?;
+        urdf_warnings = w;
+        files.push((
+            urdf_name(&r.config),
+            with_header(&urdf, &urdf_header(r)).into_bytes(),
+        ));
+    } else {
+        urdf_warnings.push(format!(
+            "no {} written: the physical solve ended {:?} (clarabel: {:?}), not Solved; \
+             `identification.physical.write_unsolved: true` writes it anyway",
+            urdf_name(&r.config),
+            ps.status,
+            ps.solver_status
+        ));
+    }
+    for b in &ps.bodies {
+        if let (None, Some(why)) = (&b.defect, b.implausible()) {
+            urdf_warnings.push(format!(
+                "body of {} is physical but not plausible: {why}",
+                b.joint
+            ));
+        }
+    }
     let params = parameters_doc(r, &standard, &recoverable, &non_physical, deviation);
     let yaml = serde_yaml::to_string(&params).map_err(|e| Error::msg(e.to_string()))?;
     files.insert(
@@ -134,6 +165,7 @@ pub fn render(r: &IdentificationResult, dir: &std::path::Path) -> Result<Outputs
     };
     Ok(Outputs {
         files,
+        urdf_written,
         physical_deviation: deviation,
         non_physical,
         warnings: urdf_warnings,
@@ -227,7 +259,47 @@ fn parameters_doc(
             "parameters": std_rows,
         },
         "non_physical_bodies": non_physical.iter().map(|(j, w)| json!({"joint": j, "reason": w})).collect::<Vec<_>>(),
+        "bodies": r.physical.bodies.iter().map(|b| b.summary_json()).collect::<Vec<_>>(),
     })
+}
+
+/// The comment at the top of the identified URDF: what wrote it, the physical solve's
+/// status and prior, and the bodies that are not plausible.
+fn urdf_header(r: &IdentificationResult) -> String {
+    let ps = &r.physical;
+    let mut h = format!(
+        "Identified by figaroh identify ({} solver) from {}: physical solve {:?} (clarabel {:?}), \
+         torque RMSE {:.4}.",
+        r.config.solver.name(),
+        r.config.path.display(),
+        ps.status,
+        ps.solver_status,
+        ps.fit.rmse
+    );
+    if ps.status != crate::physical::PhysicalStatus::Solved {
+        h.push_str(" NOT SOLVED: written because physical.write_unsolved is true; the bodies are the solver's last iterate.");
+    }
+    for b in &ps.bodies {
+        if let Some(why) = b.implausible() {
+            h.push_str(&format!(" Body of {}: {why}.", b.joint));
+        }
+    }
+    h.replace("--", "- -")
+}
+
+/// `text` with the XML comment `comment` after its XML declaration (or at the top).
+fn with_header(text: &str, comment: &str) -> String {
+    let at = if text.trim_start().starts_with("<?xml") {
+        text.find("?>").map_or(0, |i| i + 2)
+    } else {
+        0
+    };
+    let nl = if at > 0 { "\n" } else { "" };
+    format!(
+        "{}{nl}<!-- {comment} -->\n{}",
+        &text[..at],
+        text[at..].trim_start_matches('\n')
+    )
 }
 
 /// The identified URDF of the physical solver: each physical body's `<inertial>`
@@ -492,6 +564,31 @@ pub fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
             v.correlation
         );
     }
+    let ps = &r.physical;
+    let plausible = ps
+        .bodies
+        .iter()
+        .filter(|b| b.implausible().is_none())
+        .count();
+    let _ = writeln!(
+        s,
+        "  physical fit ({}): {:?}, RMSE {:.4} (per joint {}){}; {} of {} bodies plausible",
+        match ps.prior {
+            crate::physical::Prior::Entropic { weight } => format!("entropic prior {weight}"),
+            _ => "euclidean prior".to_string(),
+        },
+        ps.status,
+        ps.fit.rmse,
+        joined(&ps.fit.rmse_per_joint),
+        r.validation_physical
+            .as_ref()
+            .map_or(String::new(), |v| format!(
+                ", cross-validation {:.4}",
+                v.rmse
+            )),
+        plausible,
+        ps.bodies.len()
+    );
     let table = |s: &mut String, title: &str, idx: &[usize], phi: &[f64], sig: &[f64]| {
         let nominal_b = m.base.base_values(&m.nominal);
         let _ = writeln!(s, "  {title}:");

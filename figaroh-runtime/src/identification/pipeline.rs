@@ -60,6 +60,66 @@ pub struct IdentificationResult {
     pub timings: Vec<(String, f64)>,
 }
 
+/// The error of a base fit that did not solve, with the causes the record shows: the
+/// joints that never move (position range below 1e-9 rad or m) and the base columns
+/// that are zero on every row of the record.
+fn unsolved_base_fit(
+    cfg: &IdentificationConfig,
+    model: &IdentModel,
+    traj: &super::process::Trajectory,
+    eqs: &Equations,
+    fit: &Fit,
+) -> Error {
+    let n = traj.n;
+    let still: Vec<&str> = model
+        .active
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| {
+            let q = &traj.q[k * n..(k + 1) * n];
+            let (lo, hi) = q
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            hi - lo <= 1e-9
+        })
+        .map(|(_, &j)| model.model.joints[j].name.as_str())
+        .collect();
+    let zero: Vec<&str> = (0..eqs.w.ncols())
+        .filter(|&c| eqs.w.column(c).iter().all(|v| *v == 0.0))
+        .map(|c| model.base_name(c))
+        .collect();
+    let mut causes = Vec::new();
+    if !still.is_empty() {
+        causes.push(format!(
+            "joints that never move in the record: {}",
+            still.join(", ")
+        ));
+    }
+    if !zero.is_empty() {
+        causes.push(format!(
+            "base columns zero on every row: {}",
+            zero.join(", ")
+        ));
+    }
+    if causes.is_empty() {
+        causes.push("the record does not excite every base parameter".into());
+    }
+    Error::in_file(
+        &cfg.path,
+        format!(
+            "the base fit did not solve ({}: rank {} of {} base parameters); {}. Record a \
+             motion of every joint, or leave the still joints out of active_joints; nothing \
+             was written",
+            super::export::status_name(fit.status),
+            fit.rank,
+            model.n_base(),
+            causes.join("; ")
+        ),
+    )
+}
+
 impl IdentificationResult {
     /// The base fit of the chosen solver.
     pub fn fit(&self) -> &Fit {
@@ -105,7 +165,7 @@ pub fn identify_using(
     let mut warnings = Vec::new();
 
     progress.step("model and base parameters", None);
-    let model = load_model(&cfg.urdf, false, false)?;
+    let model = load_model(&cfg.urdf, false, cfg.mimic_independent)?;
     let model = IdentModel::new(model, cfg, compiled)?;
     lap("model and base parameters", &mut timings);
 
@@ -254,12 +314,7 @@ pub fn identify_using(
     let wls = problem.wls_from(&ols, JointVariance::Gautier);
     let chosen = cfg.solver.pick(&ols, &wls);
     if chosen.status != Status::Solved {
-        warnings.push(format!(
-            "the base fit did not solve ({:?}; rank {} of {} columns)",
-            chosen.status,
-            chosen.rank,
-            model.n_base()
-        ));
+        return Err(unsolved_base_fit(cfg, &model, &traj, &eqs, chosen));
     }
     lap("base fit", &mut timings);
     let ess_opts = if cfg.processing.essential {
@@ -371,7 +426,10 @@ pub fn identify_using(
     let (physical, validation_physical) = {
         let opts = cfg
             .physical
-            .options(&model.model)
+            .options(
+                &model.model,
+                std::fs::read_to_string(&cfg.urdf).ok().as_deref(),
+            )
             .map_err(|m| Error::in_file(&cfg.path, format!("identification.{m}")))?;
         let solve = |p: &LsProblem, w: &Fit| -> Result<crate::physical::PhysicalSolution, Error> {
             let o = crate::physical::PhysicalOptions {

@@ -18,22 +18,49 @@
 //!   nonneg_friction: true    # Ia, fv, fs >= 0 (default true)
 //! ```
 
-use super::{Formulation, PhysicalOptions};
+use super::ellipsoid::{body_ellipsoids, collision_points, from_project as ellipsoid_from_project};
+use super::{Formulation, PhysicalOptions, Prior, DEFAULT_ENTROPIC_WEIGHT};
 pub use figaroh_codegen::project::physical::{ComBox, PhysicalConfig, TotalMass};
 use figaroh_codegen::Model;
 
 /// [`PhysicalConfig`] turned into solver options.
 pub trait PhysicalConfigExt {
-    /// The options for `model`.
-    fn options(&self, model: &Model) -> Result<PhysicalOptions, String>;
+    /// The options for `model`, with the bounding ellipsoids from the collision
+    /// primitives of `urdf` (its text) where it has some.
+    fn options(&self, model: &Model, urdf: Option<&str>) -> Result<PhysicalOptions, String>;
 }
 
 impl PhysicalConfigExt for PhysicalConfig {
     /// The options for `model`. Errors name the key (`physical.<key>`) and what was
     /// expected: an unknown joint, a bound that is not an interval, a negative margin,
     /// an unknown formulation.
-    fn options(&self, model: &Model) -> Result<PhysicalOptions, String> {
-        let mut o = PhysicalOptions::default();
+    fn options(&self, model: &Model, urdf: Option<&str>) -> Result<PhysicalOptions, String> {
+        let prior = match self.prior.as_deref().unwrap_or("entropic") {
+            "entropic" => {
+                let weight = self.entropic_weight.unwrap_or(DEFAULT_ENTROPIC_WEIGHT);
+                if !(weight > 0.0 && weight.is_finite()) {
+                    return Err(format!(
+                        "physical.entropic_weight: {weight} is not a number > 0"
+                    ));
+                }
+                Prior::Entropic { weight }
+            }
+            "euclidean" => {
+                if self.entropic_weight.is_some() {
+                    return Err("physical.entropic_weight: only for `prior: entropic`".to_string());
+                }
+                Prior::Euclidean
+            }
+            other => {
+                return Err(format!(
+                    "physical.prior: `{other}`, expected `entropic` or `euclidean`"
+                ))
+            }
+        };
+        let mut o = PhysicalOptions {
+            prior,
+            ..PhysicalOptions::default()
+        };
         if let Some(a) = self.alpha {
             if !(a > 0.0 && a.is_finite()) {
                 return Err(format!("physical.alpha: {a} is not a number > 0"));
@@ -151,6 +178,28 @@ impl PhysicalConfigExt for PhysicalConfig {
         if let Some(f) = self.nonneg_friction {
             o.nonneg_joint_params = f;
         }
+        if self.bounding_ellipsoids.unwrap_or(true) {
+            let collision = urdf.map(collision_points).unwrap_or_default();
+            o.ellipsoids = body_ellipsoids(model, &collision)
+                .into_iter()
+                .map(Some)
+                .collect();
+        } else {
+            o.ellipsoids = vec![None; nb];
+        }
+        for (name, e) in self.ellipsoids.iter().flatten() {
+            let b = joint("ellipsoids", name)?;
+            if !e.semi_axes.iter().all(|s| *s > 0.0 && s.is_finite())
+                || !e.center.iter().chain(&e.rpy).all(|x| x.is_finite())
+            {
+                return Err(format!(
+                    "physical.ellipsoids.{name}: semi_axes {:?} (expected 3 lengths > 0), \
+                     center {:?}, rpy {:?}",
+                    e.semi_axes, e.center, e.rpy
+                ));
+            }
+            o.ellipsoids[b] = Some(ellipsoid_from_project(e.center, e.semi_axes, e.rpy));
+        }
         Ok(o)
     }
 }
@@ -169,7 +218,7 @@ mod tests {
 
     fn parse(y: &str) -> Result<PhysicalOptions, String> {
         let c: PhysicalConfig = serde_yaml::from_str(y).map_err(|e| e.to_string())?;
-        c.options(&model())
+        c.options(&model(), None)
     }
 
     #[test]

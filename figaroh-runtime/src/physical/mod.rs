@@ -26,16 +26,22 @@
 //! BLAS/LAPACK routines; `figaroh-lapack` provides them in Rust (no system library).
 
 mod config;
+mod ellipsoid;
 mod inertia;
 mod problem;
 pub mod psd;
 mod urdf;
 
 pub use config::{ComBox, PhysicalConfig, PhysicalConfigExt, TotalMass};
+pub use ellipsoid::{
+    body_ellipsoids, collision_points, Ellipsoid, EllipsoidSource, COLLISION_MARGIN,
+    KINEMATIC_MARGIN,
+};
 pub use inertia::{min_pseudo_inertia_eigenvalue, pseudo_inertia};
 pub use problem::{
-    solve_physical, solve_physical_base, BodyReport, ConstraintReport, Formulation,
-    PhysicalOptions, PhysicalSolution, PhysicalStatus,
+    entropic_divergence, solve_physical, solve_physical_base, BodyReport, ConstraintReport,
+    EllipsoidReport, Formulation, PhysicalOptions, PhysicalSolution, PhysicalStatus, Prior,
+    DEFAULT_ENTROPIC_WEIGHT, PLAUSIBLE_MARGIN,
 };
 pub use urdf::{urdf_with_bodies, UrdfBody};
 

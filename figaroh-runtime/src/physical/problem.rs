@@ -12,7 +12,7 @@ use figaroh_codegen::model::StdParams as Params;
 use figaroh_codegen::params::{Column, JointParam, ParamLayout, StdParam};
 use figaroh_codegen::sampling::Rng;
 use figaroh_codegen::Model;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix4};
 use std::time::Instant;
 
 /// How each body is kept physical.
@@ -38,11 +38,37 @@ pub enum Formulation {
     },
 }
 
+/// What decides the directions the data do not: the prior around the reference
+/// (nominal, URDF) parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Prior {
+    /// `weight * sum_b D(J_b || J_b,ref)` over the bodies, `D` the log-det (entropic,
+    /// Bregman) divergence of the pseudo-inertias, `-log det(J_ref^-1 J) +
+    /// tr(J_ref^-1 J) - 4` (Lee & Wensing, "Geometric robot dynamic identification: a
+    /// convex programming approach", T-RO 2020): invariant to the body's frame and
+    /// units, infinite on the boundary of the physical set, so every body stays
+    /// strictly inside it (no rods, plates or point masses). The columns of no body
+    /// (friction, rotor inertias, offsets) keep the Euclidean pull `alpha`. With
+    /// [`Formulation::Sampled`] it is not available (the Euclidean pull is used).
+    Entropic {
+        /// `gamma` (> 0), per body, against the WLS-weighted data term (a chi-square).
+        weight: f64,
+    },
+    /// `alpha ||phi - phi_ref||^2` on every column (the pull of the first version).
+    Euclidean,
+}
+
 /// Options of [`solve_physical`].
 #[derive(Debug, Clone)]
 pub struct PhysicalOptions {
     /// The body constraints.
     pub formulation: Formulation,
+    /// The prior (default: entropic, weight [`DEFAULT_ENTROPIC_WEIGHT`]).
+    pub prior: Prior,
+    /// Per body (index = joint), the ellipsoid its mass must lie in
+    /// (`tr(J Q) >= 0`, [`super::Ellipsoid`]); `None` or missing: none.
+    pub ellipsoids: Vec<Option<super::Ellipsoid>>,
     /// Weight of the prior `alpha ||phi - phi_ref||^2` (> 0). With WLS row weights
     /// (torques divided by each joint's noise level) the data term is a chi-square and
     /// `alpha = 1 / s^2` is a Gaussian prior of standard deviation `s` (in each
@@ -72,6 +98,10 @@ impl Default for PhysicalOptions {
     fn default() -> Self {
         PhysicalOptions {
             formulation: Formulation::PseudoInertia,
+            prior: Prior::Entropic {
+                weight: DEFAULT_ENTROPIC_WEIGHT,
+            },
+            ellipsoids: Vec::new(),
             alpha: 1e-4,
             weights: None,
             mass_bounds: Vec::new(),
@@ -82,6 +112,14 @@ impl Default for PhysicalOptions {
         }
     }
 }
+
+/// The default weight of the entropic prior (see [`Prior::Entropic`]).
+pub const DEFAULT_ENTROPIC_WEIGHT: f64 = 0.1;
+
+/// A body is reported plausible when its smallest principal moment is at least this
+/// times its largest and `I1 + I2 >= (1 + PLAUSIBLE_MARGIN) I3` for its principal
+/// moments (and its centre of mass is inside its ellipsoid).
+pub const PLAUSIBLE_MARGIN: f64 = 1e-3;
 
 /// The outcome of the solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -132,6 +170,157 @@ pub struct BodyReport {
     /// PSD, a negative principal moment, a broken triangle inequality, inertia without
     /// mass).
     pub defect: Option<String>,
+    /// The reference (nominal) parameters.
+    pub nominal: Params,
+    /// Principal moments about the centre of mass, ascending (kg m^2).
+    pub principal_moments: [f64; 3],
+    /// The same of the nominal body.
+    pub nominal_principal_moments: [f64; 3],
+    /// Smallest principal moment over the largest (0 for a rod or a point).
+    pub moment_ratio: f64,
+    /// `(I1 + I2) / I3 - 1` for the two smallest and the largest principal moment
+    /// (0: a flat body, on the triangle inequality).
+    pub triangle_margin: f64,
+    /// The body's ellipsoid and where its mass is in it, if it has one.
+    pub ellipsoid: Option<EllipsoidReport>,
+    /// Log-det divergence from the nominal pseudo-inertia (`None` when the nominal
+    /// one is not positive definite).
+    pub entropic_distance: Option<f64>,
+}
+
+/// A body's mass in its bounding ellipsoid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EllipsoidReport {
+    /// The ellipsoid.
+    pub ellipsoid: super::Ellipsoid,
+    /// `tr(J Q) / m`: the mean of `1 - level` over the mass, in `[0, 1]` inside (1: all
+    /// the mass at the centre).
+    pub margin: f64,
+    /// `(c - c0)^T S^-1 (c - c0)` of the centre of mass (at most 1 inside).
+    pub com_level: f64,
+}
+
+impl BodyReport {
+    fn new(
+        model: &Model,
+        bc: &BodyColumns,
+        params: Params,
+        phi_ref: &[f64],
+        ellipsoid: Option<&super::Ellipsoid>,
+    ) -> BodyReport {
+        let nominal: Params = std::array::from_fn(|k| phi_ref[bc.cols[k]]);
+        let moments = |p: &Params| Inertia::from_params(p).principal_moments();
+        let pm = moments(&params);
+        let j = super::inertia::pseudo_inertia(&params);
+        let j0 = super::inertia::pseudo_inertia(&nominal);
+        let j0_pd = j0.symmetric_eigenvalues().min() > 0.0;
+        BodyReport {
+            body: bc.body,
+            joint: model.joints[bc.body].name.clone(),
+            params,
+            min_pseudo_inertia_eigenvalue: min_pseudo_inertia_eigenvalue(&params),
+            defect: body_defect(&params),
+            nominal,
+            principal_moments: pm,
+            nominal_principal_moments: moments(&nominal),
+            moment_ratio: if pm[2] > 0.0 { pm[0] / pm[2] } else { 0.0 },
+            triangle_margin: if pm[2] > 0.0 {
+                (pm[0] + pm[1]) / pm[2] - 1.0
+            } else {
+                0.0
+            },
+            ellipsoid: ellipsoid.map(|e| {
+                let m = params[0];
+                EllipsoidReport {
+                    ellipsoid: e.clone(),
+                    margin: if m > 0.0 {
+                        (j * e.q_matrix()).trace() / m
+                    } else {
+                        0.0
+                    },
+                    com_level: if m > 0.0 {
+                        e.level([params[1] / m, params[2] / m, params[3] / m])
+                    } else {
+                        f64::INFINITY
+                    },
+                }
+            }),
+            entropic_distance: j0_pd.then(|| entropic_divergence(&j, &j0)),
+        }
+    }
+
+    /// The body in `summary.json` and `parameters.yaml`: mass, centre of mass,
+    /// principal moments, the margins to each constraint (pseudo-inertia eigenvalue,
+    /// ellipsoid, principal-moment ratio, triangle inequality), the nominal values
+    /// beside them, the divergence from the nominal body, plausible or why not.
+    pub fn summary_json(&self) -> serde_json::Value {
+        use serde_json::json;
+        let v3 = |v: [f64; 3]| v.iter().map(|&x| fin(x)).collect::<Vec<_>>();
+        let i = Inertia::from_params(&self.params);
+        let i0 = Inertia::from_params(&self.nominal);
+        json!({
+            "joint": self.joint,
+            "mass": fin(i.mass),
+            "nominal_mass": fin(i0.mass),
+            "com": v3(i.com),
+            "nominal_com": v3(i0.com),
+            "principal_moments": v3(self.principal_moments),
+            "nominal_principal_moments": v3(self.nominal_principal_moments),
+            "min_pseudo_inertia_eigenvalue": fin(self.min_pseudo_inertia_eigenvalue),
+            "moment_ratio": fin(self.moment_ratio),
+            "triangle_margin": fin(self.triangle_margin),
+            "ellipsoid": self.ellipsoid.as_ref().map(|e| json!({
+                "source": e.ellipsoid.source.name(),
+                "center": v3(e.ellipsoid.center),
+                "semi_axes": v3(e.ellipsoid.semi_axes),
+                "axes": e.ellipsoid.axes.iter().map(|r| v3(*r)).collect::<Vec<_>>(),
+                "margin": fin(e.margin),
+                "com_level": fin(e.com_level),
+            })),
+            "entropic_distance_to_nominal": self.entropic_distance.map(fin),
+            "physical": self.defect.is_none(),
+            "defect": self.defect,
+            "plausible": self.implausible().is_none(),
+            "implausible": self.implausible(),
+        })
+    }
+
+    /// Why the body is not plausible, if it is not: not physical, a principal moment
+    /// below [`PLAUSIBLE_MARGIN`] of the largest (a rod or a point), the triangle
+    /// inequality within that margin (a plate), the centre of mass outside its
+    /// ellipsoid. (MuJoCo refuses the first two kinds.) A massless body is plausible
+    /// when it has no inertia either.
+    pub fn implausible(&self) -> Option<String> {
+        if let Some(d) = &self.defect {
+            return Some(d.clone());
+        }
+        if self.params[0] == 0.0 && self.params.iter().all(|v| *v == 0.0) {
+            return None;
+        }
+        let [a, b, c] = self.principal_moments;
+        if self.moment_ratio < PLAUSIBLE_MARGIN {
+            return Some(format!(
+                "principal moments {a:.3e} {b:.3e} {c:.3e} kg m^2: the smallest is {:.1e} of                  the largest (a rod or a point mass)",
+                self.moment_ratio
+            ));
+        }
+        if self.triangle_margin < PLAUSIBLE_MARGIN {
+            return Some(format!(
+                "principal moments {a:.3e} {b:.3e} {c:.3e} kg m^2: {a:.3e} + {b:.3e} is only                  {:.1e} above {c:.3e} (a flat plate)",
+                self.triangle_margin
+            ));
+        }
+        if let Some(e) = &self.ellipsoid {
+            if e.com_level > 1.0 + 1e-9 {
+                return Some(format!(
+                    "centre of mass outside its {} ellipsoid (level {:.3})",
+                    e.ellipsoid.source.name(),
+                    e.com_level
+                ));
+            }
+        }
+        None
+    }
 }
 
 /// The physically consistent standard parameters and how they were found.
@@ -141,6 +330,9 @@ pub struct PhysicalSolution {
     pub status: PhysicalStatus,
     /// clarabel's own status (the value; [`PhysicalSolution::status`] is ours).
     pub solver_status: SolverStatus,
+    /// The prior used (the entropic one falls back to the Euclidean pull with the
+    /// sampled formulation).
+    pub prior: Prior,
     /// One value per column of the regressor.
     pub phi: DVector<f64>,
     /// Every standard-parameter body of the layout.
@@ -177,16 +369,13 @@ impl PhysicalSolution {
     /// and the active constraints with their slack and multiplier.
     pub fn summary_json(&self) -> serde_json::Value {
         use serde_json::json;
-        let fin = |x: f64| {
-            if x.is_finite() {
-                json!(x)
-            } else {
-                serde_json::Value::Null
-            }
-        };
         json!({
             "status": format!("{:?}", self.status),
             "solver_status": format!("{:?}", self.solver_status),
+            "prior": match self.prior {
+                Prior::Entropic { weight } => json!({"kind": "entropic", "weight": weight}),
+                _ => json!({"kind": "euclidean"}),
+            },
             "solve_time_s": self.solve_time,
             "iterations": self.iterations,
             "data_term": fin(self.data_term),
@@ -195,17 +384,8 @@ impl PhysicalSolution {
             "rmse_per_joint": self.fit.rmse_per_joint.iter().map(|&x| fin(x)).collect::<Vec<_>>(),
             "correlation": fin(self.fit.correlation),
             "min_pseudo_inertia_eigenvalue": fin(self.min_eigenvalue()),
-            "bodies": self.bodies.iter().map(|b| {
-                let i = Inertia::from_params(&b.params);
-                json!({
-                    "joint": b.joint,
-                    "mass": fin(i.mass),
-                    "com": i.com.iter().map(|&x| fin(x)).collect::<Vec<_>>(),
-                    "min_pseudo_inertia_eigenvalue": fin(b.min_pseudo_inertia_eigenvalue),
-                    "physical": b.defect.is_none(),
-                    "defect": b.defect,
-                })
-            }).collect::<Vec<_>>(),
+            "bodies": self.bodies.iter().map(|b| b.summary_json()).collect::<Vec<_>>(),
+            "implausible_bodies": self.bodies.iter().filter(|b| b.implausible().is_some()).count(),
             "active_constraints": self.constraints.iter().filter(|c| c.active).map(|c| json!({
                 "name": c.name,
                 "slack": fin(c.slack),
@@ -365,7 +545,9 @@ pub fn solve_physical_base(
     solve_mapped(ls, Some(&map), model, layout, phi_ref, opts)
 }
 
-/// The solve, with `ls`'s unknowns `x = map phi` (`None`: `x = phi`).
+/// The solve, with `ls`'s unknowns `x = map phi` (`None`: `x = phi`), in named steps:
+/// check the inputs, the linear constraints, the compressed data term, the conic
+/// program, clarabel, the solution read off its cones, the reports.
 fn solve_mapped(
     ls: &LsProblem,
     map: Option<&DMatrix<f64>>,
@@ -376,7 +558,103 @@ fn solve_mapped(
 ) -> Result<PhysicalSolution, PhysicalError> {
     let start = Instant::now();
     let n = map.map_or(ls.n_columns(), |m| m.ncols());
-    let nj = ls.rows().n_joints();
+    check_inputs(n, layout, phi_ref, opts)?;
+    let weights = opts
+        .weights
+        .clone()
+        .unwrap_or_else(|| vec![1.0; ls.rows().n_joints()]);
+    let bodies = body_columns(model, layout)?;
+    let cons = Constraints::new(model, layout, &bodies, opts)?;
+    let data = DataTerm::new(ls, map, &weights)?;
+    let refs = if entropic(opts) {
+        reference_pseudo_inertias(&bodies, phi_ref, opts)
+    } else {
+        Vec::new()
+    };
+    let program = Program::new(n, &data, &cons, &bodies, &refs, phi_ref, opts);
+    // The BLAS/LAPACK routines of the PSD cone come from figaroh-lapack.
+    #[cfg(feature = "lapack")]
+    figaroh_lapack::ensure_linked();
+    let mut solver = DefaultSolver::new(
+        &program.p,
+        &program.q,
+        &program.a,
+        &program.b,
+        &program.cones,
+        clarabel_settings(),
+    )
+    .map_err(PhysicalError::Solver)?;
+    solver.solve();
+    let sol = &solver.solution;
+    let status = match sol.status {
+        SolverStatus::Solved => PhysicalStatus::Solved,
+        SolverStatus::AlmostSolved => PhysicalStatus::AlmostSolved,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            PhysicalStatus::Infeasible
+        }
+        _ => PhysicalStatus::Failed,
+    };
+    let (phi, primal_residual) = program.read_phi(&sol.x, &sol.s, &bodies);
+    let pv = phi.as_slice();
+    let mut constraints = cons.reports(pv, &sol.z, data.rows.len(), opts.active_tolerance);
+    let mut body_reports = Vec::new();
+    for (i, bc) in bodies.iter().enumerate() {
+        let params: Params = std::array::from_fn(|k| pv[bc.cols[k]]);
+        if let Some(z) = program.psd_dual(&sol.z, i) {
+            let lam = min_pseudo_inertia_eigenvalue(&params);
+            let lmax = super::inertia::pseudo_inertia(&params)
+                .symmetric_eigenvalues()
+                .max();
+            constraints.push(ConstraintReport {
+                name: format!("pseudo_inertia[{}] psd", model.joints[bc.body].name),
+                slack: lam,
+                dual: z,
+                active: lam <= opts.active_tolerance * lmax.abs().max(f64::MIN_POSITIVE),
+            });
+        }
+        body_reports.push(BodyReport::new(
+            model,
+            bc,
+            params,
+            phi_ref,
+            opts.ellipsoids.get(bc.body).and_then(|e| e.as_ref()),
+        ));
+    }
+    let resid = &data.r * &phi - &data.z;
+    let data_term = resid.norm_squared() + data.rho2;
+    let prior_term = prior_value(&phi, phi_ref, &bodies, &refs, opts);
+    let x = match map {
+        Some(m) => m * &phi,
+        None => phi.clone(),
+    };
+    let all: Vec<usize> = (0..ls.n_columns()).collect();
+    let fit = ls.evaluate(&all, &x).map_err(PhysicalError::Solve)?;
+    Ok(PhysicalSolution {
+        status,
+        solver_status: sol.status,
+        prior: if entropic(opts) {
+            opts.prior
+        } else {
+            Prior::Euclidean
+        },
+        phi,
+        bodies: body_reports,
+        constraints,
+        data_term,
+        prior_term,
+        fit,
+        solve_time: start.elapsed().as_secs_f64(),
+        iterations: sol.iterations,
+        primal_residual,
+    })
+}
+
+fn check_inputs(
+    n: usize,
+    layout: &ParamLayout,
+    phi_ref: &[f64],
+    opts: &PhysicalOptions,
+) -> Result<(), PhysicalError> {
     if layout.len() > n {
         return Err(PhysicalError::Layout(format!(
             "the layout has {} columns, the regressor only {n}",
@@ -402,242 +680,390 @@ fn solve_mapped(
             opts.alpha
         )));
     }
-    let weights = opts.weights.clone().unwrap_or_else(|| vec![1.0; nj]);
-    let bodies = body_columns(model, layout)?;
-    let name = |b: usize| model.joints[b].name.clone();
-
-    // Linear constraints.
-    let mut ineq: Vec<Linear> = Vec::new();
-    let mut eq: Vec<Linear> = Vec::new();
-    for bc in &bodies {
-        let b = bc.body;
-        let m = bc.cols[0];
-        if let Some(Some((lo, hi))) = opts.mass_bounds.get(b) {
-            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+    if let Prior::Entropic { weight } = opts.prior {
+        if !(weight > 0.0 && weight.is_finite()) {
+            return Err(PhysicalError::Option(format!(
+                "entropic prior weight = {weight}: expected a finite number > 0"
+            )));
+        }
+    }
+    for (b, e) in opts.ellipsoids.iter().enumerate() {
+        if let Some(e) = e {
+            if !e.semi_axes.iter().all(|s| *s > 0.0 && s.is_finite())
+                || !e.center.iter().all(|c| c.is_finite())
+            {
                 return Err(PhysicalError::Option(format!(
-                    "mass bounds of joint `{}`: [{lo}, {hi}] is not an interval",
-                    name(b)
+                    "bounding ellipsoid of body {b}: semi-axes {:?} (expected > 0), centre {:?}",
+                    e.semi_axes, e.center
                 )));
             }
-            ineq.push(Linear {
-                name: format!("mass_lower[{}]", name(b)),
-                g: vec![(m, -1.0)],
-                h: -lo,
-            });
-            ineq.push(Linear {
-                name: format!("mass_upper[{}]", name(b)),
-                g: vec![(m, 1.0)],
-                h: *hi,
-            });
-        }
-        if let Some(Some((lo, hi))) = opts.com_bounds.get(b) {
-            for k in 0..3 {
-                if !(lo[k].is_finite() && hi[k].is_finite() && lo[k] <= hi[k]) {
-                    return Err(PhysicalError::Option(format!(
-                        "centre-of-mass bounds of joint `{}`, axis {}: [{}, {}] is not an interval",
-                        name(b),
-                        ["x", "y", "z"][k],
-                        lo[k],
-                        hi[k]
-                    )));
-                }
-                let h = bc.cols[1 + k];
-                let axis = ["x", "y", "z"][k];
-                // h_k <= hi_k m  and  lo_k m <= h_k.
-                ineq.push(Linear {
-                    name: format!("com_{axis}_upper[{}]", name(b)),
-                    g: vec![(h, 1.0), (m, -hi[k])],
-                    h: 0.0,
-                });
-                ineq.push(Linear {
-                    name: format!("com_{axis}_lower[{}]", name(b)),
-                    g: vec![(h, -1.0), (m, lo[k])],
-                    h: 0.0,
-                });
-            }
         }
     }
-    if let Some(total) = opts.total_mass {
-        if !total.is_finite() {
-            return Err(PhysicalError::Option(format!(
-                "total mass {total} is not finite"
-            )));
-        }
-        eq.push(Linear {
-            name: "total_mass".into(),
-            g: bodies.iter().map(|bc| (bc.cols[0], 1.0)).collect(),
-            h: total,
-        });
-    }
-    let names = layout.names(model, figaroh_codegen::params::NameStyle::Figaroh);
-    if opts.nonneg_joint_params {
-        for (c, col) in layout.columns.iter().enumerate() {
-            let nonneg = match col {
-                Column::Joint { param, .. } => {
-                    matches!(param, JointParam::Ia | JointParam::Fv | JointParam::Fs)
-                }
-                // A coupled motor's rotor inertia and frictions.
-                Column::Motor { .. } => true,
-                Column::Std { .. } => false,
-            };
-            if nonneg {
+    Ok(())
+}
+
+/// The linear constraints of the options: equalities, inequalities, and the groups of
+/// sampled directions (reported per body).
+struct Constraints {
+    eq: Vec<Linear>,
+    ineq: Vec<Linear>,
+    sampled_groups: Vec<(String, std::ops::Range<usize>)>,
+}
+
+impl Constraints {
+    fn new(
+        model: &Model,
+        layout: &ParamLayout,
+        bodies: &[BodyColumns],
+        opts: &PhysicalOptions,
+    ) -> Result<Constraints, PhysicalError> {
+        let name = |b: usize| model.joints[b].name.clone();
+        let mut ineq: Vec<Linear> = Vec::new();
+        let mut eq: Vec<Linear> = Vec::new();
+        for bc in bodies {
+            ineq.extend(body_bounds(bc, &name(bc.body), opts)?);
+            if let Some(Some(e)) = opts.ellipsoids.get(bc.body) {
+                // tr(J Q) >= 0  <=>  -sum_p (sum_rc C[r][c][p] Q[r][c]) phi_p <= 0.
+                let q = e.q_matrix();
+                let g = (0..10)
+                    .map(|p| {
+                        let mut v = 0.0;
+                        for r in 0..4 {
+                            for c in 0..4 {
+                                v += PSEUDO_COEFF[r][c][p] * q[(r, c)];
+                            }
+                        }
+                        (bc.cols[p], -v)
+                    })
+                    .filter(|(_, v)| *v != 0.0)
+                    .collect();
                 ineq.push(Linear {
-                    name: format!("{} >= 0", names[c]),
-                    g: vec![(c, -1.0)],
+                    name: format!("ellipsoid[{}]", name(bc.body)),
+                    g,
                     h: 0.0,
                 });
             }
         }
-    }
-    // Sampled directions (paper formulation): one group per body.
-    let mut sampled_groups: Vec<(String, std::ops::Range<usize>)> = Vec::new();
-    if let Formulation::Sampled {
-        directions,
-        epsilon,
-        seed,
-    } = opts.formulation
-    {
-        if !epsilon.is_finite() {
-            return Err(PhysicalError::Option(format!(
-                "epsilon = {epsilon} is not finite"
-            )));
+        if let Some(total) = opts.total_mass {
+            if !total.is_finite() {
+                return Err(PhysicalError::Option(format!(
+                    "total mass {total} is not finite"
+                )));
+            }
+            eq.push(Linear {
+                name: "total_mass".into(),
+                g: bodies.iter().map(|bc| (bc.cols[0], 1.0)).collect(),
+                h: total,
+            });
         }
-        let mut rng = Rng::new(seed);
-        for bc in &bodies {
-            if model.joints[bc.body].body.mass == 0.0 {
+        if opts.nonneg_joint_params {
+            let names = layout.names(model, figaroh_codegen::params::NameStyle::Figaroh);
+            for (c, col) in layout.columns.iter().enumerate() {
+                let nonneg = match col {
+                    Column::Joint { param, .. } => {
+                        matches!(param, JointParam::Ia | JointParam::Fv | JointParam::Fs)
+                    }
+                    // A coupled motor's rotor inertia and frictions.
+                    Column::Motor { .. } => true,
+                    Column::Std { .. } => false,
+                };
+                if nonneg {
+                    ineq.push(Linear {
+                        name: format!("{} >= 0", names[c]),
+                        g: vec![(c, -1.0)],
+                        h: 0.0,
+                    });
+                }
+            }
+        }
+        let mut sampled_groups = Vec::new();
+        if let Formulation::Sampled {
+            directions,
+            epsilon,
+            seed,
+        } = opts.formulation
+        {
+            if !epsilon.is_finite() {
+                return Err(PhysicalError::Option(format!(
+                    "epsilon = {epsilon} is not finite"
+                )));
+            }
+            let mut rng = Rng::new(seed);
+            for bc in bodies {
+                if model.joints[bc.body].body.mass == 0.0 {
+                    continue;
+                }
+                let s = ineq.len();
+                ineq.extend(sampled_directions(
+                    bc,
+                    &name(bc.body),
+                    directions,
+                    epsilon,
+                    &mut rng,
+                ));
+                sampled_groups.push((
+                    format!("inertia_direction[{}]", name(bc.body)),
+                    s + 1..ineq.len(),
+                ));
+            }
+        }
+        Ok(Constraints {
+            eq: eq.into_iter().map(Linear::normalised).collect(),
+            ineq: ineq.into_iter().map(Linear::normalised).collect(),
+            sampled_groups,
+        })
+    }
+
+    /// The report of every constraint at `phi` (`z`: clarabel's duals, the equalities'
+    /// after the `pr` data rows).
+    fn reports(&self, phi: &[f64], z: &[f64], pr: usize, tol: f64) -> Vec<ConstraintReport> {
+        let mut out = Vec::new();
+        for (k, l) in self.eq.iter().enumerate() {
+            out.push(ConstraintReport {
+                name: l.name.clone(),
+                slack: l.h - l.value(phi),
+                dual: z[pr + k],
+                active: true,
+            });
+        }
+        let z_ineq = &z[pr + self.eq.len()..];
+        let grouped = |k: usize| self.sampled_groups.iter().any(|(_, r)| r.contains(&k));
+        for (k, l) in self.ineq.iter().enumerate() {
+            if grouped(k) {
                 continue;
             }
-            let b = bc.body;
-            ineq.push(Linear {
-                name: format!("mass_positive[{}]", name(b)),
-                g: vec![(bc.cols[0], -1.0)],
+            let slack = l.h - l.value(phi);
+            out.push(ConstraintReport {
+                name: l.name.clone(),
+                slack,
+                dual: z_ineq[k],
+                active: slack <= tol,
+            });
+        }
+        for (gname, range) in &self.sampled_groups {
+            let (mut slack, mut dual) = (f64::INFINITY, 0.0f64);
+            for k in range.clone() {
+                slack = slack.min(self.ineq[k].h - self.ineq[k].value(phi));
+                dual = dual.max(z_ineq[k]);
+            }
+            out.push(ConstraintReport {
+                name: gname.clone(),
+                slack,
+                dual,
+                active: slack <= tol,
+            });
+        }
+        out
+    }
+}
+
+/// The mass and centre-of-mass bounds of one body.
+fn body_bounds(
+    bc: &BodyColumns,
+    name: &str,
+    opts: &PhysicalOptions,
+) -> Result<Vec<Linear>, PhysicalError> {
+    let mut out = Vec::new();
+    let m = bc.cols[0];
+    if let Some(Some((lo, hi))) = opts.mass_bounds.get(bc.body) {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(PhysicalError::Option(format!(
+                "mass bounds of joint `{name}`: [{lo}, {hi}] is not an interval"
+            )));
+        }
+        out.push(Linear {
+            name: format!("mass_lower[{name}]"),
+            g: vec![(m, -1.0)],
+            h: -lo,
+        });
+        out.push(Linear {
+            name: format!("mass_upper[{name}]"),
+            g: vec![(m, 1.0)],
+            h: *hi,
+        });
+    }
+    if let Some(Some((lo, hi))) = opts.com_bounds.get(bc.body) {
+        for k in 0..3 {
+            let axis = ["x", "y", "z"][k];
+            if !(lo[k].is_finite() && hi[k].is_finite() && lo[k] <= hi[k]) {
+                return Err(PhysicalError::Option(format!(
+                    "centre-of-mass bounds of joint `{name}`, axis {axis}: [{}, {}] is not an interval",
+                    lo[k], hi[k]
+                )));
+            }
+            let h = bc.cols[1 + k];
+            // h_k <= hi_k m  and  lo_k m <= h_k.
+            out.push(Linear {
+                name: format!("com_{axis}_upper[{name}]"),
+                g: vec![(h, 1.0), (m, -hi[k])],
                 h: 0.0,
             });
-            let s = ineq.len();
-            for _ in 0..directions {
-                let mut v = [rng.normal(), rng.normal(), rng.normal()];
-                let nv = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                for x in &mut v {
-                    *x /= nv;
-                }
-                // -(v^T I v) <= -epsilon; I entries Ixx Ixy Iyy Ixz Iyz Izz = cols 4..10.
-                let c = &bc.cols;
-                ineq.push(Linear {
-                    name: format!("inertia_direction[{}]", name(b)),
-                    g: vec![
-                        (c[4], -v[0] * v[0]),
-                        (c[5], -2.0 * v[0] * v[1]),
-                        (c[6], -v[1] * v[1]),
-                        (c[7], -2.0 * v[0] * v[2]),
-                        (c[8], -2.0 * v[1] * v[2]),
-                        (c[9], -v[2] * v[2]),
-                    ],
-                    h: -epsilon,
-                });
-            }
-            sampled_groups.push((format!("inertia_direction[{}]", name(b)), s..ineq.len()));
+            out.push(Linear {
+                name: format!("com_{axis}_lower[{name}]"),
+                g: vec![(h, -1.0), (m, lo[k])],
+                h: 0.0,
+            });
         }
     }
-    let ineq: Vec<Linear> = ineq.into_iter().map(Linear::normalised).collect();
-    let eq: Vec<Linear> = eq.into_iter().map(Linear::normalised).collect();
-    let lmi = matches!(opts.formulation, Formulation::PseudoInertia);
+    Ok(out)
+}
 
-    // The compressed data term, in the standard parameters: R (x = map phi).
-    let all: Vec<usize> = (0..ls.n_columns()).collect();
-    let (r, z, rho2) = ls
-        .weighted_factor(&all, &weights)
-        .map_err(PhysicalError::Solve)?;
-    let r = match map {
-        Some(m) => &r * m,
-        None => r,
-    };
-    // Drop the rows of R that are exactly zero (columns never excited).
-    let rows_r: Vec<usize> = (0..r.nrows())
-        .filter(|&i| r.row(i).iter().any(|v| *v != 0.0) || z[i] != 0.0)
-        .collect();
-    let pr = rows_r.len();
-    // Not rescaled: clarabel's objective is then the excess `||R phi - z||^2` over
-    // the unconstrained least squares (plus the prior), which its absolute gap
-    // tolerance resolves; dividing by the torques' norm made it stop early in the
-    // directions only the prior decides.
+/// FIGAROH's formulation for one body: `m >= 0` and `v^T I v >= epsilon` for
+/// `directions` random unit vectors (the first row is the mass's).
+fn sampled_directions(
+    bc: &BodyColumns,
+    name: &str,
+    directions: usize,
+    epsilon: f64,
+    rng: &mut Rng,
+) -> Vec<Linear> {
+    let mut out = vec![Linear {
+        name: format!("mass_positive[{name}]"),
+        g: vec![(bc.cols[0], -1.0)],
+        h: 0.0,
+    }];
+    for _ in 0..directions {
+        let mut v = [rng.normal(), rng.normal(), rng.normal()];
+        let nv = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        for x in &mut v {
+            *x /= nv;
+        }
+        // -(v^T I v) <= -epsilon; I entries Ixx Ixy Iyy Ixz Iyz Izz = cols 4..10.
+        let c = &bc.cols;
+        out.push(Linear {
+            name: format!("inertia_direction[{name}]"),
+            g: vec![
+                (c[4], -v[0] * v[0]),
+                (c[5], -2.0 * v[0] * v[1]),
+                (c[6], -v[1] * v[1]),
+                (c[7], -2.0 * v[0] * v[2]),
+                (c[8], -2.0 * v[1] * v[2]),
+                (c[9], -v[2] * v[2]),
+            ],
+            h: -epsilon,
+        });
+    }
+    out
+}
 
-    // clarabel: variables x = [phi; y] with y = R phi - z (the compressed residual),
-    // minimise ||y||^2 + alpha ||phi - phi_ref||^2 (a diagonal quadratic: R^T R is
-    // never formed), s = b - A x in Zero(pr + eq) x Nonneg(ineq) x PSD(4) per body.
-    let nx = n + pr;
-    let n_psd = if lmi { bodies.len() * packed_len(4) } else { 0 };
-    let n_zero = pr + eq.len();
-    let m_rows = n_zero + ineq.len() + n_psd;
-    let mut trip_i = Vec::new();
-    let mut trip_j = Vec::new();
-    let mut trip_v = Vec::new();
-    let mut b = vec![0.0; m_rows];
-    let mut push = |i: usize, j: usize, v: f64| {
-        if v != 0.0 {
-            trip_i.push(i);
-            trip_j.push(j);
-            trip_v.push(v);
-        }
-    };
-    let mut row = 0;
-    for (k, &i) in rows_r.iter().enumerate() {
-        for j in 0..n {
-            push(row, j, r[(i, j)]);
-        }
-        push(row, n + k, -1.0);
-        b[row] = z[i];
-        row += 1;
+/// The data term compressed: `||R phi - z||^2 + rho2`, `R` without its zero rows.
+struct DataTerm {
+    r: DMatrix<f64>,
+    z: DVector<f64>,
+    rho2: f64,
+    /// The rows of `R` that are not zero (columns never excited give zero rows).
+    rows: Vec<usize>,
+}
+
+impl DataTerm {
+    fn new(
+        ls: &LsProblem,
+        map: Option<&DMatrix<f64>>,
+        weights: &[f64],
+    ) -> Result<DataTerm, PhysicalError> {
+        let all: Vec<usize> = (0..ls.n_columns()).collect();
+        let (r, z, rho2) = ls
+            .weighted_factor(&all, weights)
+            .map_err(PhysicalError::Solve)?;
+        let r = match map {
+            Some(m) => &r * m,
+            None => r,
+        };
+        let rows = (0..r.nrows())
+            .filter(|&i| r.row(i).iter().any(|v| *v != 0.0) || z[i] != 0.0)
+            .collect();
+        // Not rescaled: clarabel's objective is then the excess `||R phi - z||^2` over
+        // the unconstrained least squares (plus the prior), which its absolute gap
+        // tolerance resolves; dividing by the torques' norm made it stop early in the
+        // directions only the prior decides.
+        Ok(DataTerm { r, z, rho2, rows })
     }
-    for l in eq.iter().chain(&ineq) {
-        for &(c, v) in &l.g {
-            push(row, c, v);
-        }
-        b[row] = l.h;
-        row += 1;
-    }
-    let psd0 = row;
-    if lmi {
-        for bc in &bodies {
-            for cc in 0..4 {
-                for rr in 0..=cc {
-                    let k = row + packed_index(rr, cc);
-                    let s = packed_scale(rr, cc);
-                    for (p, &col) in bc.cols.iter().enumerate() {
-                        push(k, col, -s * PSEUDO_COEFF[rr][cc][p]);
-                    }
-                }
+}
+
+/// Each body's reference pseudo-inertia for the entropic prior: the nominal one when it
+/// is positive definite (smallest eigenvalue above `1e-9` of the largest), else a
+/// uniform solid filling half its ellipsoid's semi-axes (of the nominal mass, or 1 kg
+/// without one): the divergence needs a reference inside the cone.
+fn reference_pseudo_inertias(
+    bodies: &[BodyColumns],
+    phi_ref: &[f64],
+    opts: &PhysicalOptions,
+) -> Vec<Matrix4<f64>> {
+    bodies
+        .iter()
+        .map(|bc| {
+            let p: Params = std::array::from_fn(|k| phi_ref[bc.cols[k]]);
+            let j = super::inertia::pseudo_inertia(&p);
+            let e = j.symmetric_eigenvalues();
+            let (lo, hi) = (e.min(), e.max());
+            if lo > 1e-9 * hi && lo > 0.0 {
+                return j;
             }
-            row += packed_len(4);
-        }
-    }
-    debug_assert_eq!(row, m_rows);
-    let a = CscMatrix::new_from_triplets(m_rows, nx, trip_i, trip_j, trip_v);
-    let pdiag: Vec<f64> = (0..nx)
-        .map(|i| if i < n { 2.0 * opts.alpha } else { 2.0 })
-        .collect();
-    let p = CscMatrix::new_from_triplets(nx, nx, (0..nx).collect(), (0..nx).collect(), pdiag);
-    let q: Vec<f64> = (0..nx)
-        .map(|i| {
-            if i < n {
-                -2.0 * opts.alpha * phi_ref[i]
-            } else {
-                0.0
+            let m = if p[0] > 0.0 { p[0] } else { 1.0 };
+            match opts.ellipsoids.get(bc.body).and_then(|e| e.as_ref()) {
+                Some(el) => el.solid_pseudo_inertia(m, 0.5),
+                None => {
+                    let ball = super::ellipsoid::from_project([0.0; 3], [0.05; 3], [0.0; 3]);
+                    ball.solid_pseudo_inertia(m, 1.0)
+                }
             }
         })
-        .collect();
-    let mut cones = Vec::new();
-    if n_zero > 0 {
-        cones.push(SupportedConeT::ZeroConeT(n_zero));
-    }
-    if !ineq.is_empty() {
-        cones.push(SupportedConeT::NonnegativeConeT(ineq.len()));
-    }
-    if lmi {
-        for _ in &bodies {
-            cones.push(SupportedConeT::PSDTriangleConeT(4));
+        .collect()
+}
+
+/// The value of the prior at `phi`.
+fn prior_value(
+    phi: &DVector<f64>,
+    phi_ref: &[f64],
+    bodies: &[BodyColumns],
+    refs: &[Matrix4<f64>],
+    opts: &PhysicalOptions,
+) -> f64 {
+    let body_col = body_column_mask(phi.len(), bodies, opts);
+    let mut v = 0.0;
+    for i in 0..phi.len() {
+        if !body_col[i] {
+            v += opts.alpha * (phi[i] - phi_ref[i]).powi(2);
         }
     }
-    let settings = DefaultSettings {
+    if let (Prior::Entropic { weight }, true) = (opts.prior, entropic(opts)) {
+        for (bc, j0) in bodies.iter().zip(refs) {
+            let p: Params = std::array::from_fn(|k| phi[bc.cols[k]]);
+            v += weight * entropic_divergence(&super::inertia::pseudo_inertia(&p), j0);
+        }
+    }
+    v
+}
+
+/// The log-det (Bregman) divergence `-log det(J0^-1 J) + tr(J0^-1 J) - 4` (0 at
+/// `J = J0`, infinite on the boundary of the cone).
+pub fn entropic_divergence(j: &Matrix4<f64>, j0: &Matrix4<f64>) -> f64 {
+    let Some(inv) = j0.try_inverse() else {
+        return f64::INFINITY;
+    };
+    let m = inv * j;
+    let det = m.determinant();
+    if det <= 0.0 {
+        return f64::INFINITY;
+    }
+    -det.ln() + m.trace() - 4.0
+}
+
+/// The columns the Euclidean pull leaves to the entropic prior (the bodies').
+fn body_column_mask(n: usize, bodies: &[BodyColumns], opts: &PhysicalOptions) -> Vec<bool> {
+    let mut mask = vec![false; n];
+    if entropic(opts) {
+        for bc in bodies {
+            for &c in &bc.cols {
+                mask[c] = true;
+            }
+        }
+    }
+    mask
+}
+
+fn clarabel_settings() -> DefaultSettings<f64> {
+    DefaultSettings {
         verbose: std::env::var_os("FIGAROH_CLARABEL_VERBOSE").is_some(),
         max_iter: 500,
         tol_gap_abs: 1e-10,
@@ -652,125 +1078,300 @@ fn solve_mapped(
         iterative_refinement_max_iter: 50,
         iterative_refinement_stop_ratio: 1.0,
         ..DefaultSettings::default()
-    };
-    // The BLAS/LAPACK routines of the PSD cone come from figaroh-lapack.
-    #[cfg(feature = "lapack")]
-    figaroh_lapack::ensure_linked();
-    let mut solver =
-        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(PhysicalError::Solver)?;
-    solver.solve();
-    let sol = &solver.solution;
-    let status = match sol.status {
-        SolverStatus::Solved => PhysicalStatus::Solved,
-        SolverStatus::AlmostSolved => PhysicalStatus::AlmostSolved,
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            PhysicalStatus::Infeasible
-        }
-        _ => PhysicalStatus::Failed,
-    };
-    let mut phi = DVector::from_column_slice(&sol.x[..n]);
-    // With the LMI, each body's parameters are read off clarabel's PSD slack rather
-    // than its `x`: the map from the 10 parameters to the pseudo-inertia is one to one,
-    // the interior-point iterates keep the slack strictly inside the cone, and the two
-    // differ only by the primal residual (reported). A body at the boundary (a flat or
-    // thin body) then stays physical instead of missing it by the solver's tolerance.
-    let mut primal_residual: f64 = 0.0;
-    if lmi {
-        for (i, bc) in bodies.iter().enumerate() {
-            let sb = &sol.s[psd0 + i * 10..psd0 + (i + 1) * 10];
-            let params = params_of_pseudo_inertia(&super::psd::unpack(sb, 4));
-            for (k, &c) in bc.cols.iter().enumerate() {
-                primal_residual = primal_residual.max((phi[c] - params[k]).abs());
-                phi[c] = params[k];
+    }
+}
+
+/// The conic program for clarabel: variables `x = [phi; y; per body (Z, u)]` with
+/// `y = R phi - z` (the compressed residual), minimise
+/// `||y||^2 + alpha ||phi_nb - phi_ref||^2 + gamma sum_b (tr(J0_b^-1 J_b) - sum u_b)`,
+/// `s = b - A x` in `Zero(pr + eq) x Nonneg(ineq) x` per body either `PSD(4)` (the
+/// pseudo-inertia; Euclidean prior) or, entropic, `PSD(8)` of `[[J, Z], [Z^T, diag Z]]`
+/// (`Z` lower triangular) and four exponential cones `(u_i, 1, Z_ii)`: together
+/// `sum u_i <= log det J` (the MOSEK cookbook's log-det cone), so that the objective is
+/// the divergence up to a constant. With the Euclidean prior, `alpha` pulls every
+/// column (`phi_nb`: all); with the entropic one, only the columns of no body.
+struct Program {
+    p: CscMatrix<f64>,
+    q: Vec<f64>,
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+    /// Per body, `L^-1` of the cone's whitening (identity without the entropic prior).
+    whiten: Vec<Matrix4<f64>>,
+    n: usize,
+    /// First row of the body cones.
+    cone0: usize,
+    /// Packed length of one body's PSD cone (10 or 36); 0 without (sampled).
+    psd_len: usize,
+    /// Rows per body (its PSD cone, plus its exponential cones).
+    body_rows: usize,
+}
+
+/// Variables per body of the entropic prior: `Z` (10, lower triangle) and `u` (4).
+const ENTROPIC_VARS: usize = 14;
+
+impl Program {
+    fn new(
+        n: usize,
+        data: &DataTerm,
+        cons: &Constraints,
+        bodies: &[BodyColumns],
+        refs: &[Matrix4<f64>],
+        phi_ref: &[f64],
+        opts: &PhysicalOptions,
+    ) -> Program {
+        let lmi = matches!(opts.formulation, Formulation::PseudoInertia);
+        let entropic = entropic(opts);
+        let pr = data.rows.len();
+        let nb = bodies.len();
+        let extra0 = n + pr;
+        let nx = extra0 + if entropic { nb * ENTROPIC_VARS } else { 0 };
+        let psd_len = match (lmi, entropic) {
+            (false, _) => 0,
+            (true, false) => packed_len(4),
+            (true, true) => packed_len(8),
+        };
+        let body_rows = psd_len + if entropic { 12 } else { 0 };
+        let n_zero = pr + cons.eq.len();
+        let m_rows = n_zero + cons.ineq.len() + nb * body_rows;
+        // L^-1 per body (J_ref = L L^T) with the entropic prior, else the identity.
+        let whiten: Vec<Matrix4<f64>> = (0..nb)
+            .map(|i| {
+                refs.get(i)
+                    .filter(|_| entropic)
+                    .and_then(|j0| j0.cholesky())
+                    .and_then(|c| c.l().try_inverse())
+                    .unwrap_or_else(Matrix4::identity)
+            })
+            .collect();
+        let mut t = Triplets::default();
+        let mut b = vec![0.0; m_rows];
+        let mut row = 0;
+        for (k, &i) in data.rows.iter().enumerate() {
+            for j in 0..n {
+                t.push(row, j, data.r[(i, j)]);
             }
+            t.push(row, n + k, -1.0);
+            b[row] = data.z[i];
+            row += 1;
+        }
+        for l in cons.eq.iter().chain(&cons.ineq) {
+            for &(c, v) in &l.g {
+                t.push(row, c, v);
+            }
+            b[row] = l.h;
+            row += 1;
+        }
+        let cone0 = row;
+        if lmi {
+            for (i, bc) in bodies.iter().enumerate() {
+                // The pseudo-inertia block: s = -A phi (J is linear in phi, no constant),
+                // whitened by the reference with the entropic prior: L^-1 J L^-T with
+                // J_ref = L L^T, so that the cone's variables are O(1) around the
+                // identity whatever the body's size (clarabel stalls otherwise).
+                let linv = whiten[i];
+                for cc in 0..4 {
+                    for rr in 0..=cc {
+                        let k = row + packed_index(rr, cc);
+                        let s = packed_scale(rr, cc);
+                        for (p, &col) in bc.cols.iter().enumerate() {
+                            let mut v = 0.0;
+                            for a in 0..4 {
+                                for b in 0..4 {
+                                    v += linv[(rr, a)] * PSEUDO_COEFF[a][b][p] * linv[(cc, b)];
+                                }
+                            }
+                            t.push(k, col, -s * v);
+                        }
+                    }
+                }
+                if entropic {
+                    let z0 = extra0 + i * ENTROPIC_VARS;
+                    // M[r][4 + c] = Z[r][c] (r >= c), M[4 + c][4 + c] = Z[c][c].
+                    for c in 0..4 {
+                        for r in c..4 {
+                            let v = z0 + lower_index(r, c);
+                            t.push(row + packed_index(r, 4 + c), v, -packed_scale(r, 4 + c));
+                        }
+                        t.push(
+                            row + packed_index(4 + c, 4 + c),
+                            z0 + lower_index(c, c),
+                            -1.0,
+                        );
+                    }
+                    // (u_c, 1, Z_cc) in the exponential cone: Z_cc >= exp(u_c).
+                    let e0 = row + psd_len;
+                    for c in 0..4 {
+                        t.push(e0 + 3 * c, z0 + 10 + c, -1.0);
+                        b[e0 + 3 * c + 1] = 1.0;
+                        t.push(e0 + 3 * c + 2, z0 + lower_index(c, c), -1.0);
+                    }
+                }
+                row += body_rows;
+            }
+        }
+        debug_assert_eq!(row, m_rows);
+        let a = CscMatrix::new_from_triplets(m_rows, nx, t.i, t.j, t.v);
+        // The quadratic part: ||y||^2 and the Euclidean pull.
+        let mask = body_column_mask(n, bodies, opts);
+        let pdiag: Vec<f64> = (0..nx)
+            .map(|i| match i {
+                _ if i < n && mask[i] => 0.0,
+                _ if i < n => 2.0 * opts.alpha,
+                _ if i < extra0 => 2.0,
+                _ => 0.0,
+            })
+            .collect();
+        let (pi, pv): (Vec<usize>, Vec<f64>) = pdiag
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| **v != 0.0)
+            .map(|(i, v)| (i, *v))
+            .unzip();
+        let p = CscMatrix::new_from_triplets(nx, nx, pi.clone(), pi, pv);
+        let mut q: Vec<f64> = (0..nx)
+            .map(|i| {
+                if i < n && !mask[i] {
+                    -2.0 * opts.alpha * phi_ref[i]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        if entropic {
+            let Prior::Entropic { weight } = opts.prior else {
+                unreachable!()
+            };
+            for (i, (bc, j0)) in bodies.iter().zip(refs).enumerate() {
+                // gamma tr(J0^-1 J(phi)): linear in phi.
+                let inv = j0.try_inverse().unwrap_or_else(Matrix4::zeros);
+                for (p, &col) in bc.cols.iter().enumerate() {
+                    let mut v = 0.0;
+                    for r in 0..4 {
+                        for c in 0..4 {
+                            v += inv[(c, r)] * PSEUDO_COEFF[r][c][p];
+                        }
+                    }
+                    q[col] += weight * v;
+                }
+                for c in 0..4 {
+                    q[extra0 + i * ENTROPIC_VARS + 10 + c] = -weight;
+                }
+            }
+        }
+        let mut cones = Vec::new();
+        if n_zero > 0 {
+            cones.push(SupportedConeT::ZeroConeT(n_zero));
+        }
+        if !cons.ineq.is_empty() {
+            cones.push(SupportedConeT::NonnegativeConeT(cons.ineq.len()));
+        }
+        if lmi {
+            for _ in bodies {
+                cones.push(SupportedConeT::PSDTriangleConeT(if entropic {
+                    8
+                } else {
+                    4
+                }));
+                if entropic {
+                    for _ in 0..4 {
+                        cones.push(SupportedConeT::ExponentialConeT());
+                    }
+                }
+            }
+        }
+        Program {
+            p,
+            q,
+            a,
+            b,
+            cones,
+            whiten,
+            n,
+            cone0,
+            psd_len,
+            body_rows,
         }
     }
 
-    // Reports.
-    let pv = phi.as_slice();
-    let mut constraints = Vec::new();
-    let tol = opts.active_tolerance;
-    for (k, l) in eq.iter().enumerate() {
-        constraints.push(ConstraintReport {
-            name: l.name.clone(),
-            slack: l.h - l.value(pv),
-            dual: sol.z[pr + k],
-            active: true,
-        });
-    }
-    let in_group = |k: usize| sampled_groups.iter().position(|(_, r)| r.contains(&k));
-    for (k, l) in ineq.iter().enumerate() {
-        if in_group(k).is_some() {
-            continue;
+    /// `phi` from clarabel's solution. With the LMI, each body's parameters are read
+    /// off the PSD slack rather than `x`: the map from the 10 parameters to the
+    /// pseudo-inertia is one to one, the interior-point iterates keep the slack
+    /// strictly inside the cone, and the two differ only by the primal residual
+    /// (returned). A body at the boundary (flat or thin) then stays physical instead of
+    /// missing it by the solver's tolerance.
+    fn read_phi(&self, x: &[f64], s: &[f64], bodies: &[BodyColumns]) -> (DVector<f64>, f64) {
+        let mut phi = DVector::from_column_slice(&x[..self.n]);
+        let mut residual: f64 = 0.0;
+        if self.psd_len > 0 {
+            let dim = if self.psd_len == packed_len(8) { 8 } else { 4 };
+            for (i, bc) in bodies.iter().enumerate() {
+                let r0 = self.cone0 + i * self.body_rows;
+                let m = super::psd::unpack(&s[r0..r0 + self.psd_len], dim);
+                let jw = Matrix4::from_fn(|r, c| m[(r, c)]);
+                let l = self.whiten[i]
+                    .try_inverse()
+                    .unwrap_or_else(Matrix4::identity);
+                let j = l * jw * l.transpose();
+                let params = params_of_pseudo_inertia(&DMatrix::from_fn(4, 4, |r, c| j[(r, c)]));
+                for (k, &c) in bc.cols.iter().enumerate() {
+                    residual = residual.max((phi[c] - params[k]).abs());
+                    phi[c] = params[k];
+                }
+            }
         }
-        let slack = l.h - l.value(pv);
-        constraints.push(ConstraintReport {
-            name: l.name.clone(),
-            slack,
-            dual: sol.z[pr + eq.len() + k],
-            active: slack <= tol,
-        });
+        (phi, residual)
     }
-    for (gname, range) in &sampled_groups {
-        let (mut slack, mut dual) = (f64::INFINITY, 0.0f64);
-        for k in range.clone() {
-            slack = slack.min(ineq[k].h - ineq[k].value(pv));
-            dual = dual.max(sol.z[pr + eq.len() + k]);
+
+    /// The largest eigenvalue of body `i`'s PSD dual (its pseudo-inertia block), if it
+    /// has a PSD cone.
+    fn psd_dual(&self, z: &[f64], i: usize) -> Option<f64> {
+        if self.psd_len == 0 {
+            return None;
         }
-        constraints.push(ConstraintReport {
-            name: gname.clone(),
-            slack,
-            dual,
-            active: slack <= tol,
-        });
+        let dim = if self.psd_len == packed_len(8) { 8 } else { 4 };
+        let r0 = self.cone0 + i * self.body_rows;
+        let m = super::psd::unpack(&z[r0..r0 + self.psd_len], dim);
+        Some(m.symmetric_eigenvalues().max())
     }
-    let mut body_reports = Vec::new();
-    for (i, bc) in bodies.iter().enumerate() {
-        let params: Params = std::array::from_fn(|k| pv[bc.cols[k]]);
-        let lam = min_pseudo_inertia_eigenvalue(&params);
-        if lmi {
-            let j = super::inertia::pseudo_inertia(&params);
-            let lmax = j.symmetric_eigenvalues().max();
-            let zk = &sol.z[psd0 + i * 10..psd0 + (i + 1) * 10];
-            let zm = super::psd::unpack(zk, 4);
-            let dual = zm.symmetric_eigenvalues().max();
-            constraints.push(ConstraintReport {
-                name: format!("pseudo_inertia[{}] psd", name(bc.body)),
-                slack: lam,
-                dual,
-                active: lam <= tol * lmax.abs().max(f64::MIN_POSITIVE),
-            });
+}
+
+/// The entropic prior is in use: asked for, with the LMI formulation.
+fn entropic(opts: &PhysicalOptions) -> bool {
+    matches!(opts.prior, Prior::Entropic { .. })
+        && matches!(opts.formulation, Formulation::PseudoInertia)
+}
+
+/// Position of `Z[r][c]` (`r >= c`) among the 10 entries of a lower-triangular 4x4.
+fn lower_index(r: usize, c: usize) -> usize {
+    debug_assert!(r >= c && r < 4);
+    c * 4 - c * (c + 1) / 2 + r
+}
+
+#[derive(Default)]
+struct Triplets {
+    i: Vec<usize>,
+    j: Vec<usize>,
+    v: Vec<f64>,
+}
+
+impl Triplets {
+    fn push(&mut self, i: usize, j: usize, v: f64) {
+        if v != 0.0 {
+            self.i.push(i);
+            self.j.push(j);
+            self.v.push(v);
         }
-        body_reports.push(BodyReport {
-            body: bc.body,
-            joint: name(bc.body),
-            params,
-            min_pseudo_inertia_eigenvalue: lam,
-            defect: body_defect(&params),
-        });
     }
-    let resid = &r * &phi - &z;
-    let data_term = resid.norm_squared() + rho2;
-    let dref = &phi - DVector::from_column_slice(phi_ref);
-    let prior_term = opts.alpha * dref.norm_squared();
-    let x = match map {
-        Some(m) => m * &phi,
-        None => phi.clone(),
-    };
-    let fit = ls.evaluate(&all, &x).map_err(PhysicalError::Solve)?;
-    Ok(PhysicalSolution {
-        status,
-        solver_status: sol.status,
-        phi,
-        bodies: body_reports,
-        constraints,
-        data_term,
-        prior_term,
-        fit,
-        solve_time: start.elapsed().as_secs_f64(),
-        iterations: sol.iterations,
-        primal_residual,
-    })
+}
+
+/// A finite number as JSON, `null` otherwise.
+fn fin(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::Value::Null
+    }
 }
 
 /// Why a body is not physical, if it is not: a negative mass, a non-positive
