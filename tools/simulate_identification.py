@@ -26,6 +26,26 @@ The coupled wrist (`tx40_coupled`) is the transmission of
 `K = diag(32, 32, 45, -48, 45, 32)` and `K[6][5] = 32` (motor 6 turns with joints 5
 and 6), and motor 6's own torque `Iam6 w' + fvm6 w + fsm6 sign(w)`, `w = dq5 + dq6`
 (joint units), reaching joints 5 and 6.
+
+Perturbed truth (`--perturb P`, records `<name>_perturbed`): the torques come from the
+URDF's bodies perturbed, every body of a moving joint (the record's joints; the others
+keep the URDF's), drawn from the record's generator right after the motion:
+
+  mass          m (1 + u),  u uniform in [-P, P]
+  centre of mass  c + s P r d,  d a uniform random unit vector, s uniform in [0, 1],
+                r = |c| (or 0.05 m when |c| < 1e-9 m)
+  inertia       about the CoM, principal moments l_i (1 + u_i), u_i uniform in [-P, P],
+                principal axes turned by a rotation of random axis and angle uniform in
+                [0, --max-rotation] (0.3 rad); the moments are redrawn until they are
+                positive and l_a + l_b >= 1.05 l_c for every permutation (checked on
+                the rotated matrix's eigenvalues)
+
+The JSON's `bodies[*].params` are then the TRUTH (what generated the torques, as in
+the other records), with `nominal` (the URDF's), `truth`, the factors and the truth's
+mass, CoM and principal moments beside them.
+
+    python3 tools/simulate_identification.py tests/fixtures/identification_truth \
+        --robots ur10 tiago --perturb 0.3 --seed 23
 """
 import argparse, hashlib, json, os
 import numpy as np
@@ -55,6 +75,14 @@ TIAGO = dict(
 )
 TIAGO_JOINTS = ["torso_lift_joint"] + [f"arm_{i}_joint" for i in range(1, 8)]
 
+# UR10: invented values as well (models/ur10's configuration gives none).
+UR10 = dict(
+    fv=[8.0, 8.0, 4.0, 1.0, 1.0, 0.5],
+    fs=[6.0, 6.0, 4.0, 1.5, 1.5, 0.8],
+    Ia=[0.5, 0.5, 0.3, 0.05, 0.05, 0.03],
+    off=[0.5, -1.0, 0.3, 0.1, -0.05, 0.02],
+)
+
 ROBOTS = {
     "tx40": dict(urdf="models/staubli_tx40/tx40_mdh_modified.urdf", joints=None,
                  values=TX40, coupled=None),
@@ -62,7 +90,13 @@ ROBOTS = {
                          values=TX40, coupled=TX40_COUPLED),
     "tiago": dict(urdf="tests/fixtures/urdf/tiago_no_hand.urdf", joints=TIAGO_JOINTS,
                   values=TIAGO, coupled=None),
+    # only with --perturb (not among the default records)
+    "ur10": dict(urdf="tests/fixtures/urdf/ur10_robot.urdf", joints=None,
+                 values=UR10, coupled=None),
 }
+DEFAULT_ROBOTS = ["tx40", "tx40_coupled", "tiago"]
+TRIANGLE_MARGIN = 1.05  # l_a + l_b >= 1.05 l_c for the perturbed principal moments
+
 
 
 def motion(model, idx, rng, t, n_sines, f_band, fill):
@@ -92,6 +126,68 @@ def motion(model, idx, rng, t, n_sines, f_band, fill):
     return coeffs, np.array(q).T, np.array(v).T, np.array(a).T
 
 
+def unit(rng):
+    d = rng.standard_normal(3)
+    return d / np.linalg.norm(d)
+
+
+def rotation(axis, angle):
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+def triangle_ratio(moments):
+    """min over the permutations of (l_a + l_b) / l_c."""
+    l = np.sort(moments)
+    return (l[0] + l[1]) / l[2]
+
+
+def perturb_body(inertia, rng, frac, max_rot, max_tries=10000):
+    """The body `inertia` (pin.Inertia) perturbed as the module's doc says; returns the
+    new pin.Inertia and a description of the draws."""
+    m0, c0, ic0 = inertia.mass, np.array(inertia.lever), np.array(inertia.inertia)
+    u_m = rng.uniform(-frac, frac)
+    d = unit(rng)
+    s = rng.uniform(0.0, 1.0)
+    norm_c = float(np.linalg.norm(c0))
+    ref = norm_c if norm_c >= 1e-9 else 0.05
+    shift = s * frac * ref * d
+    axis = unit(rng)
+    angle = rng.uniform(0.0, max_rot)
+    lam0, vec0 = np.linalg.eigh(ic0)
+    rot = rotation(axis, angle)
+    for tries in range(1, max_tries + 1):
+        u_i = rng.uniform(-frac, frac, 3)
+        lam = lam0 * (1 + u_i)
+        axes = rot @ vec0
+        ic = axes @ np.diag(lam) @ axes.T
+        ic = 0.5 * (ic + ic.T)
+        ev = np.linalg.eigvalsh(ic)
+        if ev[0] > 0 and triangle_ratio(ev) >= TRIANGLE_MARGIN:
+            break
+    else:
+        raise SystemExit(f"no admissible inertia in {max_tries} draws")
+    m = m0 * (1 + u_m)
+    c = c0 + shift
+    new = pin.Inertia(m, c, ic)
+    info = dict(
+        mass_factor=1 + u_m,
+        com_shift=shift.tolist(), com_shift_norm=float(np.linalg.norm(shift)),
+        com_shift_reference=ref, com_shift_fraction=s * frac,
+        nominal_principal_moments=lam0.tolist(), nominal_principal_axes=vec0.tolist(),
+        moment_factors=(1 + u_i).tolist(), moment_draws=tries,
+        rotation_axis=axis.tolist(), rotation_angle=angle,
+        nominal_mass=m0, nominal_com=c0.tolist(),
+        nominal_triangle_ratio=float(triangle_ratio(lam0)),
+        truth_mass=m, truth_com=c.tolist(),
+        truth_principal_moments=ev.tolist(),
+        truth_principal_axes=np.linalg.eigh(ic)[1].tolist(),
+        truth_inertia_com=ic.tolist(),
+        truth_triangle_ratio=float(triangle_ratio(ev)),
+    )
+    return new, info
+
+
 def write_csv(path, header, rows, fmt):
     with open(path, "w") as f:
         f.write(",".join(header) + "\n")
@@ -99,8 +195,10 @@ def write_csv(path, header, rows, fmt):
             f.write(",".join(fmt % x for x in r) + "\n")
 
 
-def simulate(name, out, seed, ts, duration, n_sines, f_band, fill, fmt):
+def simulate(name, out, seed, ts, duration, n_sines, f_band, fill, fmt, perturb=None,
+             max_rot=0.3):
     cfg = ROBOTS[name]
+    robot = name
     urdf = os.path.join(REPO, cfg["urdf"])
     model = pin.buildModelFromUrdf(urdf)
     data = model.createData()
@@ -113,6 +211,16 @@ def simulate(name, out, seed, ts, duration, n_sines, f_band, fill, fmt):
     t = np.arange(n) * ts
     coeffs, qa, va, aa = motion(model, idx_q, rng, t, n_sines, f_band, fill)
     vals = {k: np.array(v) for k, v in cfg["values"].items()}
+    nominal = model
+    perturbation = {}
+    if perturb is not None:
+        # drawn after the motion, from the same generator, in the record's joint order
+        model = pin.Model(nominal)
+        for j in jids:
+            model.inertias[j], perturbation[j] = perturb_body(
+                nominal.inertias[j], rng, perturb, max_rot)
+        data = model.createData()
+        name = f"{name}_perturbed"
     q0 = pin.neutral(model)
     tau = np.empty_like(qa)
     for i in range(n):
@@ -138,6 +246,18 @@ def simulate(name, out, seed, ts, duration, n_sines, f_band, fill, fmt):
                 for j in range(1, model.njoints)],
         torque_rms=np.sqrt(np.mean(tau ** 2, axis=0)).tolist(),
     )
+    if perturb is not None:
+        record.update(
+            base_robot=robot, perturbation=perturb, max_rotation_rad=max_rot,
+            triangle_margin=TRIANGLE_MARGIN,
+            truth="bodies[*].params (= truth) generated the torques: the URDF's bodies "
+                  "(nominal) of the moving joints perturbed; other bodies are the URDF's",
+        )
+        for b, j in zip(record["bodies"], range(1, model.njoints)):
+            b["nominal"] = nominal.inertias[j].toDynamicParameters().tolist()
+            b["truth"] = b["params"]
+            b["perturbed"] = j in perturbation
+            b.update(perturbation.get(j, {}))
     qcols, ecols = names, names
     q_out, e_out = qa, tau
     if cfg["coupled"]:
@@ -163,7 +283,7 @@ def simulate(name, out, seed, ts, duration, n_sines, f_band, fill, fmt):
 
 ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 ap.add_argument("out")
-ap.add_argument("--robots", nargs="*", default=list(ROBOTS))
+ap.add_argument("--robots", nargs="*", default=DEFAULT_ROBOTS, choices=list(ROBOTS))
 ap.add_argument("--seed", type=int, default=19)
 ap.add_argument("--ts", type=float, default=0.002, help="sample period [s] (500 Hz)")
 ap.add_argument("--duration", type=float, default=30.0, help="[s]")
@@ -171,8 +291,13 @@ ap.add_argument("--sines", type=int, default=5)
 ap.add_argument("--band", type=float, nargs=2, default=[0.02, 0.2], help="[Hz]")
 ap.add_argument("--fill", type=float, default=0.8, help="sum of amplitudes / half range")
 ap.add_argument("--format", default="%.12e")
+ap.add_argument("--perturb", type=float, default=None, metavar="P",
+                help="truth bodies = the URDF's perturbed by P (0.3: 30%%); records "
+                     "<robot>_perturbed")
+ap.add_argument("--max-rotation", type=float, default=0.3,
+                help="with --perturb: largest turn of the principal axes [rad]")
 args = ap.parse_args()
 os.makedirs(args.out, exist_ok=True)
 for k, name in enumerate(args.robots):
     simulate(name, args.out, args.seed + k, args.ts, args.duration, args.sines,
-             tuple(args.band), args.fill, args.format)
+             tuple(args.band), args.fill, args.format, args.perturb, args.max_rotation)

@@ -3,6 +3,7 @@
 
 use figaroh_runtime::commands::identify::identify_command;
 use figaroh_runtime::identification::{identify, IdentificationConfig};
+use figaroh_runtime::physical::PhysicalStatus;
 use std::path::{Path, PathBuf};
 
 /// A small UR10 project in a fresh folder: `n` samples at 100 Hz of a smooth motion,
@@ -167,7 +168,27 @@ fn results_are_not_replaced_without_force() {
     let dir = setup("force", 600);
     let out = dir.join("results");
     let project = dir.join("project.yaml");
+    // The torques of this record are not the robot's (cosines): the physical solve does
+    // not end `Solved`, so no identified URDF unless asked, and then its header says so.
     let first = identify_command(&project, Some(&out), false, 2, &()).unwrap();
+    assert!(first.result.physical.status != PhysicalStatus::Solved);
+    assert!(!out.join("ur10_robot_identified.urdf").exists());
+    assert!(
+        first
+            .report
+            .contains("no ur10_robot_identified.urdf written"),
+        "{}",
+        first.report
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+    edit(
+        &project,
+        "  data:\n",
+        "  physical:\n    write_unsolved: true\n  data:\n",
+    );
+    let first = identify_command(&project, Some(&out), false, 2, &()).unwrap();
+    let urdf = std::fs::read_to_string(out.join("ur10_robot_identified.urdf")).unwrap();
+    assert!(urdf.contains("NOT SOLVED"), "{}", &urdf[..300]);
     for f in [
         "summary.json",
         "parameters.yaml",
@@ -175,7 +196,7 @@ fn results_are_not_replaced_without_force() {
         "torques.png",
         "sigma.svg",
     ] {
-        assert!(out.join(f).exists(), "{f} not written");
+        assert!(out.join(f).exists(), "{f} not written: {}", first.report);
     }
     assert!(first.files.len() >= 9);
     // Mark a result, then run again: refused, nothing touched.

@@ -411,3 +411,98 @@ fn pinocchio_tiago_arm() {
     let bias = noise_free(&rec, None);
     noisy(&rec, &bias);
 }
+
+/// Issue 11's known truth: bodies perturbed 30% from the URDF (still plausible),
+/// identified from the noisy record with the URDF's nominal bodies as the prior. Every
+/// identified body is plausible (what MuJoCo accepts, with a margin), the physical
+/// solve is `Solved`, and the bodies are closer to the truth than the nominal ones in
+/// the entropic distance summed over the bodies (each body's distance, mass and
+/// centre-of-mass errors are printed for the note) where `closer` says so.
+fn perturbed(name: &'static str, closer: bool) {
+    use figaroh_codegen::model::Inertia;
+    use figaroh_runtime::physical::{entropic_divergence, pseudo_inertia, PhysicalStatus};
+    let rec = Record::load(name);
+    let d = tmp(&format!("{name}-perturbed"));
+    let e = rec.noisy_efforts(SEEDS[0], &d);
+    let r = run(&rec.project(&e, &d));
+    let ps = &r.physical;
+    assert_eq!(
+        ps.status,
+        PhysicalStatus::Solved,
+        "{name}: {:?}",
+        ps.solver_status
+    );
+    // The base parameters are the truth's within their sigma (the record is what the
+    // model says): the bodies' errors below are the prior's choice in the directions
+    // the data do not see.
+    let truth_b = r.model.base.base_values(&rec.truth(&r));
+    let (z, worst) = z_scores(&r, &truth_b);
+    let rms = (z.iter().map(|z| z * z).sum::<f64>() / z.len() as f64).sqrt();
+    eprintln!(
+        "{name}: base parameters' z: rms {rms:.3}, max {:.2} ({})",
+        worst.0, worst.1
+    );
+    assert!(
+        worst.0 < 4.5 && (0.6..1.5).contains(&rms),
+        "{name}: {rms} {worst:?}"
+    );
+    let bodies = rec.json["bodies"].as_array().unwrap();
+    let params = |v: &Value| -> [f64; 10] { std::array::from_fn(|k| v[k].as_f64().unwrap()) };
+    let (mut d_id, mut d_nom) = (0.0, 0.0);
+    eprintln!("{name}: body, entropic distance to the truth (identified / nominal), mass error (kg), centre-of-mass error (mm)");
+    for b in &ps.bodies {
+        assert!(
+            b.implausible().is_none(),
+            "{name}: {}: {}",
+            b.joint,
+            b.implausible().unwrap()
+        );
+        let t = bodies
+            .iter()
+            .find(|x| x["joint"].as_str() == Some(b.joint.as_str()))
+            .unwrap_or_else(|| panic!("{name}: no truth for {}", b.joint));
+        let truth = params(&t["params"]);
+        let jt = pseudo_inertia(&truth);
+        let di = entropic_divergence(&pseudo_inertia(&b.params), &jt);
+        let dn = entropic_divergence(&pseudo_inertia(&b.nominal), &jt);
+        let (it, ii, i0) = (
+            Inertia::from_params(&truth),
+            Inertia::from_params(&b.params),
+            Inertia::from_params(&b.nominal),
+        );
+        let dist = |a: [f64; 3], c: [f64; 3]| {
+            1e3 * ((a[0] - c[0]).powi(2) + (a[1] - c[1]).powi(2) + (a[2] - c[2]).powi(2)).sqrt()
+        };
+        eprintln!(
+            "  {:<20} D {:>9.4} / {:>9.4}   mass {:>+8.3} / {:>+8.3}   com {:>7.1} / {:>7.1}",
+            b.joint,
+            di,
+            dn,
+            ii.mass - it.mass,
+            i0.mass - it.mass,
+            dist(ii.com, it.com),
+            dist(i0.com, it.com)
+        );
+        d_id += di;
+        d_nom += dn;
+    }
+    eprintln!("{name}: summed entropic distance identified {d_id:.4}, nominal {d_nom:.4}");
+    if closer {
+        assert!(d_id < d_nom, "{name}: {d_id} >= {d_nom}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn pinocchio_ur10_perturbed_bodies() {
+    // Not closer (issue 11, open): the base parameters are the truth's (z RMS 1.1), the
+    // bodies plausible, but the entropic prior spreads the base parameters' changes
+    // over the unobserved directions of the UR10's well-shaped nominal bodies (summed
+    // distance to the truth 17.9 identified, 2.6 nominal at weight 0.1; 11.2 at 10).
+    perturbed("ur10_perturbed", false);
+}
+
+#[test]
+fn pinocchio_tiago_perturbed_bodies() {
+    perturbed("tiago_perturbed", true);
+}

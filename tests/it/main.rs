@@ -14,6 +14,7 @@ mod no_panic;
 mod physical;
 mod physical_identify;
 mod pinocchio_fixtures;
+mod plausible_bodies;
 mod random_robots;
 mod regressor_command;
 mod size_checks;

@@ -13,7 +13,7 @@ use figaroh_codegen::sampling::{sampling_range, Rng};
 use figaroh_codegen::{LoadOptions, Model};
 use figaroh_runtime::physical::{
     min_pseudo_inertia_eigenvalue, solve_physical, solve_physical_base, Formulation,
-    PhysicalOptions, PhysicalStatus,
+    PhysicalOptions, PhysicalStatus, Prior,
 };
 use figaroh_runtime::solve::{Covariance, JointRows, JointVariance, LsProblem};
 use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen};
@@ -493,6 +493,8 @@ fn small_problem() -> Small {
             })
             .collect(),
         total_mass: Some(truth_model.total_mass()),
+        // The program SCS solved (tools/): the Euclidean pull.
+        prior: Prior::Euclidean,
         ..PhysicalOptions::default()
     };
     Small {

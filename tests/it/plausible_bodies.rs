@@ -1,0 +1,203 @@
+//! Issue 11: identified bodies a simulator accepts, and honest outcomes.
+//!
+//! MuJoCo's rule, checked here without Python (`tools/mujoco_check.py` runs MuJoCo
+//! itself): every link's inertia has its principal moments at least 1e-14 kg m^2 and
+//! the triangle inequality `A + B >= C` (no tolerance); a moving body has mass and
+//! inertia above 1e-15 (MuJoCo 4.1.0's `mjuu_fullInertia`, `mjCBody::Compile`).
+
+use figaroh_runtime::commands::identify::identify_command;
+use figaroh_runtime::physical::{PhysicalStatus, PLAUSIBLE_MARGIN};
+use std::path::{Path, PathBuf};
+
+fn models() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("figaroh-plausible-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// The links of `urdf` whose `<inertial>` MuJoCo refuses, with why.
+fn mujoco_refusals(urdf: &Path, skip: &[&str]) -> Vec<String> {
+    let text = std::fs::read_to_string(urdf).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let mut out = Vec::new();
+    for link in doc
+        .root_element()
+        .children()
+        .filter(|n| n.has_tag_name("link"))
+    {
+        let name = link.attribute("name").unwrap();
+        let Some(inertial) = link.children().find(|n| n.has_tag_name("inertial")) else {
+            continue;
+        };
+        if skip.contains(&name) {
+            continue;
+        }
+        let i = inertial
+            .children()
+            .find(|n| n.has_tag_name("inertia"))
+            .unwrap();
+        let a = |k: &str| i.attribute(k).unwrap().parse::<f64>().unwrap();
+        let m = nalgebra::Matrix3::new(
+            a("ixx"),
+            a("ixy"),
+            a("ixz"),
+            a("ixy"),
+            a("iyy"),
+            a("iyz"),
+            a("ixz"),
+            a("iyz"),
+            a("izz"),
+        );
+        let mut e: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
+        e.sort_by(f64::total_cmp);
+        let all_zero = m.iter().all(|v| *v == 0.0);
+        if all_zero {
+            continue;
+        }
+        if e[0] < 1e-14 {
+            out.push(format!("{name}: eigenvalues {e:?} (MuJoCo: >= 1e-14)"));
+        } else if e[0] + e[1] < e[2] {
+            out.push(format!(
+                "{name}: {} + {} < {} (A + B >= C)",
+                e[0], e[1], e[2]
+            ));
+        }
+    }
+    out
+}
+
+/// Every body of the physical solution plausible with the issue's margins, `Solved`,
+/// the identified URDF written and acceptable to MuJoCo (but for `skip`: links outside
+/// every identified body that the source URDF already has wrong).
+fn check_project(project: &Path, name: &str, skip: &[&str]) {
+    let out = out_dir(name);
+    let o = identify_command(project, Some(&out), false, 2, &()).unwrap();
+    let ps = &o.result.physical;
+    assert_eq!(ps.status, PhysicalStatus::Solved, "{name}");
+    for b in &ps.bodies {
+        if b.params.iter().all(|v| *v == 0.0) {
+            continue;
+        }
+        assert!(
+            b.implausible().is_none(),
+            "{name}: {}: {:?}",
+            b.joint,
+            b.implausible()
+        );
+        let [i1, i2, i3] = b.principal_moments;
+        assert!(i1 >= PLAUSIBLE_MARGIN * i3, "{name}: {}", b.joint);
+        assert!(
+            i1 + i2 >= (1.0 + PLAUSIBLE_MARGIN) * i3,
+            "{name}: {}",
+            b.joint
+        );
+        let e = b.ellipsoid.as_ref().expect("every body has an ellipsoid");
+        // Inside, to the solver's tolerance (many bodies sit on their ellipsoid).
+        assert!(
+            e.com_level <= 1.0 + 1e-9 && e.margin >= -1e-9,
+            "{name}: {} level {} margin {}",
+            b.joint,
+            e.com_level,
+            e.margin
+        );
+        eprintln!(
+            "{name} {:<22} mass {:>8.4} (nominal {:>8.4}) moments {:.3e} {:.3e} {:.3e} (nominal {:.3e} {:.3e} {:.3e}) ellipsoid {} margin {:.3}",
+            b.joint,
+            b.params[0],
+            b.nominal[0],
+            i1,
+            i2,
+            i3,
+            b.nominal_principal_moments[0],
+            b.nominal_principal_moments[1],
+            b.nominal_principal_moments[2],
+            e.ellipsoid.source.name(),
+            e.margin
+        );
+    }
+    let urdf = o
+        .files
+        .iter()
+        .find(|f| f.extension().is_some_and(|x| x == "urdf"))
+        .expect("the identified URDF is written");
+    let refused = mujoco_refusals(urdf, skip);
+    assert!(refused.is_empty(), "{name}: {refused:?}");
+    let text = std::fs::read_to_string(urdf).unwrap();
+    assert!(text.contains("physical solve Solved"), "{}", &text[..200]);
+    // The summary has every body's report.
+    let bodies = o.summary["physical"]["bodies"].as_array().unwrap();
+    assert_eq!(bodies.len(), ps.bodies.len());
+    assert!(
+        bodies[0]["principal_moments"].is_array() && bodies[0]["ellipsoid"]["margin"].is_number()
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn tx40_identified_bodies_are_plausible() {
+    check_project(
+        &models().join("staubli_tx40/identification.yaml"),
+        "tx40",
+        &[],
+    );
+}
+
+#[test]
+fn tiago_identified_bodies_are_plausible() {
+    // The two antenna links are fixed to the base (no identified body) and are not
+    // physical in the URDF itself (ixy > ixx): MuJoCo refuses the source URDF for them.
+    check_project(
+        &models().join("tiago/identification.yaml"),
+        "tiago",
+        &["base_antenna_left_link", "base_antenna_right_link"],
+    );
+}
+
+#[test]
+fn the_rule_refuses_rods_and_plates() {
+    let d = out_dir("rule");
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join("r.urdf");
+    std::fs::write(
+        &p,
+        r#"<robot name="r">
+  <link name="ok"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <link name="rod"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="1e-16"/></inertial></link>
+  <link name="plate"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.5"/></inertial></link>
+</robot>"#,
+    )
+    .unwrap();
+    let r = mujoco_refusals(&p, &[]);
+    assert_eq!(r.len(), 2, "{r:?}");
+    assert!(
+        r[0].starts_with("rod") && r[1].starts_with("plate"),
+        "{r:?}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_record_with_still_joints_names_them_and_writes_nothing() {
+    let out = out_dir("ur10");
+    let e = identify_command(
+        &models().join("ur10/identification.yaml"),
+        Some(&out),
+        false,
+        2,
+        &(),
+    )
+    .err()
+    .expect("rank deficient")
+    .to_string();
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("rank 32 of 36")
+            && e.contains("joints that never move in the record: shoulder_lift_joint, wrist_1_joint, wrist_3_joint"),
+        "{e}"
+    );
+    assert!(!out.exists(), "nothing is written");
+}
