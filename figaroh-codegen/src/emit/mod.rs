@@ -276,52 +276,91 @@ impl Emitter<'_> {
 /// Emits `f` (a `pub fn` plus its parts). `max_ops` bounds the operations per part.
 pub fn emit_function(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStream, OpCounts) {
     let nodes = g.nodes();
-    let n = nodes.len();
-    // Liveness, from the outputs down (the arena is topologically ordered).
-    let mut live = vec![false; n];
-    for e in &f.out.values {
+    let live = liveness(&nodes, &f.out.values);
+    let partner = sin_cos_partners(&nodes, &live);
+    let (mut home, mut counts) = assign_parts(&nodes, &live, &partner, max_ops);
+    counts.depth = critical_path(&nodes, &live);
+    let n_slots = if counts.parts > 1 {
+        assign_slots(&nodes, &mut home)
+    } else {
+        0
+    };
+    let em = Emitter {
+        nodes,
+        args: &f.args,
+        home,
+        partner,
+    };
+    let sig = Signature::of(f);
+    let stores = em.output_stores(&f.out, &sig.out_name, counts.parts);
+    counts.nonzero_outputs = stores.nonzero;
+    let tokens = if counts.parts == 1 {
+        em.single_part_fn(&sig, &stores)
+    } else {
+        em.split_fn(f, &sig, &stores, n_slots)
+    };
+    (tokens, counts)
+}
+
+/// Which nodes the outputs need, from the outputs down (the arena is topologically
+/// ordered).
+fn liveness(nodes: &[Node], outputs: &[Expr<'_>]) -> Vec<bool> {
+    let mut live = vec![false; nodes.len()];
+    for e in outputs {
         if let Expr::Node(_, id) = e {
             live[id.0 as usize] = true;
         }
     }
-    for i in (0..n).rev() {
+    for i in (0..nodes.len()).rev() {
         if live[i] {
             for o in nodes[i].operands() {
                 live[o.0 as usize] = true;
             }
         }
     }
-    // sin/cos partners.
-    let mut partner = vec![None; n];
-    {
-        let mut sin_of = std::collections::HashMap::new();
-        let mut cos_of = std::collections::HashMap::new();
-        for (i, nd) in nodes.iter().enumerate() {
-            if !live[i] {
-                continue;
-            }
-            match *nd {
-                Node::Sin(a) => {
-                    sin_of.insert(a, NodeId(i as u32));
-                }
-                Node::Cos(a) => {
-                    cos_of.insert(a, NodeId(i as u32));
-                }
-                _ => {}
-            }
+    live
+}
+
+/// For each live `Sin`/`Cos` node, the live `Cos`/`Sin` of the same argument.
+fn sin_cos_partners(nodes: &[Node], live: &[bool]) -> Vec<Option<NodeId>> {
+    let mut partner = vec![None; nodes.len()];
+    let mut sin_of = std::collections::HashMap::new();
+    let mut cos_of = std::collections::HashMap::new();
+    for (i, nd) in nodes.iter().enumerate() {
+        if !live[i] {
+            continue;
         }
-        for (a, s) in &sin_of {
-            if let Some(c) = cos_of.get(a) {
-                partner[s.0 as usize] = Some(*c);
-                partner[c.0 as usize] = Some(*s);
+        match *nd {
+            Node::Sin(a) => {
+                sin_of.insert(a, NodeId(i as u32));
             }
+            Node::Cos(a) => {
+                cos_of.insert(a, NodeId(i as u32));
+            }
+            _ => {}
         }
     }
-    // Parts and counts.
+    for (a, s) in &sin_of {
+        if let Some(c) = cos_of.get(a) {
+            partner[s.0 as usize] = Some(*c);
+            partner[c.0 as usize] = Some(*s);
+        }
+    }
+    partner
+}
+
+/// The part of every live operation (at most `max_ops` a part, a `sin`/`cos` pair in
+/// its first node's part), and the operations counted by kind, with the parts.
+fn assign_parts(
+    nodes: &[Node],
+    live: &[bool],
+    partner: &[Option<NodeId>],
+    max_ops: usize,
+) -> (Vec<Home>, OpCounts) {
     let mut counts = OpCounts::default();
-    let mut home = vec![Home::Dead; n];
+    let mut home = vec![Home::Dead; nodes.len()];
     let (mut part, mut in_part) = (0usize, 0usize);
-    for i in 0..n {
+    for i in 0..nodes.len() {
         if !live[i] || matches!(nodes[i], Node::Const(_) | Node::Input(_)) {
             continue;
         }
@@ -356,148 +395,223 @@ pub fn emit_function(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStrea
             _ => {}
         }
     }
-    let n_parts = part + 1;
-    counts.parts = n_parts;
-    let mut depth = vec![0usize; n];
-    for i in 0..n {
+    counts.parts = part + 1;
+    (home, counts)
+}
+
+/// The longest chain of dependent live operations (see [`OpCounts::depth`]).
+fn critical_path(nodes: &[Node], live: &[bool]) -> usize {
+    let mut longest = 0;
+    let mut depth = vec![0usize; nodes.len()];
+    for i in 0..nodes.len() {
         if live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_)) {
             depth[i] = 1 + nodes[i]
                 .operands()
                 .map(|o| depth[o.0 as usize])
                 .max()
                 .unwrap_or(0);
-            counts.depth = counts.depth.max(depth[i]);
+            longest = longest.max(depth[i]);
         }
     }
-    // Slots for values read in a later part.
+    longest
+}
+
+/// Gives a slot of `t` to every value read in a later part than its own; returns the
+/// number of slots.
+fn assign_slots(nodes: &[Node], home: &mut [Home]) -> usize {
     let mut n_slots = 0;
-    if n_parts > 1 {
-        for i in 0..n {
-            let Home::Op { part: pu, .. } = home[i] else {
-                continue;
-            };
-            for o in nodes[i].operands() {
-                if let Home::Op {
-                    part: pd,
-                    slot: None,
-                } = home[o.0 as usize]
-                {
-                    if pd != pu {
-                        home[o.0 as usize] = Home::Op {
-                            part: pd,
-                            slot: Some(n_slots),
-                        };
-                        n_slots += 1;
-                    }
+    for i in 0..nodes.len() {
+        let Home::Op { part: pu, .. } = home[i] else {
+            continue;
+        };
+        for o in nodes[i].operands() {
+            if let Home::Op {
+                part: pd,
+                slot: None,
+            } = home[o.0 as usize]
+            {
+                if pd != pu {
+                    home[o.0 as usize] = Home::Op {
+                        part: pd,
+                        slot: Some(n_slots),
+                    };
+                    n_slots += 1;
                 }
             }
         }
     }
-    let em = Emitter {
-        nodes,
-        args: &f.args,
-        home,
-        partner,
-    };
+    n_slots
+}
 
-    // Signature pieces.
-    let arg_decls: Vec<TokenStream> = f
-        .args
-        .iter()
-        .map(|a| {
-            let name = Ident::new(a.name, Span::call_site());
-            let len = Ident::new(a.len_const, Span::call_site());
-            quote!(#name: &[f64; #len])
-        })
-        .collect();
-    let arg_names: Vec<Ident> = f
-        .args
-        .iter()
-        .map(|a| Ident::new(a.name, Span::call_site()))
-        .collect();
-    let out_name = Ident::new(f.out.name, Span::call_site());
-    let mut out_ty = quote!(f64);
-    let mut zero = quote!(0.0);
-    for (_, c) in f.out.dims.iter().rev() {
-        let c = Ident::new(c, Span::call_site());
-        out_ty = quote!([#out_ty; #c]);
-        zero = quote!([#zero; #c]);
-    }
-    let index = |flat: usize| -> TokenStream {
-        let mut idx = Vec::new();
-        let mut rem = flat;
-        for (d, _) in f.out.dims.iter().rev() {
-            idx.push(rem % d);
-            rem /= d;
+/// The pieces of a generated function's signature.
+struct Signature {
+    /// The public function's doc attributes.
+    docs: TokenStream,
+    /// The public function's name.
+    name: Ident,
+    /// `q: &[f64; NQ]`, ...
+    arg_decls: Vec<TokenStream>,
+    /// `q`, ...
+    arg_names: Vec<Ident>,
+    /// The output's name.
+    out_name: Ident,
+    /// The output's type (`[[f64; N_PARAMS]; NV]`).
+    out_ty: TokenStream,
+    /// The output's zero (`[[0.0; N_PARAMS]; NV]`).
+    zero: TokenStream,
+}
+
+impl Signature {
+    fn of(f: &Function<'_>) -> Self {
+        let arg_decls = f
+            .args
+            .iter()
+            .map(|a| {
+                let name = Ident::new(a.name, Span::call_site());
+                let len = Ident::new(a.len_const, Span::call_site());
+                quote!(#name: &[f64; #len])
+            })
+            .collect();
+        let arg_names = f
+            .args
+            .iter()
+            .map(|a| Ident::new(a.name, Span::call_site()))
+            .collect();
+        let mut out_ty = quote!(f64);
+        let mut zero = quote!(0.0);
+        for (_, c) in f.out.dims.iter().rev() {
+            let c = Ident::new(c, Span::call_site());
+            out_ty = quote!([#out_ty; #c]);
+            zero = quote!([#zero; #c]);
         }
-        idx.reverse();
-        let lits = idx.into_iter().map(Literal::usize_unsuffixed);
-        quote!(#(#lits)*)
-            .into_iter()
-            .map(|tt| quote!([#tt]))
-            .collect()
-    };
-    // Output stores per part; constants and inputs go in the public function.
-    let mut stores: Vec<TokenStream> = vec![TokenStream::new(); n_parts];
-    let mut direct = TokenStream::new();
-    let mut zeros = TokenStream::new();
-    for (k, e) in f.out.values.iter().enumerate() {
-        let at = index(k);
-        match *e {
-            Expr::Const(0.0) => {
-                zeros.extend(quote!(#out_name #at = 0.0;));
-                continue;
-            }
-            Expr::Const(c) => {
-                let l = lit(c);
-                direct.extend(quote!(#out_name #at = #l;));
-            }
-            Expr::Node(_, id) => match em.nodes[id.0 as usize] {
-                Node::Const(b) if f64::from_bits(b) == 0.0 => {
-                    zeros.extend(quote!(#out_name #at = 0.0;));
+        Signature {
+            docs: doc_attrs(f),
+            name: format_ident!("{}", f.name),
+            arg_decls,
+            arg_names,
+            out_name: Ident::new(f.out.name, Span::call_site()),
+            out_ty,
+            zero,
+        }
+    }
+}
+
+/// `[i][j]...`: the index of row-major element `flat` of an array of `dims`.
+fn output_index(dims: &[(usize, &'static str)], flat: usize) -> TokenStream {
+    let mut idx = Vec::new();
+    let mut rem = flat;
+    for (d, _) in dims.iter().rev() {
+        idx.push(rem % d);
+        rem /= d;
+    }
+    idx.reverse();
+    let lits = idx.into_iter().map(Literal::usize_unsuffixed);
+    quote!(#(#lits)*)
+        .into_iter()
+        .map(|tt| quote!([#tt]))
+        .collect()
+}
+
+/// The stores of the output's elements.
+struct Stores {
+    /// Of computed values, per part.
+    per_part: Vec<TokenStream>,
+    /// Of constants and inputs (in the public function).
+    direct: TokenStream,
+    /// Of zeros (a function of one part only).
+    zeros: TokenStream,
+    /// Non-zero outputs.
+    nonzero: usize,
+}
+
+impl Emitter<'_> {
+    /// The stores of `out`'s elements: computed values in their part, constants and
+    /// inputs in the public function.
+    fn output_stores(&self, out: &Output<'_>, out_name: &Ident, n_parts: usize) -> Stores {
+        let mut s = Stores {
+            per_part: vec![TokenStream::new(); n_parts],
+            direct: TokenStream::new(),
+            zeros: TokenStream::new(),
+            nonzero: 0,
+        };
+        for (k, e) in out.values.iter().enumerate() {
+            let at = output_index(&out.dims, k);
+            match *e {
+                Expr::Const(0.0) => {
+                    s.zeros.extend(quote!(#out_name #at = 0.0;));
                     continue;
                 }
-                Node::Const(_) | Node::Input(_) => {
-                    let r = em.read(id, usize::MAX);
-                    direct.extend(quote!(#out_name #at = #r;));
+                Expr::Const(c) => {
+                    let l = lit(c);
+                    s.direct.extend(quote!(#out_name #at = #l;));
                 }
-                _ => {
-                    let Home::Op { part: p, .. } = em.home[id.0 as usize] else {
-                        unreachable!()
-                    };
-                    let r = em.read(id, p);
-                    stores[p].extend(quote!(#out_name #at = #r;));
-                }
-            },
+                Expr::Node(_, id) => match self.nodes[id.0 as usize] {
+                    Node::Const(b) if f64::from_bits(b) == 0.0 => {
+                        s.zeros.extend(quote!(#out_name #at = 0.0;));
+                        continue;
+                    }
+                    Node::Const(_) | Node::Input(_) => {
+                        let r = self.read(id, usize::MAX);
+                        s.direct.extend(quote!(#out_name #at = #r;));
+                    }
+                    _ => {
+                        let Home::Op { part: p, .. } = self.home[id.0 as usize] else {
+                            unreachable!()
+                        };
+                        let r = self.read(id, p);
+                        s.per_part[p].extend(quote!(#out_name #at = #r;));
+                    }
+                },
+            }
+            s.nonzero += 1;
         }
-        counts.nonzero_outputs += 1;
+        s
     }
 
-    let name = format_ident!("{}", f.name);
-    let docs = f.doc.iter().map(|d| quote!(#[doc = #d]));
-    let assume = "All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).";
-    let tokens = if n_parts == 1 {
-        let body = em.part_body(0);
-        let st = &stores[0];
+    /// `f` in one function: every output element stored once, zeros included.
+    fn single_part_fn(&self, sig: &Signature, stores: &Stores) -> TokenStream {
+        let (docs, name) = (&sig.docs, &sig.name);
+        let (decls, out_name, out_ty) = (&sig.arg_decls, &sig.out_name, &sig.out_ty);
+        let body = self.part_body(0);
+        let (zeros, direct, st) = (&stores.zeros, &stores.direct, &stores.per_part[0]);
         quote! {
-            #(#docs)*
-            #[doc = ""]
-            #[doc = #assume]
+            #docs
             #[allow(unused_variables)]
-            pub fn #name(#(#arg_decls,)* #out_name: &mut #out_ty) {
+            pub fn #name(#(#decls,)* #out_name: &mut #out_ty) {
                 #zeros
                 #direct
                 #body
                 #st
             }
         }
-    } else {
+    }
+
+    /// `f` as a public function that clears its output and calls its
+    /// `#[inline(never)]` parts in turn, passing values on through `t`.
+    fn split_fn(
+        &self,
+        f: &Function<'_>,
+        sig: &Signature,
+        stores: &Stores,
+        n_slots: usize,
+    ) -> TokenStream {
+        let Signature {
+            docs,
+            name,
+            arg_decls,
+            arg_names,
+            out_name,
+            out_ty,
+            zero,
+        } = sig;
+        let direct = &stores.direct;
+        let n_parts = stores.per_part.len();
         let n_slots_lit = Literal::usize_unsuffixed(n_slots.max(1));
         let parts: Vec<TokenStream> = (0..n_parts)
             .map(|p| {
                 let pname = format_ident!("{}_part{}", f.name, p);
-                let body = em.part_body(p);
-                let st = &stores[p];
+                let body = self.part_body(p);
+                let st = &stores.per_part[p];
                 quote! {
                     #[inline(never)]
                     #[allow(unused_variables)]
@@ -513,9 +627,7 @@ pub fn emit_function(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStrea
             quote!(#pname(#(#arg_names,)* &mut t, #out_name);)
         });
         quote! {
-            #(#docs)*
-            #[doc = ""]
-            #[doc = #assume]
+            #docs
             pub fn #name(#(#arg_decls,)* #out_name: &mut #out_ty) {
                 *#out_name = #zero;
                 #direct
@@ -524,8 +636,19 @@ pub fn emit_function(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStrea
             }
             #(#parts)*
         }
-    };
-    (tokens, counts)
+    }
+}
+
+/// The doc attributes of `f`'s public function: its doc lines and the assumption on
+/// the inputs.
+fn doc_attrs(f: &Function<'_>) -> TokenStream {
+    let docs = f.doc.iter().map(|d| quote!(#[doc = #d]));
+    let assume = "All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).";
+    quote! {
+        #(#docs)*
+        #[doc = ""]
+        #[doc = #assume]
+    }
 }
 
 /// The helpers every generated module carries, as `mod rt` (see [`crate::rt`]).
