@@ -351,17 +351,49 @@ fn generate_module(
     hash: u64,
     source: &str,
 ) -> Result<Generated, Error> {
-    let (extras, frames) = (sel.extras, sel.frames);
-    let unknown_frame = |f: &str, key: &str| {
-        Error::new(ErrorKind::Invalid(format!(
-            "frame '{f}' (asked for in {key}) is not a link or joint of the URDF"
-        )))
-        .with_file(source)
-    };
-    let tip = match sel.tip {
+    let tip = kinematic_frame(model, sel.tip, source)?;
+    let p = Params::of(model, sel.extras);
+    let frame_ids = frame_selection(model, sel.frames, source)?;
+
+    let mut out = Emitted::new(max_ops);
+    out.regressors(model, &p);
+    out.static_base_regressor(model, &p);
+    out.torques(model, &p.layout);
+    out.frame_placements(model, &frame_ids);
+    out.kinematic_regressor(model, tip);
+
+    let sizes = size_constants(model, file_name, &p, frame_ids.len(), tip);
+    let tables = table_constants(model, &p, &frame_ids);
+    let items = &out.items;
+    let rt = runtime_module();
+    let all = quote! { #sizes #tables #items #rt };
+    Ok(Generated {
+        module_name: module_name.to_string(),
+        items: all,
+        functions: out.functions,
+        trace_stats: out.trace_stats,
+        header: header_line(file_name, hash),
+        model: model.clone(),
+        layout: p.layout,
+        base: p.base,
+    })
+}
+
+/// A frame of the selection that the model does not have.
+fn unknown_frame(f: &str, key: &str, source: &str) -> Error {
+    Error::new(ErrorKind::Invalid(format!(
+        "frame '{f}' (asked for in {key}) is not a link or joint of the URDF"
+    )))
+    .with_file(source)
+}
+
+/// The frame of `kinematic_regressor`: `tip` if given, else the last frame attached to
+/// the last joint.
+fn kinematic_frame(model: &Model, tip: Option<&str>, source: &str) -> Result<usize, Error> {
+    Ok(match tip {
         Some(t) => model
             .frame_index(t)
-            .ok_or_else(|| unknown_frame(t, "the kinematic frame"))?,
+            .ok_or_else(|| unknown_frame(t, "the kinematic frame", source))?,
         None => {
             let last = model.joints.len().checked_sub(1);
             (0..model.frames.len())
@@ -369,91 +401,148 @@ fn generate_module(
                 .find(|&f| model.frames[f].parent_joint == last)
                 .unwrap_or(0)
         }
-    };
-    let layout = if extras == Extras::default() {
-        ParamLayout::pinocchio(model)
-    } else {
-        ParamLayout::figaroh(model, extras)
-    };
-    let names = layout.names(model, NameStyle::Pinocchio);
-    let short = layout.names(model, NameStyle::Figaroh);
-    let nominal = layout.nominal(model, |j, p| match (p, model.joints[j].dynamics) {
-        (crate::params::JointParam::Fv, Some((damping, _))) => damping,
-        (crate::params::JointParam::Fs, Some((_, friction))) => friction,
-        _ => 0.0,
-    });
-    // Base parameters: the layout's order decides which columns are kept (FIGAROH's
-    // rule), the expressions use the short names.
-    let base = BaseParams::compute(model, &layout, &BaseParamOptions::default());
-    let base_static = BaseParams::compute(
-        model,
-        &layout,
-        &BaseParamOptions {
-            kind: RegressorKind::Static,
-            ..BaseParamOptions::default()
-        },
-    );
-    let base_expr = base.expressions(&short);
-    let static_expr = base_static.expressions(&short);
-    let base_nominal = base.base_values(&nominal);
-    let static_nominal = base_static.base_values(&nominal);
+    })
+}
 
-    let frame_ids: Vec<usize> = match frames {
+/// The frames of `frame_placements`: those of `frames` if given, else every link frame.
+fn frame_selection(
+    model: &Model,
+    frames: Option<&[String]>,
+    source: &str,
+) -> Result<Vec<usize>, Error> {
+    match frames {
         Some(list) => list
             .iter()
             .map(|f| {
                 model
                     .frame_index(f)
-                    .ok_or_else(|| unknown_frame(f, "codegen.frames"))
+                    .ok_or_else(|| unknown_frame(f, "codegen.frames", source))
             })
-            .collect::<Result<_, _>>()?,
-        None => (0..model.frames.len())
-            .filter(|&i| model.frames[i].kind == FrameKind::Body)
             .collect(),
-    };
-    let frame_names: Vec<String> = frame_ids
-        .iter()
-        .map(|&i| model.frames[i].name.clone())
-        .collect();
+        None => Ok((0..model.frames.len())
+            .filter(|&i| model.frames[i].kind == FrameKind::Body)
+            .collect()),
+    }
+}
 
-    let (nq, nv, np) = (model.nq, model.nv, layout.len());
-    let args_qva = || {
-        vec![
-            Arg {
-                name: "q",
-                len: nq,
-                len_const: "NQ",
-            },
-            Arg {
-                name: "v",
-                len: nv,
-                len_const: "NV",
-            },
-            Arg {
-                name: "a",
-                len: nv,
-                len_const: "NV",
-            },
-        ]
-    };
-    let mut functions = Vec::new();
-    let mut trace_stats = Vec::new();
-    let mut items = TokenStream::new();
-    // Each trace has its own graph, which counts its operations on constants too.
-    let mut emit = |name: &str, f: &Function<'_>, g: &Graph| {
-        let (t, c) = emit_function(g, f, max_ops);
-        items.extend(t);
-        functions.push((name.to_string(), c));
-        trace_stats.push((name.to_string(), g.stats()));
-    };
+/// The regressor's columns, their names and nominal values, and the dynamic and static
+/// base parameters.
+struct Params {
+    layout: ParamLayout,
+    /// Pinocchio-style names (`"<joint>:<param>"`).
+    names: Vec<String>,
+    /// FIGAROH's short names (`Izz1`).
+    short: Vec<String>,
+    nominal: Vec<f64>,
+    base: BaseParams,
+    base_static: BaseParams,
+    base_expr: Vec<String>,
+    static_expr: Vec<String>,
+    base_nominal: Vec<f64>,
+    static_nominal: Vec<f64>,
+}
 
-    // regressor and base_regressor
-    {
+impl Params {
+    fn of(model: &Model, extras: Extras) -> Self {
+        let layout = if extras == Extras::default() {
+            ParamLayout::pinocchio(model)
+        } else {
+            ParamLayout::figaroh(model, extras)
+        };
+        let names = layout.names(model, NameStyle::Pinocchio);
+        let short = layout.names(model, NameStyle::Figaroh);
+        let nominal = layout.nominal(model, |j, p| match (p, model.joints[j].dynamics) {
+            (crate::params::JointParam::Fv, Some((damping, _))) => damping,
+            (crate::params::JointParam::Fs, Some((_, friction))) => friction,
+            _ => 0.0,
+        });
+        // Base parameters: the layout's order decides which columns are kept (FIGAROH's
+        // rule), the expressions use the short names.
+        let base = BaseParams::compute(model, &layout, &BaseParamOptions::default());
+        let base_static = BaseParams::compute(
+            model,
+            &layout,
+            &BaseParamOptions {
+                kind: RegressorKind::Static,
+                ..BaseParamOptions::default()
+            },
+        );
+        Params {
+            base_expr: base.expressions(&short),
+            static_expr: base_static.expressions(&short),
+            base_nominal: base.base_values(&nominal),
+            static_nominal: base_static.base_values(&nominal),
+            layout,
+            names,
+            short,
+            nominal,
+            base,
+            base_static,
+        }
+    }
+}
+
+/// `q: &[f64; NQ]`.
+fn arg_q(nq: usize) -> Arg {
+    Arg {
+        name: "q",
+        len: nq,
+        len_const: "NQ",
+    }
+}
+
+/// `q`, `v`, `a`.
+fn args_qva(nq: usize, nv: usize) -> Vec<Arg> {
+    vec![
+        arg_q(nq),
+        Arg {
+            name: "v",
+            len: nv,
+            len_const: "NV",
+        },
+        Arg {
+            name: "a",
+            len: nv,
+            len_const: "NV",
+        },
+    ]
+}
+
+/// The generated functions, in the order emitted, with their counts.
+struct Emitted {
+    max_ops: usize,
+    items: TokenStream,
+    functions: Vec<(String, OpCounts)>,
+    trace_stats: Vec<(String, Stats)>,
+}
+
+impl Emitted {
+    fn new(max_ops: usize) -> Self {
+        Emitted {
+            max_ops,
+            items: TokenStream::new(),
+            functions: Vec::new(),
+            trace_stats: Vec::new(),
+        }
+    }
+
+    /// Emits `f`, traced in `g`. Each trace has its own graph, which counts its
+    /// operations on constants too.
+    fn emit(&mut self, f: &Function<'_>, g: &Graph) {
+        let (t, c) = emit_function(g, f, self.max_ops);
+        self.items.extend(t);
+        self.functions.push((f.name.clone(), c));
+        self.trace_stats.push((f.name.clone(), g.stats()));
+    }
+
+    /// `regressor` and `base_regressor`, from one trace.
+    fn regressors(&mut self, model: &Model, p: &Params) {
+        let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
         let (q, v, a) = inputs_qva(&g, nq, nv);
         let mut rws = RegressorWorkspace::<Expr>::new(model);
         let mut y = vec![Expr::zero(); nv * np];
-        regressor_into(model, &layout, &mut rws, &q, &v, &a, GRAVITY, &mut y);
+        regressor_into(model, &p.layout, &mut rws, &q, &v, &a, GRAVITY, &mut y);
         let f = Function {
             name: "regressor".into(),
             doc: vec![
@@ -461,76 +550,76 @@ fn generate_module(
                     .into(),
                 "coordinates, columns = [`PARAM_NAMES`]. `out` is fully overwritten.".into(),
             ],
-            args: args_qva(),
+            args: args_qva(nq, nv),
             out: Output {
                 name: "out",
                 dims: vec![(nv, "NV"), (np, "N_PARAMS")],
                 values: y.clone(),
             },
         };
-        emit("regressor", &f, &g);
-        let yb = columns_of(&y, np, &base.independent);
+        self.emit(&f, &g);
+        let yb = columns_of(&y, np, &p.base.independent);
         let mut doc = vec![
             "The base regressor: the columns [`BASE_COLUMNS`] of [`regressor`], so that".into(),
             "`tau = base_regressor * base_params` with the base parameters:".into(),
             String::new(),
         ];
-        doc.extend(numbered(&base_expr));
+        doc.extend(numbered(&p.base_expr));
         let fb = Function {
             name: "base_regressor".into(),
             doc,
-            args: args_qva(),
+            args: args_qva(nq, nv),
             out: Output {
                 name: "out",
-                dims: vec![(nv, "NV"), (base.rank, "N_BASE")],
+                dims: vec![(nv, "NV"), (p.base.rank, "N_BASE")],
                 values: yb,
             },
         };
         // Same graph: only the base columns are live.
         let g_stats_before = g.stats();
-        emit("base_regressor", &fb, &g);
+        self.emit(&fb, &g);
         debug_assert_eq!(g.stats(), g_stats_before);
     }
-    // static_base_regressor
-    {
+
+    /// `static_base_regressor`: the regressor at `v = a = 0`, static base columns.
+    fn static_base_regressor(&mut self, model: &Model, p: &Params) {
+        let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
-        let q: Vec<Expr> = (0..nq).map(|i| g.input(format!("q[{i}]"))).collect();
+        let q = inputs(&g, "q", nq);
         let z = vec![Expr::zero(); nv];
         let mut rws = RegressorWorkspace::<Expr>::new(model);
         let mut y = vec![Expr::zero(); nv * np];
-        regressor_into(model, &layout, &mut rws, &q, &z, &z, GRAVITY, &mut y);
-        let ys = columns_of(&y, np, &base_static.independent);
+        regressor_into(model, &p.layout, &mut rws, &q, &z, &z, GRAVITY, &mut y);
+        let ys = columns_of(&y, np, &p.base_static.independent);
         let mut doc = vec![
             "The static (gravity-only) base regressor, `v = a = 0`: columns [`STATIC_BASE_COLUMNS`]".into(),
             "of [`regressor`], base parameters:".into(),
             String::new(),
         ];
-        doc.extend(numbered(&static_expr));
+        doc.extend(numbered(&p.static_expr));
         let f = Function {
             name: "static_base_regressor".into(),
             doc,
-            args: vec![Arg {
-                name: "q",
-                len: nq,
-                len_const: "NQ",
-            }],
+            args: vec![arg_q(nq)],
             out: Output {
                 name: "out",
-                dims: vec![(nv, "NV"), (base_static.rank, "N_BASE_STATIC")],
+                dims: vec![(nv, "NV"), (p.base_static.rank, "N_BASE_STATIC")],
                 values: ys,
             },
         };
-        emit("static_base_regressor", &f, &g);
+        self.emit(&f, &g);
     }
-    // torques
-    {
+
+    /// `torques`: inverse dynamics with the parameters as inputs.
+    fn torques(&mut self, model: &Model, layout: &ParamLayout) {
+        let (nq, nv, np) = (model.nq, model.nv, layout.len());
         let g = Graph::new();
         let (q, v, a) = inputs_qva(&g, nq, nv);
-        let p: Vec<Expr> = (0..np).map(|i| g.input(format!("params[{i}]"))).collect();
+        let p = inputs(&g, "params", np);
         let mut rws = RegressorWorkspace::<Expr>::new(model);
         let mut tau = vec![Expr::zero(); nv];
-        torques_into(model, &layout, &mut rws, &p, &q, &v, &a, GRAVITY, &mut tau);
-        let mut args = args_qva();
+        torques_into(model, layout, &mut rws, &p, &q, &v, &a, GRAVITY, &mut tau);
+        let mut args = args_qva(nq, nv);
         args.push(Arg {
             name: "params",
             len: np,
@@ -545,16 +634,17 @@ fn generate_module(
             args,
             out: Output { name: "out", dims: vec![(nv, "NV")], values: tau },
         };
-        emit("torques", &f, &g);
+        self.emit(&f, &g);
     }
-    // frame_placements
-    {
+
+    /// `frame_placements`: the world placements of the frames `frame_ids`.
+    fn frame_placements(&mut self, model: &Model, frame_ids: &[usize]) {
         let g = Graph::new();
-        let q: Vec<Expr> = (0..nq).map(|i| g.input(format!("q[{i}]"))).collect();
+        let q = inputs(&g, "q", model.nq);
         let mut ws = Workspace::<Expr>::new(model);
         forward_kinematics(model, &mut ws, &q);
         let mut vals = Vec::new();
-        for &fi in &frame_ids {
+        for &fi in frame_ids {
             let m = frame_placement(model, &ws, fi);
             for r in 0..3 {
                 vals.extend_from_slice(&m.rot.0[r]);
@@ -567,16 +657,16 @@ fn generate_module(
                 "World placements of the frames [`FRAME_NAMES`] at `q`: `out[k]` is `[R | t]` (3 x 4,".into(),
                 "row-major), mapping frame coordinates to world coordinates: `p_world = R p + t`.".into(),
             ],
-            args: vec![Arg { name: "q", len: nq, len_const: "NQ" }],
+            args: vec![arg_q(model.nq)],
             out: Output { name: "out", dims: vec![(frame_ids.len(), "N_FRAMES"), (3, "THREE"), (4, "FOUR")], values: vals },
         };
-        emit("frame_placements", &f, &g);
+        self.emit(&f, &g);
     }
 
-    // kinematic_regressor
-    {
+    /// `kinematic_regressor`: the local kinematic regressor of frame `tip`.
+    fn kinematic_regressor(&mut self, model: &Model, tip: usize) {
         let g = Graph::new();
-        let q: Vec<Expr> = (0..nq).map(|i| g.input(format!("q[{i}]"))).collect();
+        let q = inputs(&g, "q", model.nq);
         let mut ws = Workspace::<Expr>::new(model);
         forward_kinematics(model, &mut ws, &q);
         let mut k = vec![Expr::zero(); 36 * model.joints.len()];
@@ -592,76 +682,49 @@ fn generate_module(
                 "order `log6(M(q)^-1 M_perturbed(q)) = K [delta_1; ...; delta_n]` (Pinocchio's".into(),
                 "`computeFrameKinematicRegressor(.., LOCAL)`); rows `[linear; angular]`, column block `6 j`.".into(),
             ],
-            args: vec![Arg { name: "q", len: nq, len_const: "NQ" }],
+            args: vec![arg_q(model.nq)],
             out: Output {
                 name: "out",
                 dims: vec![(6, "SIX"), (6 * model.joints.len(), "N_KINEMATIC_PARAMS")],
                 values: k,
             },
         };
-        emit("kinematic_regressor", &f, &g);
+        self.emit(&f, &g);
     }
+}
 
-    // Data.
+/// The module's doc and its size constants (`ROBOT` to `FOUR`).
+fn size_constants(
+    model: &Model,
+    file_name: &str,
+    p: &Params,
+    n_frames: usize,
+    tip: usize,
+) -> TokenStream {
+    let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
     let tip_name = &model.frames[tip].name;
-    let joint_names: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
-    let idx_q: Vec<usize> = model.joints.iter().map(|j| j.idx_q).collect();
-    let idx_v: Vec<usize> = model.joints.iter().map(|j| j.idx_v).collect();
-    let mut lower = vec![0.0; nq];
-    let mut upper = vec![0.0; nq];
-    let mut vel = vec![0.0; nv];
-    let mut eff = vec![0.0; nv];
-    for j in &model.joints {
-        lower[j.idx_q..j.idx_q + j.nq()].copy_from_slice(&j.limits.lower);
-        upper[j.idx_q..j.idx_q + j.nq()].copy_from_slice(&j.limits.upper);
-        vel[j.idx_v..j.idx_v + j.nv()].copy_from_slice(&j.limits.velocity);
-        eff[j.idx_v..j.idx_v + j.nv()].copy_from_slice(&j.limits.effort);
-    }
     let robot = &model.name;
     let (nj, nb, nbs, nf) = (
         Literal::usize_unsuffixed(model.joints.len()),
-        Literal::usize_unsuffixed(base.rank),
-        Literal::usize_unsuffixed(base_static.rank),
-        Literal::usize_unsuffixed(frame_ids.len()),
+        Literal::usize_unsuffixed(p.base.rank),
+        Literal::usize_unsuffixed(p.base_static.rank),
+        Literal::usize_unsuffixed(n_frames),
     );
     let (nq_l, nv_l, np_l) = (
         Literal::usize_unsuffixed(nq),
         Literal::usize_unsuffixed(nv),
         Literal::usize_unsuffixed(np),
     );
-    let (jn, iq, iv) = (
-        str_array(&joint_names),
-        usize_array(&idx_q),
-        usize_array(&idx_v),
-    );
-    let (lo, up, ve, ef) = (
-        f64_array(&lower),
-        f64_array(&upper),
-        f64_array(&vel),
-        f64_array(&eff),
-    );
-    let (pn, ps, pv) = (str_array(&names), str_array(&short), f64_array(&nominal));
-    let (bc, be, bv) = (
-        usize_array(&base.independent),
-        str_array(&base_expr),
-        f64_array(&base_nominal),
-    );
-    let (sc, se, sv) = (
-        usize_array(&base_static.independent),
-        str_array(&static_expr),
-        f64_array(&static_nominal),
-    );
-    let fnames = str_array(&frame_names);
     let fingerprint = Literal::u64_unsuffixed(model.fingerprint());
     let module_doc = format!(
         "The model of robot `{robot}`, generated from `{file_name}`: {} joints, {} bodies, {np} parameters ({} base, {} static base), {} frames.",
         model.joints.len(),
         model.n_bodies(),
-        base.rank,
-        base_static.rank,
-        frame_ids.len()
+        p.base.rank,
+        p.base_static.rank,
+        n_frames
     );
-    let data = quote! {
+    quote! {
         #![doc = #module_doc]
         /// The URDF robot name.
         pub const ROBOT: &str = #robot;
@@ -690,6 +753,56 @@ fn generate_module(
         const SIX: usize = 6;
         const THREE: usize = 3;
         const FOUR: usize = 4;
+    }
+}
+
+/// The joints' position, velocity and effort limits, over `q` (positions) and `v`.
+fn joint_limits(model: &Model) -> [Vec<f64>; 4] {
+    let mut lower = vec![0.0; model.nq];
+    let mut upper = vec![0.0; model.nq];
+    let mut vel = vec![0.0; model.nv];
+    let mut eff = vec![0.0; model.nv];
+    for j in &model.joints {
+        lower[j.idx_q..j.idx_q + j.nq()].copy_from_slice(&j.limits.lower);
+        upper[j.idx_q..j.idx_q + j.nq()].copy_from_slice(&j.limits.upper);
+        vel[j.idx_v..j.idx_v + j.nv()].copy_from_slice(&j.limits.velocity);
+        eff[j.idx_v..j.idx_v + j.nv()].copy_from_slice(&j.limits.effort);
+    }
+    [lower, upper, vel, eff]
+}
+
+/// The module's tables (`JOINT_NAMES` to `FRAME_NAMES`) and the `Placement` type.
+fn table_constants(model: &Model, p: &Params, frame_ids: &[usize]) -> TokenStream {
+    let joint_names: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+    let idx_q: Vec<usize> = model.joints.iter().map(|j| j.idx_q).collect();
+    let idx_v: Vec<usize> = model.joints.iter().map(|j| j.idx_v).collect();
+    let frame_names: Vec<String> = frame_ids
+        .iter()
+        .map(|&i| model.frames[i].name.clone())
+        .collect();
+    let (jn, iq, iv) = (
+        str_array(&joint_names),
+        usize_array(&idx_q),
+        usize_array(&idx_v),
+    );
+    let [lo, up, ve, ef] = joint_limits(model).map(|l| f64_array(&l));
+    let (pn, ps, pv) = (
+        str_array(&p.names),
+        str_array(&p.short),
+        f64_array(&p.nominal),
+    );
+    let (bc, be, bv) = (
+        usize_array(&p.base.independent),
+        str_array(&p.base_expr),
+        f64_array(&p.base_nominal),
+    );
+    let (sc, se, sv) = (
+        usize_array(&p.base_static.independent),
+        str_array(&p.static_expr),
+        f64_array(&p.static_nominal),
+    );
+    let fnames = str_array(&frame_names);
+    quote! {
         /// Joint names, in Pinocchio order.
         pub const JOINT_NAMES: [&str; N_JOINTS] = #jn;
         /// Offset of each joint's coordinates in `q`.
@@ -726,28 +839,25 @@ fn generate_module(
         pub const FRAME_NAMES: [&str; N_FRAMES] = #fnames;
         /// A placement `[R | t]`: 3 rows of `[r0, r1, r2, t]`.
         pub type Placement = [[f64; 4]; 3];
-    };
-    let rt = runtime_module();
-    let all = quote! { #data #items #rt };
-    let header = format!(
+    }
+}
+
+/// The generated file's first lines: what made it, from what (with the input hash).
+fn header_line(file_name: &str, hash: u64) -> String {
+    format!(
         "// @generated by figaroh-codegen {} from {file_name} (input hash {hash:016x}) -- do not edit.\n// Regenerate with: figaroh-codegen {file_name} -o <this file> (see generated/README.md).",
         env!("CARGO_PKG_VERSION")
-    );
-    Ok(Generated {
-        module_name: module_name.to_string(),
-        items: all,
-        functions,
-        trace_stats,
-        header,
-        model: model.clone(),
-        layout,
-        base,
-    })
+    )
+}
+
+/// `n` graph inputs named `name[i]`.
+fn inputs<'g>(g: &'g Graph, name: &str, n: usize) -> Vec<Expr<'g>> {
+    (0..n).map(|i| g.input(format!("{name}[{i}]"))).collect()
 }
 
 fn inputs_qva(g: &Graph, nq: usize, nv: usize) -> (Vec<Expr<'_>>, Vec<Expr<'_>>, Vec<Expr<'_>>) {
-    let q = (0..nq).map(|i| g.input(format!("q[{i}]"))).collect();
-    let v = (0..nv).map(|i| g.input(format!("v[{i}]"))).collect();
-    let a = (0..nv).map(|i| g.input(format!("a[{i}]"))).collect();
+    let q = inputs(g, "q", nq);
+    let v = inputs(g, "v", nv);
+    let a = inputs(g, "a", nv);
     (q, v, a)
 }
