@@ -12,9 +12,11 @@
 //! accepted as absent.
 
 use crate::Error;
-use figaroh_codegen::project::identification::ValidationSpec;
 pub use figaroh_codegen::project::identification::{
     AngleUnit, DataSpec, EffortKind, EffortsSpec, PositionsSpec, Side, SolverKind, VelocitiesSpec,
+};
+use figaroh_codegen::project::identification::{
+    IdentificationSection, TransmissionSpec, ValidationSpec,
 };
 pub use figaroh_codegen::project::PhysicalConfig;
 use figaroh_codegen::project::Project;
@@ -171,7 +173,6 @@ impl IdentificationConfig {
     pub fn from_project(project: &Project, solver: Option<SolverKind>) -> Result<Self, Error> {
         let path = project.path.as_path();
         let file = &project.file;
-        let at = |keys: &[&str], msg: String| -> Error { project.error_at(keys, msg) };
         let robot = file.robot.as_ref().ok_or_else(|| {
             Error::in_file(path, "no `robot:` section (with `urdf:`, the robot's URDF)")
         })?;
@@ -179,9 +180,77 @@ impl IdentificationConfig {
             .identification
             .as_ref()
             .ok_or_else(|| Error::in_file(path, "no `identification:` section"))?;
+        let s = Section { project, id };
+        s.check_lists()?;
+        let ts = id.processing_params[0].ts;
+        let model = s.read_problem()?;
+        let cutoff = s.read_sampling()?;
+        let robot_values = s.read_robot_values()?;
+        let payload = s.read_payload()?;
+        let data = s.read_data()?;
+        let validation = s.read_validation()?;
+        let (transmission, drive_gains) = s.read_transmission(&robot_values.reduction_ratio)?;
+        s.check_transmission(transmission.as_deref(), &data)?;
+        let processing = s.read_processing(&robot_values, cutoff)?;
+        let solver = solver.or(id.solver).unwrap_or_default();
+        s.check_solver(solver, payload)?;
+        Ok(IdentificationConfig {
+            path: path.to_path_buf(),
+            urdf: project.resolve(&robot.urdf),
+            model,
+            robot: robot_values,
+            ts,
+            cutoff_hz: cutoff,
+            processing,
+            data,
+            validation,
+            transmission,
+            drive_gains,
+            solver,
+            physical: id.physical.clone().unwrap_or_default(),
+            payload,
+            payload_data: id.payload_data.clone(),
+            output: id.output.as_ref().map(|o| project.resolve(o)),
+        })
+    }
+
+    /// A path of the project, resolved against the project file's folder.
+    pub fn resolve(&self, p: &str) -> PathBuf {
+        self.path.parent().unwrap_or(Path::new("")).join(p)
+    }
+}
+
+/// The `identification:` section of a project, read step by step; errors name the
+/// file, the line and the key.
+struct Section<'a> {
+    project: &'a Project,
+    id: &'a IdentificationSection,
+}
+
+/// The transmission matrix `K` (motors x joints, row-major).
+type Matrix = Vec<Vec<f64>>;
+
+impl Section<'_> {
+    fn at(&self, keys: &[&str], msg: String) -> Error {
+        self.project.error_at(keys, msg)
+    }
+
+    /// [`check_data`] of `d`, whose keys are under `prefix`.
+    fn check_data_under(&self, d: &DataSpec, prefix: &[&str]) -> Result<(), Error> {
+        check_data(d, &|keys: &[&str], m: String| {
+            let mut k = prefix.to_vec();
+            k.extend_from_slice(keys);
+            self.at(&k, m)
+        })
+    }
+
+    /// FIGAROH's `robot_params`, `problem_params`, `processing_params` are lists of
+    /// one map; `tls_params` has one map or none.
+    fn check_lists(&self) -> Result<(), Error> {
+        let id = self.id;
         let one = |n: usize, key: &str| -> Result<(), Error> {
             if n != 1 {
-                return Err(at(
+                return Err(self.at(
                     &["identification", key],
                     format!("expected a list of one map (FIGAROH's format), found {n} items"),
                 ));
@@ -194,13 +263,14 @@ impl IdentificationConfig {
         if id.tls_params.len() > 1 {
             one(id.tls_params.len(), "tls_params")?;
         }
-        let rp = &id.robot_params[0];
-        let pp = &id.problem_params[0];
-        let pr = &id.processing_params[0];
+        Ok(())
+    }
 
-        // problem_params
+    /// `problem_params`: which parameters the model has (joint torques only).
+    fn read_problem(&self) -> Result<ModelFlags, Error> {
+        let pp = &self.id.problem_params[0];
         if pp.is_external_wrench {
-            return Err(at(
+            return Err(self.at(
                 &["identification", "problem_params", "is_external_wrench"],
                 "identification from external wrenches (force plates) is not supported; \
                  set it to False and give joint torques"
@@ -208,33 +278,37 @@ impl IdentificationConfig {
             ));
         }
         if !pp.is_joint_torques {
-            return Err(at(
+            return Err(self.at(
                 &["identification", "problem_params", "is_joint_torques"],
                 "only joint-torque identification is supported; set it to True".into(),
             ));
         }
         let _ = (pp.external_wrench_offsets, pp.embedded_forces);
         if !pp.is_static_regressor && !pp.is_inertia_regressor {
-            return Err(at(
+            return Err(self.at(
                 &["identification", "problem_params", "is_inertia_regressor"],
                 "is_static_regressor and is_inertia_regressor are both False: no parameter \
                  to identify"
                     .into(),
             ));
         }
-        let model = ModelFlags {
+        Ok(ModelFlags {
             friction: pp.has_friction,
             offset: pp.has_joint_offset,
             actuator_inertia: pp.has_actuator_inertia,
             coupled_motors: pp.has_coupled_wrist,
             static_only: pp.is_static_regressor && !pp.is_inertia_regressor,
             active_joints: pp.active_joints.clone(),
-        };
+        })
+    }
 
-        // processing_params
+    /// `processing_params`: checks the sample period and returns the Butterworth
+    /// cut-off.
+    fn read_sampling(&self) -> Result<f64, Error> {
+        let pr = &self.id.processing_params[0];
         let key_pp = |k: &'static str| ["identification", "processing_params", k];
         if !(pr.ts.is_finite() && pr.ts > 0.0) {
-            return Err(at(
+            return Err(self.at(
                 &key_pp("ts"),
                 format!("the sample period must be > 0 s, got {}", pr.ts),
             ));
@@ -242,7 +316,7 @@ impl IdentificationConfig {
         let nyquist = 0.5 / pr.ts;
         let cutoff = pr.cut_off_frequency_butterworth;
         if !(cutoff.is_finite() && cutoff > 0.0 && cutoff < nyquist) {
-            return Err(at(
+            return Err(self.at(
                 &key_pp("cut_off_frequency_butterworth"),
                 format!(
                     "the cut-off must be between 0 and the Nyquist frequency {nyquist} Hz \
@@ -251,14 +325,19 @@ impl IdentificationConfig {
                 ),
             ));
         }
+        Ok(cutoff)
+    }
 
-        // robot_params
+    /// `robot_params`: the values (the limits FIGAROH has but we do not use are checked
+    /// only).
+    fn read_robot_values(&self) -> Result<RobotValues, Error> {
+        let rp = &self.id.robot_params[0];
         let key_rp = |k: &'static str| ["identification", "robot_params", k];
         let list = |k: &'static str, v: &Option<Value>| -> Result<Option<Vec<f64>>, Error> {
-            numbers(v).map_err(|m| at(&key_rp(k), m))
+            numbers(v).map_err(|m| self.at(&key_rp(k), m))
         };
         let scalar = |k: &'static str, v: &Option<Value>| -> Result<Option<f64>, Error> {
-            number(v).map_err(|m| at(&key_rp(k), m))
+            number(v).map_err(|m| self.at(&key_rp(k), m))
         };
         for (k, v) in [
             ("q_lim_def", &rp.q_lim_def),
@@ -281,58 +360,62 @@ impl IdentificationConfig {
         };
         if let Some(r) = robot_values.ratio_essential {
             if !(r.is_finite() && r > 1.0) {
-                return Err(at(
+                return Err(self.at(
                     &key_rp("ratio_essential"),
                     format!("expected a ratio greater than 1, got {r}"),
                 ));
             }
         }
+        Ok(robot_values)
+    }
 
-        // tls_params
-        let payload = match id.tls_params.first() {
-            None => None,
-            Some(t) => {
-                let key_t = |k: &'static str| ["identification", "tls_params", k];
-                let mass = number(&t.mass_load).map_err(|m| at(&key_t("mass_load"), m))?;
-                let body =
-                    number(&t.which_body_loaded).map_err(|m| at(&key_t("which_body_loaded"), m))?;
-                match (mass, body) {
-                    (Some(m), Some(b)) if m > 0.0 => {
-                        if b.fract() != 0.0 || b < 1.0 {
-                            return Err(at(
-                                &key_t("which_body_loaded"),
-                                format!("expected a 1-based body (joint) number, got {b}"),
-                            ));
-                        }
-                        Some((m, b as usize))
-                    }
-                    _ => None,
-                }
-            }
+    /// `tls_params`: the known payload (mass and 1-based body), if a mass > 0 is given.
+    fn read_payload(&self) -> Result<Option<(f64, usize)>, Error> {
+        let Some(t) = self.id.tls_params.first() else {
+            return Ok(None);
         };
+        let key_t = |k: &'static str| ["identification", "tls_params", k];
+        let mass = number(&t.mass_load).map_err(|m| self.at(&key_t("mass_load"), m))?;
+        let body =
+            number(&t.which_body_loaded).map_err(|m| self.at(&key_t("which_body_loaded"), m))?;
+        Ok(match (mass, body) {
+            (Some(m), Some(b)) if m > 0.0 => {
+                if b.fract() != 0.0 || b < 1.0 {
+                    return Err(self.at(
+                        &key_t("which_body_loaded"),
+                        format!("expected a 1-based body (joint) number, got {b}"),
+                    ));
+                }
+                Some((m, b as usize))
+            }
+            _ => None,
+        })
+    }
 
-        // ours
-        let data = id.data.clone().ok_or_else(|| {
-            at(
+    /// `data`: the record.
+    fn read_data(&self) -> Result<DataSpec, Error> {
+        let data = self.id.data.clone().ok_or_else(|| {
+            self.at(
                 &["identification"],
                 "no `data:` (the record: `positions`, `efforts`, optionally `velocities`; \
                  see docs/identification.md)"
                     .into(),
             )
         })?;
-        check_data(&data, &|keys: &[&str], m: String| {
-            let mut k = vec!["identification", "data"];
-            k.extend_from_slice(keys);
-            at(&k, m)
-        })?;
-        let validation = match &id.validation {
+        self.check_data_under(&data, &["identification", "data"])?;
+        Ok(data)
+    }
+
+    /// `validation`: the end of the record, or a second record.
+    fn read_validation(&self) -> Result<Validation, Error> {
+        Ok(match &self.id.validation {
             None => Validation::None,
             Some(ValidationSpec {
                 fraction: Some(f),
                 data: None,
             }) => {
                 if !(f.is_finite() && *f > 0.0 && *f < 1.0) {
-                    return Err(at(
+                    return Err(self.at(
                         &["identification", "validation", "fraction"],
                         format!("expected a fraction of the record between 0 and 1, got {f}"),
                     ));
@@ -343,100 +426,119 @@ impl IdentificationConfig {
                 fraction: None,
                 data: Some(d),
             }) => {
-                check_data(d, &|keys: &[&str], m: String| {
-                    let mut k = vec!["identification", "validation", "data"];
-                    k.extend_from_slice(keys);
-                    at(&k, m)
-                })?;
+                self.check_data_under(d, &["identification", "validation", "data"])?;
                 Validation::Data(Box::new(d.clone()))
             }
             Some(_) => {
-                return Err(at(
+                return Err(self.at(
                     &["identification", "validation"],
                     "expected exactly one of `fraction` (the end of the record) or `data` \
                      (a second record)"
                         .into(),
                 ))
             }
-        };
+        })
+    }
 
-        let (transmission, drive_gains) = match &id.transmission {
-            None => (robot_values.reduction_ratio.as_ref().map(|r| diag(r)), None),
-            Some(t) => {
-                let k = match (&t.matrix, &robot_values.reduction_ratio) {
-                    (Some(m), _) => {
-                        if !t.coupling.is_empty() {
-                            return Err(at(
-                                &["identification", "transmission", "coupling"],
-                                "give either `matrix` or `coupling` (with robot_params.reduction_ratio), not both".into(),
-                            ));
-                        }
-                        let n = m.len();
-                        if m.iter().any(|row| row.len() != n) {
-                            return Err(at(
-                                &["identification", "transmission", "matrix"],
-                                format!("expected a square matrix (one row per motor, {n} rows of {n} values)"),
-                            ));
-                        }
-                        Some(m.clone())
-                    }
-                    (None, Some(r)) => Some(diag(r)),
-                    (None, None) if t.coupling.is_empty() => None,
-                    (None, None) => {
-                        return Err(at(
-                            &["identification", "transmission", "coupling"],
-                            "needs identification.robot_params.reduction_ratio (the diagonal of K)"
-                                .into(),
-                        ))
-                    }
-                };
-                let k = match k {
-                    Some(mut k) => {
-                        let n = k.len();
-                        for (i, c) in t.coupling.iter().enumerate() {
-                            if c.motor == 0 || c.motor > n || c.joint == 0 || c.joint > n {
-                                return Err(at(
-                                    &["identification", "transmission", "coupling"],
-                                    format!(
-                                        "entry {}: motor {} / joint {} out of 1..={n}",
-                                        i + 1,
-                                        c.motor,
-                                        c.joint
-                                    ),
-                                ));
-                            }
-                            if !c.ratio.is_finite() {
-                                return Err(at(
-                                    &["identification", "transmission", "coupling"],
-                                    format!("entry {}: the ratio must be a finite number", i + 1),
-                                ));
-                            }
-                            k[c.motor - 1][c.joint - 1] = c.ratio;
-                        }
-                        Some(k)
-                    }
-                    None => None,
-                };
-                if let Some(g) = &t.drive_gains {
-                    if let Some(bad) = g.iter().find(|x| !(x.is_finite() && **x != 0.0)) {
-                        return Err(at(
-                            &["identification", "transmission", "drive_gains"],
-                            format!("drive gains must be finite and non-zero, got {bad}"),
-                        ));
-                    }
-                }
-                (k, t.drive_gains.clone())
-            }
+    /// `transmission`: the matrix `K` (else `diag(reduction_ratio)`, if given) and the
+    /// drive gains.
+    fn read_transmission(
+        &self,
+        reduction_ratio: &Option<Vec<f64>>,
+    ) -> Result<(Option<Matrix>, Option<Vec<f64>>), Error> {
+        let Some(t) = &self.id.transmission else {
+            return Ok((reduction_ratio.as_ref().map(|r| diag(r)), None));
         };
-        if let Some(k) = &transmission {
+        let k = self.transmission_base(t, reduction_ratio)?;
+        let k = match k {
+            Some(k) => Some(self.apply_coupling(t, k)?),
+            None => None,
+        };
+        if let Some(g) = &t.drive_gains {
+            if let Some(bad) = g.iter().find(|x| !(x.is_finite() && **x != 0.0)) {
+                return Err(self.at(
+                    &["identification", "transmission", "drive_gains"],
+                    format!("drive gains must be finite and non-zero, got {bad}"),
+                ));
+            }
+        }
+        Ok((k, t.drive_gains.clone()))
+    }
+
+    /// `K` before the coupling entries: the square `matrix`, else
+    /// `diag(reduction_ratio)`.
+    fn transmission_base(
+        &self,
+        t: &TransmissionSpec,
+        reduction_ratio: &Option<Vec<f64>>,
+    ) -> Result<Option<Matrix>, Error> {
+        Ok(match (&t.matrix, reduction_ratio) {
+            (Some(m), _) => {
+                if !t.coupling.is_empty() {
+                    return Err(self.at(
+                        &["identification", "transmission", "coupling"],
+                        "give either `matrix` or `coupling` (with robot_params.reduction_ratio), not both".into(),
+                    ));
+                }
+                let n = m.len();
+                if m.iter().any(|row| row.len() != n) {
+                    return Err(self.at(
+                        &["identification", "transmission", "matrix"],
+                        format!(
+                            "expected a square matrix (one row per motor, {n} rows of {n} values)"
+                        ),
+                    ));
+                }
+                Some(m.clone())
+            }
+            (None, Some(r)) => Some(diag(r)),
+            (None, None) if t.coupling.is_empty() => None,
+            (None, None) => {
+                return Err(self.at(
+                    &["identification", "transmission", "coupling"],
+                    "needs identification.robot_params.reduction_ratio (the diagonal of K)".into(),
+                ))
+            }
+        })
+    }
+
+    /// `k` with the `coupling` entries of `t` written in.
+    fn apply_coupling(&self, t: &TransmissionSpec, mut k: Matrix) -> Result<Matrix, Error> {
+        let n = k.len();
+        for (i, c) in t.coupling.iter().enumerate() {
+            if c.motor == 0 || c.motor > n || c.joint == 0 || c.joint > n {
+                return Err(self.at(
+                    &["identification", "transmission", "coupling"],
+                    format!(
+                        "entry {}: motor {} / joint {} out of 1..={n}",
+                        i + 1,
+                        c.motor,
+                        c.joint
+                    ),
+                ));
+            }
+            if !c.ratio.is_finite() {
+                return Err(self.at(
+                    &["identification", "transmission", "coupling"],
+                    format!("entry {}: the ratio must be a finite number", i + 1),
+                ));
+            }
+            k[c.motor - 1][c.joint - 1] = c.ratio;
+        }
+        Ok(k)
+    }
+
+    /// `K`, if any, is finite with no zero on its diagonal; motor-side `data` needs it.
+    fn check_transmission(&self, k: Option<&[Vec<f64>]>, data: &DataSpec) -> Result<(), Error> {
+        if let Some(k) = k {
             if k.iter().flatten().any(|x| !x.is_finite()) {
-                return Err(at(
+                return Err(self.at(
                     &["identification", "transmission"],
                     "the transmission matrix has a non-finite entry".into(),
                 ));
             }
             if let Some(i) = (0..k.len()).find(|&i| k[i][i] == 0.0) {
-                return Err(at(
+                return Err(self.at(
                     &["identification", "robot_params", "reduction_ratio"],
                     format!("motor {} has a zero reduction ratio (diagonal of K)", i + 1),
                 ));
@@ -448,18 +550,22 @@ impl IdentificationConfig {
                 .as_ref()
                 .is_some_and(|v| v.side == Side::Motor)
             || data.efforts.kind != EffortKind::JointTorque;
-        if needs_k && transmission.is_none() {
-            return Err(at(
+        if needs_k && k.is_none() {
+            return Err(self.at(
                 &["identification", "robot_params", "reduction_ratio"],
                 "motor-side data needs the reduction ratios (or identification.transmission.matrix)".into(),
             ));
         }
+        Ok(())
+    }
 
-        let sp = id.processing.clone().unwrap_or_default();
-        let key_p = |k: &'static str| ["identification", "processing", k];
+    /// `processing`: our processing choices, with their defaults.
+    fn read_processing(&self, rv: &RobotValues, cutoff: f64) -> Result<Processing, Error> {
+        let sp = self.id.processing.clone().unwrap_or_default();
+        let ts = self.id.processing_params[0].ts;
         let filter_order = sp.filter_order.unwrap_or(4);
         if !(1..=crate::signal::MAX_ORDER).contains(&filter_order) {
-            return Err(at(
+            return Err(self.at(
                 &key_p("filter_order"),
                 format!(
                     "expected 1..={}, got {filter_order}",
@@ -468,37 +574,62 @@ impl IdentificationConfig {
             ));
         }
         let median_kernel = sp.median_kernel.unwrap_or(0);
-        if median_kernel != 0 && median_kernel % 2 == 0 {
-            return Err(at(
+        if median_kernel != 0 && median_kernel.is_multiple_of(2) {
+            return Err(self.at(
                 &key_p("median_kernel"),
                 format!("expected an odd kernel size (or 0 for none), got {median_kernel}"),
             ));
         }
-        let decimation = match &sp.decimation {
-            None => Vec::new(),
-            Some(v) => {
-                let d = numbers(&Some(v.clone())).map_err(|m| at(&key_p("decimation"), m))?;
-                let d = d.unwrap_or_default();
-                let mut out = Vec::new();
-                for x in d {
-                    if x.fract() != 0.0 || x < 1.0 {
-                        return Err(at(
-                            &key_p("decimation"),
-                            format!("expected whole factors >= 1, got {x}"),
-                        ));
-                    }
-                    if x > 1.0 {
-                        out.push(x as usize);
-                    }
-                }
-                out
-            }
+        let decimation = self.read_decimation(&sp.decimation)?;
+        let dead_band = self.read_dead_band(&sp.dead_band, rv)?;
+        let essential = sp.essential.unwrap_or(rv.ratio_essential.is_some());
+        Ok(Processing {
+            filter_order,
+            median_kernel,
+            trim: sp.trim.unwrap_or_else(|| {
+                super::process::default_trim(filter_order, median_kernel, cutoff, ts)
+            }),
+            trim_given: sp.trim.is_some(),
+            decimation,
+            dead_band,
+            essential,
+            compiled: sp.compiled.unwrap_or(true),
+        })
+    }
+
+    /// `processing.decimation`: whole factors >= 1 (factors of 1 dropped).
+    fn read_decimation(&self, v: &Option<Value>) -> Result<Vec<usize>, Error> {
+        let Some(v) = v else {
+            return Ok(Vec::new());
         };
-        let dead_band = match &sp.dead_band {
+        let d = numbers(&Some(v.clone())).map_err(|m| self.at(&key_p("decimation"), m))?;
+        let d = d.unwrap_or_default();
+        let mut out = Vec::new();
+        for x in d {
+            if x.fract() != 0.0 || x < 1.0 {
+                return Err(self.at(
+                    &key_p("decimation"),
+                    format!("expected whole factors >= 1, got {x}"),
+                ));
+            }
+            if x > 1.0 {
+                out.push(x as usize);
+            }
+        }
+        Ok(out)
+    }
+
+    /// `processing.dead_band`: `dq_lim_def`, one velocity, or one per joint.
+    fn read_dead_band(
+        &self,
+        v: &Option<Value>,
+        rv: &RobotValues,
+    ) -> Result<Option<DeadBand>, Error> {
+        Ok(match v {
             None => None,
             Some(Value::String(s)) if s == "dq_lim_def" => {
-                if robot_values.dq_lim_def.is_none() {
-                    return Err(at(
+                if rv.dq_lim_def.is_none() {
+                    return Err(self.at(
                         &key_p("dead_band"),
                         "is `dq_lim_def` but identification.robot_params.dq_lim_def is not given"
                             .into(),
@@ -515,75 +646,39 @@ impl IdentificationConfig {
                     }
                 }
                 Ok(None) => None,
-                _ => return Err(at(
+                _ => return Err(self.at(
                     &key_p("dead_band"),
                     "expected `dq_lim_def`, a velocity [rad/s] or one velocity per joint (>= 0)"
                         .into(),
                 )),
             },
-        };
-        let essential = sp
-            .essential
-            .unwrap_or(robot_values.ratio_essential.is_some());
-        let processing = Processing {
-            filter_order,
-            median_kernel,
-            trim: sp.trim.unwrap_or_else(|| {
-                super::process::default_trim(filter_order, median_kernel, cutoff, pr.ts)
-            }),
-            trim_given: sp.trim.is_some(),
-            decimation,
-            dead_band,
-            essential,
-            compiled: sp.compiled.unwrap_or(true),
-        };
-        let solver = solver.or(id.solver).unwrap_or_default();
-        if solver == SolverKind::Tls {
-            if payload.is_none() {
-                return Err(at(
-                    &["identification", "tls_params", "mass_load"],
-                    "solver tls needs the known payload: mass_load > 0 and which_body_loaded"
-                        .into(),
-                ));
-            }
-            match &id.payload_data {
-                None => {
-                    return Err(at(
-                        &["identification", "solver"],
-                        "tls needs identification.payload_data, the record with the payload".into(),
-                    ))
-                }
-                Some(d) => check_data(d, &|keys: &[&str], m: String| {
-                    let mut k = vec!["identification", "payload_data"];
-                    k.extend_from_slice(keys);
-                    at(&k, m)
-                })?,
-            }
-        }
-        Ok(IdentificationConfig {
-            path: path.to_path_buf(),
-            urdf: project.resolve(&robot.urdf),
-            model,
-            robot: robot_values,
-            ts: pr.ts,
-            cutoff_hz: cutoff,
-            processing,
-            data,
-            validation,
-            transmission,
-            drive_gains,
-            solver,
-            physical: id.physical.clone().unwrap_or_default(),
-            payload,
-            payload_data: id.payload_data.clone(),
-            output: id.output.as_ref().map(|o| project.resolve(o)),
         })
     }
 
-    /// A path of the project, resolved against the project file's folder.
-    pub fn resolve(&self, p: &str) -> PathBuf {
-        self.path.parent().unwrap_or(Path::new("")).join(p)
+    /// What `solver` needs: TLS, the known payload and `payload_data` (checked).
+    fn check_solver(&self, solver: SolverKind, payload: Option<(f64, usize)>) -> Result<(), Error> {
+        if solver != SolverKind::Tls {
+            return Ok(());
+        }
+        if payload.is_none() {
+            return Err(self.at(
+                &["identification", "tls_params", "mass_load"],
+                "solver tls needs the known payload: mass_load > 0 and which_body_loaded".into(),
+            ));
+        }
+        match &self.id.payload_data {
+            None => Err(self.at(
+                &["identification", "solver"],
+                "tls needs identification.payload_data, the record with the payload".into(),
+            )),
+            Some(d) => self.check_data_under(d, &["identification", "payload_data"]),
+        }
     }
+}
+
+/// The key path of `identification.processing.k`.
+fn key_p(k: &'static str) -> [&'static str; 3] {
+    ["identification", "processing", k]
 }
 
 fn check_data(d: &DataSpec, at: &dyn Fn(&[&str], String) -> Error) -> Result<(), Error> {
