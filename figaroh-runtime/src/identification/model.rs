@@ -16,7 +16,7 @@
 //! Base parameters come from the foundation's greedy QR
 //! ([`figaroh_codegen::base_params`]) on random states of the active joints.
 
-use super::config::IdentificationConfig;
+use super::config::{IdentificationConfig, RobotValues};
 use crate::compiled::CompiledModel;
 use crate::Error;
 use figaroh_codegen::base_params::{
@@ -69,211 +69,14 @@ impl IdentModel {
         cfg: &IdentificationConfig,
         compiled: &[CompiledModel],
     ) -> Result<Self, Error> {
-        let file = cfg.path.as_path();
-        if model.joints.iter().any(|j| j.kind == JointKind::FreeFlyer) {
-            return Err(Error::in_file(
-                file,
-                "identification of a floating-base robot is not supported",
-            ));
-        }
-        let active: Vec<usize> = match &cfg.model.active_joints {
-            Some(names) => names
-                .iter()
-                .map(|n| {
-                    model.joint_index(n).ok_or_else(|| {
-                        Error::in_file(
-                            file,
-                            format!(
-                                "identification.problem_params.active_joints: no joint '{n}' in {} (its joints: {})",
-                                cfg.urdf.display(),
-                                model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
-                            ),
-                        )
-                    })
-                })
-                .collect::<Result<_, _>>()?,
-            None => (0..model.joints.len()).collect(),
-        };
-        let n = active.len();
-        let ncols = cfg.data.positions.columns.len();
-        if ncols != n {
-            return Err(Error::in_file(
-                file,
-                format!(
-                    "identification.data.positions.columns: {ncols} columns for {n} {} joints",
-                    if cfg.model.active_joints.is_some() {
-                        "active"
-                    } else {
-                        "robot"
-                    }
-                ),
-            ));
-        }
-        for &j in &active {
-            if model.joints[j].nv() != 1 {
-                return Err(Error::in_file(
-                    file,
-                    format!(
-                        "joint '{}' has {} degrees of freedom; only 1-DoF joints can be identified",
-                        model.joints[j].name,
-                        model.joints[j].nv()
-                    ),
-                ));
-            }
-        }
-        let per_joint = |key: &str, v: &Option<Vec<f64>>| -> Result<(), Error> {
-            match v {
-                Some(x) if x.len() != n && !(x.len() == 1 && key == "dq_lim_def") => {
-                    Err(Error::in_file(
-                        file,
-                        format!(
-                            "identification.robot_params.{key}: {} values for {n} joints",
-                            x.len()
-                        ),
-                    ))
-                }
-                _ => Ok(()),
-            }
-        };
-        let rv = &cfg.robot;
-        per_joint("fv", &rv.fv)?;
-        per_joint("fs", &rv.fs)?;
-        per_joint("Ia", &rv.ia)?;
-        per_joint("offset", &rv.offset)?;
-        per_joint("reduction_ratio", &rv.reduction_ratio)?;
-        per_joint("dq_lim_def", &rv.dq_lim_def)?;
-        let k = match &cfg.transmission {
-            None => None,
-            Some(rows) => {
-                if rows.len() != n {
-                    return Err(Error::in_file(
-                        file,
-                        format!(
-                            "identification.transmission: a {m} x {m} matrix for {n} joints",
-                            m = rows.len()
-                        ),
-                    ));
-                }
-                Some(DMatrix::from_fn(n, n, |r, c| rows[r][c]))
-            }
-        };
-        if let Some(k) = &k {
-            if k.clone().try_inverse().is_none() {
-                return Err(Error::in_file(
-                    file,
-                    "identification.transmission: the matrix K is singular",
-                ));
-            }
-        }
-        if let Some(g) = &cfg.drive_gains {
-            if g.len() != n {
-                return Err(Error::in_file(
-                    file,
-                    format!(
-                        "identification.transmission.drive_gains: {} values for {n} motors",
-                        g.len()
-                    ),
-                ));
-            }
-        }
-
-        let flags = &cfg.model;
-        let extras = Extras::from_problem(
-            flags.friction,
-            flags.actuator_inertia,
-            flags.offset,
-            flags.static_only,
-        );
-        let mut layout = ParamLayout::figaroh(&model, extras);
-        if flags.coupled_motors && !flags.static_only {
-            let k = k.as_ref().ok_or_else(|| {
-                Error::in_file(
-                    file,
-                    "identification.problem_params.has_coupled_wrist is True but no transmission is given \
-                     (identification.transmission.coupling, or robot_params.reduction_ratio with it)",
-                )
-            })?;
-            let motors: Vec<CoupledMotor> = (0..n)
-                .filter(|&m| (0..n).any(|c| c != m && k[(m, c)] != 0.0))
-                .map(|m| CoupledMotor {
-                    number: active[m] + 1,
-                    joints: (0..n)
-                        .filter(|&c| k[(m, c)] != 0.0)
-                        .map(|c| (active[c], k[(m, c)] / k[(m, m)]))
-                        .collect(),
-                })
-                .collect();
-            if motors.is_empty() {
-                return Err(Error::in_file(
-                    file,
-                    "identification.problem_params.has_coupled_wrist is True but no motor of the transmission \
-                     turns with more than one joint (add identification.transmission.coupling)",
-                ));
-            }
-            let params: Vec<MotorParam> = MotorParam::ALL
-                .into_iter()
-                .filter(|p| match p {
-                    MotorParam::Ia => flags.actuator_inertia,
-                    MotorParam::Fv | MotorParam::Fs => flags.friction,
-                })
-                .collect();
-            layout = layout.with_coupled_motors(motors, &params);
-        }
+        let active = active_joints(&model, cfg)?;
+        check_per_joint(cfg, active.len())?;
+        let k = transmission(cfg, active.len())?;
+        let layout = layout(&model, cfg, k.as_ref(), &active)?;
         let names = layout.names(&model, NameStyle::Figaroh);
-        let slot = |j: usize| active.iter().position(|&a| a == j);
-        let nominal_extra = |j: usize, p: JointParam| -> f64 {
-            let from_cfg = |v: &Option<Vec<f64>>| slot(j).and_then(|i| v.as_ref().map(|x| x[i]));
-            let urdf = model.joints[j].dynamics;
-            match p {
-                JointParam::Ia => from_cfg(&rv.ia).unwrap_or(0.0),
-                JointParam::Fv => from_cfg(&rv.fv).or(urdf.map(|d| d.0)).unwrap_or(0.0),
-                JointParam::Fs => from_cfg(&rv.fs).or(urdf.map(|d| d.1)).unwrap_or(0.0),
-                JointParam::Off => from_cfg(&rv.offset).unwrap_or(0.0),
-            }
-        };
-        let mut nominal = layout.nominal(&model, nominal_extra);
-        for (c, col) in layout.columns.iter().enumerate() {
-            if let Column::Motor { param, .. } = col {
-                // FIGAROH's keys exist for one coupled motor (the TX40's 6th).
-                nominal[c] = match param {
-                    MotorParam::Ia => rv.iam6,
-                    MotorParam::Fv => rv.fvm6,
-                    MotorParam::Fs => rv.fsm6,
-                }
-                .unwrap_or(0.0);
-            }
-        }
-
+        let nominal = nominal_values(&model, &layout, &cfg.robot, &active);
         let rows: Vec<usize> = active.iter().map(|&j| model.joints[j].idx_v).collect();
-        let kind = if flags.static_only {
-            RegressorKind::Static
-        } else {
-            RegressorKind::Dynamic
-        };
-        let opts = BaseParamOptions {
-            kind,
-            ..BaseParamOptions::default()
-        };
-        let stacked = stacked_regressor_active(&model, &layout, &opts, &active);
-        let base = BaseParams::from_stacked(&stacked, opts.tolerance);
-        if base.rank == 0 {
-            return Err(Error::in_file(
-                file,
-                "the model has no identifiable parameter",
-            ));
-        }
-        // Which base columns can be non-zero in each active joint's row.
-        let nj = active.len();
-        let row_columns: Vec<Vec<usize>> = (0..nj)
-            .map(|i| {
-                (0..base.rank)
-                    .filter(|&k| {
-                        let c = base.independent[k];
-                        (0..opts.n_states).any(|s| stacked[(s * nj + i, c)] != 0.0)
-                    })
-                    .collect()
-            })
-            .collect();
+        let (base, row_columns) = base_params(&model, &layout, &active, cfg)?;
         let expressions = base.expressions(&names);
         let compiled = if cfg.processing.compiled {
             crate::compiled::find(&model, compiled)
@@ -291,7 +94,7 @@ impl IdentModel {
             rows,
             row_columns,
             k,
-            static_only: flags.static_only,
+            static_only: cfg.model.static_only,
             compiled,
         })
     }
@@ -338,4 +141,268 @@ impl IdentModel {
             }
         }
     }
+}
+
+/// The active joints (`active_joints`, else every joint), in the data columns' order:
+/// one column each, each with one degree of freedom, on a fixed base.
+fn active_joints(model: &Model, cfg: &IdentificationConfig) -> Result<Vec<usize>, Error> {
+    let file = cfg.path.as_path();
+    if model.joints.iter().any(|j| j.kind == JointKind::FreeFlyer) {
+        return Err(Error::in_file(
+            file,
+            "identification of a floating-base robot is not supported",
+        ));
+    }
+    let active: Vec<usize> = match &cfg.model.active_joints {
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                model.joint_index(n).ok_or_else(|| {
+                    Error::in_file(
+                        file,
+                        format!(
+                            "identification.problem_params.active_joints: no joint '{n}' in {} (its joints: {})",
+                            cfg.urdf.display(),
+                            model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+                        ),
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?,
+        None => (0..model.joints.len()).collect(),
+    };
+    let n = active.len();
+    let ncols = cfg.data.positions.columns.len();
+    if ncols != n {
+        return Err(Error::in_file(
+            file,
+            format!(
+                "identification.data.positions.columns: {ncols} columns for {n} {} joints",
+                if cfg.model.active_joints.is_some() {
+                    "active"
+                } else {
+                    "robot"
+                }
+            ),
+        ));
+    }
+    for &j in &active {
+        if model.joints[j].nv() != 1 {
+            return Err(Error::in_file(
+                file,
+                format!(
+                    "joint '{}' has {} degrees of freedom; only 1-DoF joints can be identified",
+                    model.joints[j].name,
+                    model.joints[j].nv()
+                ),
+            ));
+        }
+    }
+    Ok(active)
+}
+
+/// The per-joint `robot_params` have one value per active joint (`dq_lim_def` may
+/// have one for all).
+fn check_per_joint(cfg: &IdentificationConfig, n: usize) -> Result<(), Error> {
+    let per_joint = |key: &str, v: &Option<Vec<f64>>| -> Result<(), Error> {
+        match v {
+            Some(x) if x.len() != n && !(x.len() == 1 && key == "dq_lim_def") => {
+                Err(Error::in_file(
+                    &cfg.path,
+                    format!(
+                        "identification.robot_params.{key}: {} values for {n} joints",
+                        x.len()
+                    ),
+                ))
+            }
+            _ => Ok(()),
+        }
+    };
+    let rv = &cfg.robot;
+    per_joint("fv", &rv.fv)?;
+    per_joint("fs", &rv.fs)?;
+    per_joint("Ia", &rv.ia)?;
+    per_joint("offset", &rv.offset)?;
+    per_joint("reduction_ratio", &rv.reduction_ratio)?;
+    per_joint("dq_lim_def", &rv.dq_lim_def)
+}
+
+/// The transmission matrix `K` over the `n` active joints, if given (square and
+/// invertible), after checking there is one drive gain per motor.
+fn transmission(cfg: &IdentificationConfig, n: usize) -> Result<Option<DMatrix<f64>>, Error> {
+    let file = cfg.path.as_path();
+    let k = match &cfg.transmission {
+        None => None,
+        Some(rows) => {
+            if rows.len() != n {
+                return Err(Error::in_file(
+                    file,
+                    format!(
+                        "identification.transmission: a {m} x {m} matrix for {n} joints",
+                        m = rows.len()
+                    ),
+                ));
+            }
+            Some(DMatrix::from_fn(n, n, |r, c| rows[r][c]))
+        }
+    };
+    if let Some(k) = &k {
+        if k.clone().try_inverse().is_none() {
+            return Err(Error::in_file(
+                file,
+                "identification.transmission: the matrix K is singular",
+            ));
+        }
+    }
+    if let Some(g) = &cfg.drive_gains {
+        if g.len() != n {
+            return Err(Error::in_file(
+                file,
+                format!(
+                    "identification.transmission.drive_gains: {} values for {n} motors",
+                    g.len()
+                ),
+            ));
+        }
+    }
+    Ok(k)
+}
+
+/// The regressor's columns: FIGAROH's layout for the problem's flags, plus the
+/// coupled motors' columns (`has_coupled_wrist`, not static).
+fn layout(
+    model: &Model,
+    cfg: &IdentificationConfig,
+    k: Option<&DMatrix<f64>>,
+    active: &[usize],
+) -> Result<ParamLayout, Error> {
+    let flags = &cfg.model;
+    let extras = Extras::from_problem(
+        flags.friction,
+        flags.actuator_inertia,
+        flags.offset,
+        flags.static_only,
+    );
+    let layout = ParamLayout::figaroh(model, extras);
+    if !flags.coupled_motors || flags.static_only {
+        return Ok(layout);
+    }
+    let k = k.ok_or_else(|| {
+        Error::in_file(
+            &cfg.path,
+            "identification.problem_params.has_coupled_wrist is True but no transmission is given \
+             (identification.transmission.coupling, or robot_params.reduction_ratio with it)",
+        )
+    })?;
+    let motors = coupled_motors(k, active, cfg)?;
+    let params: Vec<MotorParam> = MotorParam::ALL
+        .into_iter()
+        .filter(|p| match p {
+            MotorParam::Ia => flags.actuator_inertia,
+            MotorParam::Fv | MotorParam::Fs => flags.friction,
+        })
+        .collect();
+    Ok(layout.with_coupled_motors(motors, &params))
+}
+
+/// The motors whose row of `k` has entries off the diagonal, with the joints each
+/// turns with (and the ratios to its own joint's).
+fn coupled_motors(
+    k: &DMatrix<f64>,
+    active: &[usize],
+    cfg: &IdentificationConfig,
+) -> Result<Vec<CoupledMotor>, Error> {
+    let n = active.len();
+    let motors: Vec<CoupledMotor> = (0..n)
+        .filter(|&m| (0..n).any(|c| c != m && k[(m, c)] != 0.0))
+        .map(|m| CoupledMotor {
+            number: active[m] + 1,
+            joints: (0..n)
+                .filter(|&c| k[(m, c)] != 0.0)
+                .map(|c| (active[c], k[(m, c)] / k[(m, m)]))
+                .collect(),
+        })
+        .collect();
+    if motors.is_empty() {
+        return Err(Error::in_file(
+            &cfg.path,
+            "identification.problem_params.has_coupled_wrist is True but no motor of the transmission \
+             turns with more than one joint (add identification.transmission.coupling)",
+        ));
+    }
+    Ok(motors)
+}
+
+/// Nominal values of the columns: the URDF's bodies; the joints' extras from the
+/// configuration, else the URDF's `<dynamics>`, else 0; FIGAROH's coupled-motor keys.
+fn nominal_values(
+    model: &Model,
+    layout: &ParamLayout,
+    rv: &RobotValues,
+    active: &[usize],
+) -> Vec<f64> {
+    let slot = |j: usize| active.iter().position(|&a| a == j);
+    let nominal_extra = |j: usize, p: JointParam| -> f64 {
+        let from_cfg = |v: &Option<Vec<f64>>| slot(j).and_then(|i| v.as_ref().map(|x| x[i]));
+        let urdf = model.joints[j].dynamics;
+        match p {
+            JointParam::Ia => from_cfg(&rv.ia).unwrap_or(0.0),
+            JointParam::Fv => from_cfg(&rv.fv).or(urdf.map(|d| d.0)).unwrap_or(0.0),
+            JointParam::Fs => from_cfg(&rv.fs).or(urdf.map(|d| d.1)).unwrap_or(0.0),
+            JointParam::Off => from_cfg(&rv.offset).unwrap_or(0.0),
+        }
+    };
+    let mut nominal = layout.nominal(model, nominal_extra);
+    for (c, col) in layout.columns.iter().enumerate() {
+        if let Column::Motor { param, .. } = col {
+            // FIGAROH's keys exist for one coupled motor (the TX40's 6th).
+            nominal[c] = match param {
+                MotorParam::Ia => rv.iam6,
+                MotorParam::Fv => rv.fvm6,
+                MotorParam::Fs => rv.fsm6,
+            }
+            .unwrap_or(0.0);
+        }
+    }
+    nominal
+}
+
+/// The base parameters of `layout` (greedy QR on random states of the active joints),
+/// and for each active joint the base columns that can be non-zero in its row.
+fn base_params(
+    model: &Model,
+    layout: &ParamLayout,
+    active: &[usize],
+    cfg: &IdentificationConfig,
+) -> Result<(BaseParams, Vec<Vec<usize>>), Error> {
+    let kind = if cfg.model.static_only {
+        RegressorKind::Static
+    } else {
+        RegressorKind::Dynamic
+    };
+    let opts = BaseParamOptions {
+        kind,
+        ..BaseParamOptions::default()
+    };
+    let stacked = stacked_regressor_active(model, layout, &opts, active);
+    let base = BaseParams::from_stacked(&stacked, opts.tolerance);
+    if base.rank == 0 {
+        return Err(Error::in_file(
+            &cfg.path,
+            "the model has no identifiable parameter",
+        ));
+    }
+    // Which base columns can be non-zero in each active joint's row.
+    let nj = active.len();
+    let row_columns: Vec<Vec<usize>> = (0..nj)
+        .map(|i| {
+            (0..base.rank)
+                .filter(|&k| {
+                    let c = base.independent[k];
+                    (0..opts.n_states).any(|s| stacked[(s * nj + i, c)] != 0.0)
+                })
+                .collect()
+        })
+        .collect();
+    Ok((base, row_columns))
 }
