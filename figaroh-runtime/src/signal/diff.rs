@@ -41,11 +41,7 @@ pub fn five_point(x: &[f64], dt: f64) -> Result<Vec<f64>, SignalError> {
 
 /// [`five_point`] of every column of a column-major matrix of `n_rows` rows (same
 /// layout out). Errors name the column.
-pub fn five_point_columns(
-    data: &[f64],
-    n_rows: usize,
-    dt: f64,
-) -> Result<Vec<f64>, SignalError> {
+pub fn five_point_columns(data: &[f64], n_rows: usize, dt: f64) -> Result<Vec<f64>, SignalError> {
     let mut out = vec![0.0; data.len()];
     for_each_column(data, n_rows, &mut out, |x, y| five_point_into(x, dt, y))?;
     Ok(out)
