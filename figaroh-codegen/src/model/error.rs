@@ -11,7 +11,8 @@ pub enum ModelErrorKind {
     Io(String),
     /// Not well-formed XML (truncated file, bad tag, ...).
     Xml(String),
-    /// Well-formed XML that is not a URDF urdf-rs can read (missing attribute, ...).
+    /// Well-formed XML that is not a URDF the model can read (missing element or
+    /// attribute, a number that does not parse, ...); the error has the line.
     Urdf(String),
     /// Two links or two joints share a name.
     DuplicateName {

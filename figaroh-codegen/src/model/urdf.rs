@@ -1,5 +1,14 @@
-//! URDF to [`Model`]: syntax first (`urdf-rs`, with `roxmltree` for well-formedness
-//! and line numbers), then a validated semantic model.
+//! URDF to [`Model`]: the document is read with `roxmltree` alone (well-formedness,
+//! then every element and attribute the model reads, each error with its line), then
+//! turned into a validated semantic model.
+//!
+//! No URDF crate: urdf-rs (used until now) brought RustyXML, serde-xml-rs (xml-rs),
+//! quick-xml and regex, about 48 s of the 254 s of CPU of a cold release build of the
+//! `figaroh` command, and its errors named no line. The model reads only links
+//! (name, inertial) and joints (name, type, origin, parent, child, axis, limit,
+//! dynamics, mimic); the defaults below are those urdf-rs 0.10 applied, the URDF
+//! specification's but for a `revolute` or `prismatic` joint without `<limit>`,
+//! which urdf-rs (and so this reader) accepts and urdfdom refuses.
 //!
 //! # How each URDF construct is treated
 //!
@@ -14,12 +23,17 @@
 //! | inertia not physical (negative principal moment, triangle inequality broken) | loaded as is with a warning (as Pinocchio); an error with [`LoadOptions::strict_inertia`] |
 //! | several root links, a link with two parents, a cycle, a missing parent/child link | error naming the links |
 //! | links attached to the root by fixed joints (fixed base) | belong to the world: not part of any body |
-//! | `<limit>` | kept as [`super::Limits`]; `<dynamics>` kept as `(damping, friction)` |
-//! | `<visual>`, `<collision>`, `<gazebo>`, `<transmission>`, `<material>`, `<calibration>`, `<safety_controller>` | ignored (visuals, collisions and top-level blocks other than links and joints are not even parsed: a texture or mesh urdf-rs would refuse does not stop the load) |
-//! | a child element given twice (`<origin>`, `<axis>`, `<mass>`, ...), a required one missing (`<parent>`, `<mass>`, `<inertia>`), a number or vector that does not parse | error with the line and the element |
+//! | no `<origin>` (joint or inertial); no `xyz` or `rpy` in it | the identity; zero |
+//! | `<origin quat_xyzw>` | URDF 1.1 and later (`<robot version>`; missing or malformed is 1.0): the rotation, normalised (a zero quaternion is the identity), an error with `rpy` too; before 1.1, ignored (as urdfdom) |
+//! | no `<axis>` | `(1, 0, 0)`; an `<axis>` without `xyz` is an error |
+//! | `<limit>` | kept as [`super::Limits`]; none at all (even on a `revolute` or `prismatic` joint): all zero |
+//! | `<limit>` without `lower`, `upper` or `effort` | before URDF 1.2: 0; from 1.2: no limit (`-inf`, `inf`, `inf`), and a NaN, a negative `effort`, `velocity`, `acceleration`, `deceleration` or `jerk`, or `upper < lower` is an error. `velocity` is always required |
+//! | `<dynamics>` | kept as `(damping, friction)`, 0 for a missing attribute |
+//! | `<visual>`, `<collision>`, `<gazebo>`, `<transmission>`, `<material>`, `<calibration>`, `<safety_controller>` | ignored (visuals, collisions and top-level blocks other than links and joints are not read at all: a texture without a file name or an unknown geometry does not stop the load); `<calibration>` and `<safety_controller>` are still checked (numbers, `k_velocity` required) |
+//! | a child element given twice (`<origin>`, `<axis>`, `<mass>`, ...), a required one missing (`<parent>`, `<mass>`, `<inertia>`), a required attribute missing (`name`, `link`, `value`, `ixx`.., `xyz` of `<axis>`, `joint` of `<mimic>`), a number or vector that does not parse | error with the line and the element |
 
 use super::{Axis, Frame, FrameKind, Inertia, Joint, JointKind, Limits, Model, ModelErrorKind};
-use crate::spatial::{rpy_to_matrix, Mat3, Se3, Vec3};
+use crate::spatial::{quat_to_matrix, rpy_to_matrix, Mat3, Se3, Vec3};
 use crate::Error;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -46,8 +60,6 @@ pub struct LoadOptions {
     pub strict_inertia: bool,
 }
 
-const KNOWN_JOINT_TYPES: [&str; 4] = ["revolute", "continuous", "prismatic", "fixed"];
-
 impl Model {
     /// Reads a URDF file.
     pub fn from_urdf_file(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Model, Error> {
@@ -67,15 +79,129 @@ impl Model {
 struct Loader<'a> {
     file: &'a str,
     opts: &'a LoadOptions,
-    robot: urdf_rs::Robot,
+    /// `<robot name>`.
+    name: String,
+    /// The top-level `<link>`s and `<joint>`s, in the file's order.
+    links: Vec<UrdfLink>,
+    joints: Vec<UrdfJoint>,
     link_lines: HashMap<String, u32>,
     joint_lines: HashMap<String, u32>,
-    /// Links that have an `<inertial>` element.
-    has_inertial: HashMap<String, bool>,
+}
+
+/// A URDF version, `(major, minor)`.
+type Version = (u32, u32);
+
+/// From this version on, an `<origin>` may give its rotation as `quat_xyzw` (before, the
+/// attribute is ignored, as urdfdom does).
+const QUAT_XYZW_SINCE: Version = (1, 1);
+
+/// From this version on, a `<limit>` attribute left out means no limit (infinite), and
+/// a NaN, negative effort, velocity, acceleration, deceleration or jerk, or an upper
+/// limit below the lower one is an error (before, left out is 0 and nothing is checked).
+const LIMITS_SINCE: Version = (1, 2);
+
+/// The version of `<robot version="major.minor">`: 1.0 when missing (as urdfdom) or
+/// malformed (as urdf-rs).
+fn urdf_version(robot: Node<'_, '_>) -> Version {
+    robot
+        .attribute("version")
+        .and_then(|v| {
+            let (major, minor) = v.trim().split_once('.')?;
+            Some((major.parse().ok()?, minor.parse().ok()?))
+        })
+        .unwrap_or((1, 0))
+}
+
+type Node<'a, 'input> = roxmltree::Node<'a, 'input>;
+
+/// What is wrong in the document, and on which line.
+type XmlError = (u32, String);
+
+/// A link as the file gives it.
+struct UrdfLink {
+    name: String,
+    inertial: Option<UrdfInertial>,
+}
+
+/// An `<inertial>`: its frame, mass and inertia about the centre of mass
+/// (`[ixx, ixy, ixz, iyy, iyz, izz]`).
+struct UrdfInertial {
+    origin: Pose,
+    mass: f64,
+    inertia: [f64; 6],
+}
+
+/// An `<origin>`: translation and rotation (from `rpy`, or `quat_xyzw`).
+struct Pose {
+    xyz: [f64; 3],
+    rot: [[f64; 3]; 3],
+}
+
+impl Pose {
+    /// A missing `<origin>`.
+    const IDENTITY: Pose = Pose {
+        xyz: [0.0; 3],
+        rot: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+    };
+}
+
+/// The joint types the model reads.
+#[derive(Clone, Copy)]
+enum JointType {
+    Fixed,
+    /// A moving joint, made from its axis.
+    Moving(fn(Axis) -> JointKind),
+}
+
+impl JointType {
+    fn parse(ty: &str) -> Option<JointType> {
+        Some(match ty {
+            "fixed" => JointType::Fixed,
+            "revolute" => JointType::Moving(JointKind::Revolute),
+            "continuous" => JointType::Moving(JointKind::RevoluteUnbounded),
+            "prismatic" => JointType::Moving(JointKind::Prismatic),
+            _ => return None,
+        })
+    }
+}
+
+/// A joint as the file gives it, with the defaults of the module's table for what it
+/// leaves out.
+struct UrdfJoint {
+    name: String,
+    joint_type: JointType,
+    origin: Pose,
+    parent: String,
+    child: String,
+    axis: [f64; 3],
+    limit: UrdfLimit,
+    /// `(damping, friction)`.
+    dynamics: Option<(f64, f64)>,
+    /// The joint it mimics.
+    mimic: Option<String>,
+}
+
+/// A `<limit>`; all zero when the joint has none.
+#[derive(Default)]
+struct UrdfLimit {
+    lower: f64,
+    upper: f64,
+    effort: f64,
+    velocity: f64,
+}
+
+/// The line an element starts on.
+fn line_of(n: Node<'_, '_>) -> u32 {
+    n.document().text_pos_at(n.range().start).row
+}
+
+/// An element for messages: `<origin> of 'shoulder_pan_joint'`.
+fn what(n: Node<'_, '_>) -> String {
+    format!("<{}> of '{}'", n.tag_name().name(), owner_name(n))
 }
 
 /// The name of the link or joint a node belongs to, for messages.
-fn owner_name<'a>(node: roxmltree::Node<'a, '_>) -> &'a str {
+fn owner_name<'a>(node: Node<'a, '_>) -> &'a str {
     node.ancestors()
         .find(|a| a.has_tag_name("link") || a.has_tag_name("joint"))
         .and_then(|a| a.attribute("name"))
@@ -83,45 +209,82 @@ fn owner_name<'a>(node: roxmltree::Node<'a, '_>) -> &'a str {
 }
 
 /// A `<visual>` or `<collision>` of a link: geometry, which the model does not read.
-fn is_geometry(n: roxmltree::Node<'_, '_>) -> bool {
+fn is_geometry(n: Node<'_, '_>) -> bool {
     n.has_tag_name("visual") || n.has_tag_name("collision")
 }
 
-/// `text` without what the model does not read: the links' `<visual>` and
-/// `<collision>`, and every top-level element other than `<link>` and `<joint>`
-/// (`<material>`, `<gazebo>`, `<transmission>`, ...). So a URDF whose meshes,
-/// textures or simulator blocks urdf-rs would refuse (a `<texture/>` without a file
-/// name, an unknown geometry) still gives its dynamics, as it does with Pinocchio.
-fn kinematics_only(text: &str, root: roxmltree::Node<'_, '_>) -> String {
-    let mut drop: Vec<std::ops::Range<usize>> = Vec::new();
-    for n in root.children().filter(|n| n.is_element()) {
-        if n.has_tag_name("link") {
-            drop.extend(n.children().filter(|c| is_geometry(*c)).map(|c| c.range()));
-        } else if !n.has_tag_name("joint") {
-            drop.push(n.range());
-        }
-    }
-    let mut out = String::with_capacity(text.len());
-    let mut at = 0;
-    for r in drop {
-        out.push_str(&text[at..r.start]);
-        at = r.end;
-    }
-    out.push_str(&text[at..]);
-    out
+/// The first child element `<tag>` of `node`.
+fn child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    node.children().find(|c| c.has_tag_name(tag))
 }
 
-/// What urdf-rs would reject without saying where, checked first so that the error
-/// has a line: a child element given twice where one is allowed, a required
+fn required_child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Result<Node<'a, 'i>, XmlError> {
+    child(node, tag).ok_or_else(|| {
+        (
+            line_of(node),
+            format!("{} has no <{tag}> (required)", what(node)),
+        )
+    })
+}
+
+fn required_attr<'a>(node: Node<'a, '_>, name: &str) -> Result<&'a str, XmlError> {
+    node.attribute(name).ok_or_else(|| {
+        (
+            line_of(node),
+            format!("{} has no attribute {name} (required)", what(node)),
+        )
+    })
+}
+
+/// Attribute `name="value"` of `node` as `N` numbers separated by white space.
+fn parse_numbers<const N: usize>(
+    node: Node<'_, '_>,
+    name: &str,
+    value: &str,
+) -> Result<[f64; N], XmlError> {
+    let parsed: Option<Vec<f64>> = value.split_whitespace().map(|p| p.parse().ok()).collect();
+    parsed
+        .and_then(|v| <[f64; N]>::try_from(v).ok())
+        .ok_or_else(|| {
+            let expected = if N == 1 {
+                "a number".to_string()
+            } else {
+                format!("{N} numbers")
+            };
+            (
+                line_of(node),
+                format!("{}: {name}=\"{value}\" (expected {expected})", what(node)),
+            )
+        })
+}
+
+/// Attribute `name` of `node` as `N` numbers, if it has one.
+fn numbers<const N: usize>(node: Node<'_, '_>, name: &str) -> Result<Option<[f64; N]>, XmlError> {
+    node.attribute(name)
+        .map(|v| parse_numbers(node, name, v))
+        .transpose()
+}
+
+/// Attribute `name` of `node` as a number, if it has one.
+fn number(node: Node<'_, '_>, name: &str) -> Result<Option<f64>, XmlError> {
+    Ok(numbers::<1>(node, name)?.map(|[x]| x))
+}
+
+fn required_number(node: Node<'_, '_>, name: &str) -> Result<f64, XmlError> {
+    let [x] = parse_numbers(node, name, required_attr(node, name)?)?;
+    Ok(x)
+}
+
+const INERTIA: [&str; 6] = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
+
+/// What the URDF specification requires, checked over every element the model reads
+/// (also those it then ignores, as `<calibration>`), in document order, so that the
+/// error has a line: a child element given twice where one is allowed, a required
 /// element or attribute missing, a number that does not parse, a vector without
-/// its 3 numbers, an unknown geometry.
-fn check_elements(
-    doc: &roxmltree::Document<'_>,
-    root: roxmltree::Node<'_, '_>,
-) -> Result<(), (u32, String)> {
-    let line = |n: roxmltree::Node<'_, '_>| doc.text_pos_at(n.range().start).row;
+/// its 3 numbers.
+fn check_elements(root: Node<'_, '_>) -> Result<(), XmlError> {
     // Only what the model reads: the top-level links and joints without their
-    // <visual> and <collision> (see `kinematics_only`).
+    // <visual> and <collision>.
     let nodes = root
         .children()
         .filter(|n| n.has_tag_name("link") || n.has_tag_name("joint"))
@@ -133,9 +296,6 @@ fn check_elements(
         let in_joint = node
             .parent_element()
             .is_some_and(|p| p.has_tag_name("joint") && p.parent_element() == Some(root));
-        let what = |n: roxmltree::Node<'_, '_>| {
-            format!("<{}> of '{}'", n.tag_name().name(), owner_name(n))
-        };
         let unique: &[&str] = match tag {
             "link" if top => &["inertial"],
             "inertial" => &["origin", "mass", "inertia"],
@@ -155,7 +315,7 @@ fn check_elements(
         for u in unique {
             if let Some(second) = node.children().filter(|c| c.has_tag_name(*u)).nth(1) {
                 return Err((
-                    line(second),
+                    line_of(second),
                     format!("{} has a second <{u}> (at most one is allowed)", what(node)),
                 ));
             }
@@ -166,97 +326,231 @@ fn check_elements(
             _ => &[],
         };
         for r in required {
-            if !node.children().any(|c| c.has_tag_name(*r)) {
-                return Err((
-                    line(node),
-                    format!("{} has no <{r}> (required)", what(node)),
-                ));
-            }
+            required_child(node, r)?;
         }
         let attrs: &[&str] = match tag {
             "link" | "joint" if top => &["name"],
             "mass" => &["value"],
-            "inertia" => &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"],
+            "inertia" => &INERTIA,
             "parent" | "child" if in_joint => &["link"],
+            "axis" if in_joint => &["xyz"],
             "limit" if in_joint => &["velocity"],
+            "mimic" if in_joint => &["joint"],
+            "safety_controller" if in_joint => &["k_velocity"],
             _ => &[],
         };
         for a in attrs {
-            if node.attribute(*a).is_none() {
-                return Err((
-                    line(node),
-                    format!("{} has no attribute {a} (required)", what(node)),
-                ));
-            }
+            required_attr(node, a)?;
         }
         for at in node.attributes() {
             let (name, value) = (at.name(), at.value());
-            let count = match name {
-                "xyz" | "rpy" | "size" | "scale" => 3,
-                "value" if tag == "mass" => 1,
+            match name {
+                "xyz" | "rpy" | "size" | "scale" => {
+                    parse_numbers::<3>(node, name, value)?;
+                }
+                "value" if tag == "mass" => {
+                    parse_numbers::<1>(node, name, value)?;
+                }
                 "ixx" | "ixy" | "ixz" | "iyy" | "iyz" | "izz" | "radius" | "length" | "lower"
                 | "upper" | "effort" | "velocity" | "damping" | "friction" | "multiplier"
                 | "offset" | "rising" | "falling" | "k_position" | "k_velocity"
-                | "soft_lower_limit" | "soft_upper_limit" => 1,
-                _ => continue,
-            };
-            let parts: Vec<&str> = value.split_whitespace().collect();
-            let numbers = parts.iter().all(|p| p.parse::<f64>().is_ok());
-            if parts.len() != count || !numbers {
-                let expected = if count == 3 { "3 numbers" } else { "a number" };
-                return Err((
-                    line(node),
-                    format!("{}: {name}=\"{value}\" (expected {expected})", what(node)),
-                ));
+                | "soft_lower_limit" | "soft_upper_limit" => {
+                    parse_numbers::<1>(node, name, value)?;
+                }
+                _ => {}
             }
         }
     }
     Ok(())
 }
 
+/// The `<origin>` child of `parent`; the identity if it has none, and a missing `xyz`
+/// or `rpy` is zero.
+fn read_origin(parent: Node<'_, '_>, version: Version) -> Result<Pose, XmlError> {
+    let Some(o) = child(parent, "origin") else {
+        return Ok(Pose::IDENTITY);
+    };
+    let xyz = numbers(o, "xyz")?.unwrap_or([0.0; 3]);
+    let quat = if version >= QUAT_XYZW_SINCE {
+        numbers::<4>(o, "quat_xyzw")?
+    } else {
+        None
+    };
+    let rot = match quat {
+        Some(_) if o.attribute("rpy").is_some() => {
+            return Err((
+                line_of(o),
+                format!("{} has both rpy and quat_xyzw (give one)", what(o)),
+            ))
+        }
+        Some(q) => quat_rotation(q),
+        None => rpy_to_matrix(numbers(o, "rpy")?.unwrap_or([0.0; 3])),
+    };
+    Ok(Pose { xyz, rot })
+}
+
+/// The rotation of `quat_xyzw`, normalised; the identity for a zero quaternion (as
+/// urdfdom). A NaN or infinite one gives NaN, which the model then refuses.
+fn quat_rotation(q: [f64; 4]) -> [[f64; 3]; 3] {
+    let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm == 0.0 {
+        return Pose::IDENTITY.rot;
+    }
+    quat_to_matrix(q.map(|x| x / norm)).0
+}
+
+fn read_link(node: Node<'_, '_>, version: Version) -> Result<UrdfLink, XmlError> {
+    let inertial = match child(node, "inertial") {
+        None => None,
+        Some(i) => {
+            let t = required_child(i, "inertia")?;
+            let mut inertia = [0.0; 6];
+            for (v, a) in inertia.iter_mut().zip(INERTIA) {
+                *v = required_number(t, a)?;
+            }
+            Some(UrdfInertial {
+                origin: read_origin(i, version)?,
+                mass: required_number(required_child(i, "mass")?, "value")?,
+                inertia,
+            })
+        }
+    };
+    Ok(UrdfLink {
+        name: required_attr(node, "name")?.to_string(),
+        inertial,
+    })
+}
+
+fn read_joint(
+    node: Node<'_, '_>,
+    joint_type: JointType,
+    version: Version,
+) -> Result<UrdfJoint, XmlError> {
+    let link = |role| required_attr(required_child(node, role)?, "link");
+    let axis = match child(node, "axis") {
+        Some(a) => parse_numbers(a, "xyz", required_attr(a, "xyz")?)?,
+        None => [1.0, 0.0, 0.0],
+    };
+    let dynamics = match child(node, "dynamics") {
+        Some(d) => Some((
+            number(d, "damping")?.unwrap_or(0.0),
+            number(d, "friction")?.unwrap_or(0.0),
+        )),
+        None => None,
+    };
+    let mimic = match child(node, "mimic") {
+        Some(m) => Some(required_attr(m, "joint")?.to_string()),
+        None => None,
+    };
+    Ok(UrdfJoint {
+        name: required_attr(node, "name")?.to_string(),
+        joint_type,
+        origin: read_origin(node, version)?,
+        parent: link("parent")?.to_string(),
+        child: link("child")?.to_string(),
+        axis,
+        limit: read_limit(node, version)?,
+        dynamics,
+        mimic,
+    })
+}
+
+/// The `<limit>` of a joint: all zero without one (as urdf-rs, also for a revolute or
+/// prismatic joint); see [`LIMITS_SINCE`] for the attributes left out.
+fn read_limit(joint: Node<'_, '_>, version: Version) -> Result<UrdfLimit, XmlError> {
+    let Some(l) = child(joint, "limit") else {
+        return Ok(UrdfLimit::default());
+    };
+    let checked = version >= LIMITS_SINCE;
+    let err = |msg: String| (line_of(l), format!("{}: {msg}", what(l)));
+    if checked {
+        for a in [
+            "lower",
+            "upper",
+            "effort",
+            "velocity",
+            "acceleration",
+            "deceleration",
+            "jerk",
+        ] {
+            let Some(x) = number(l, a)? else { continue };
+            if x.is_nan() {
+                return Err(err(format!("{a} is NaN")));
+            }
+            if x < 0.0 && a != "lower" && a != "upper" {
+                return Err(err(format!("{a}={x} is negative (URDF 1.2)")));
+            }
+        }
+    }
+    let (lower, upper, effort) = if checked {
+        (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY)
+    } else {
+        (0.0, 0.0, 0.0)
+    };
+    let limit = UrdfLimit {
+        lower: number(l, "lower")?.unwrap_or(lower),
+        upper: number(l, "upper")?.unwrap_or(upper),
+        effort: number(l, "effort")?.unwrap_or(effort),
+        velocity: required_number(l, "velocity")?,
+    };
+    if checked && limit.upper < limit.lower {
+        return Err(err(format!(
+            "upper={} is below lower={} (URDF 1.2)",
+            limit.upper, limit.lower
+        )));
+    }
+    Ok(limit)
+}
+
 impl<'a> Loader<'a> {
     fn new(text: &'a str, file: &'a str, opts: &'a LoadOptions) -> Result<Self, Error> {
         let err = |line, kind| Error::model(file, line, kind);
+        let urdf_err = |(line, msg): XmlError| err(Some(line), ModelErrorKind::Urdf(msg));
         let doc = roxmltree::Document::parse(text).map_err(|e| {
             let pos = e.pos();
             err(Some(pos.row), ModelErrorKind::Xml(e.to_string()))
         })?;
         let root = doc.root_element();
         if root.tag_name().name() != "robot" {
-            let line = doc.text_pos_at(root.range().start).row;
             return Err(err(
-                Some(line),
+                Some(line_of(root)),
                 ModelErrorKind::Urdf(format!(
                     "the root element is <{}>, expected <robot>",
                     root.tag_name().name()
                 )),
             ));
         }
-        check_elements(&doc, root)
-            .map_err(|(line, msg)| err(Some(line), ModelErrorKind::Urdf(msg)))?;
-        let mut link_lines = HashMap::new();
-        let mut joint_lines = HashMap::new();
-        let mut has_inertial = HashMap::new();
+        check_elements(root).map_err(urdf_err)?;
+        let version = urdf_version(root);
+        let mut loader = Loader {
+            file,
+            opts,
+            name: root.attribute("name").unwrap_or("").to_string(),
+            links: Vec::new(),
+            joints: Vec::new(),
+            link_lines: HashMap::new(),
+            joint_lines: HashMap::new(),
+        };
         for node in root.children().filter(|n| n.is_element()) {
-            let line = doc.text_pos_at(node.range().start).row;
-            let name = node.attribute("name").unwrap_or("").to_string();
+            let line = line_of(node);
             match node.tag_name().name() {
                 "link" => {
-                    if link_lines.insert(name.clone(), line).is_some() {
+                    let link = read_link(node, version).map_err(urdf_err)?;
+                    if loader.link_lines.insert(link.name.clone(), line).is_some() {
                         return Err(err(
                             Some(line),
                             ModelErrorKind::DuplicateName {
                                 element: "link",
-                                name,
+                                name: link.name,
                             },
                         ));
                     }
-                    let inertial = node.children().any(|c| c.has_tag_name("inertial"));
-                    has_inertial.insert(name, inertial);
+                    loader.links.push(link);
                 }
                 "joint" => {
+                    let name = node.attribute("name").unwrap_or("").to_string();
                     let ty = node.attribute("type").unwrap_or("");
-                    if !KNOWN_JOINT_TYPES.contains(&ty) {
+                    let Some(joint_type) = JointType::parse(ty) else {
                         return Err(err(
                             Some(line),
                             ModelErrorKind::UnsupportedJoint {
@@ -264,11 +558,11 @@ impl<'a> Loader<'a> {
                                 joint_type: ty.to_string(),
                             },
                         ));
-                    }
-                    if let Some(m) = node.children().find(|c| c.has_tag_name("mimic")) {
+                    };
+                    if let Some(m) = child(node, "mimic") {
                         if opts.mimic == MimicPolicy::Reject {
                             return Err(err(
-                                Some(doc.text_pos_at(m.range().start).row),
+                                Some(line_of(m)),
                                 ModelErrorKind::Mimic {
                                     joint: name,
                                     leader: m.attribute("joint").unwrap_or("?").to_string(),
@@ -276,7 +570,7 @@ impl<'a> Loader<'a> {
                             ));
                         }
                     }
-                    if joint_lines.insert(name.clone(), line).is_some() {
+                    if loader.joint_lines.insert(name.clone(), line).is_some() {
                         return Err(err(
                             Some(line),
                             ModelErrorKind::DuplicateName {
@@ -285,20 +579,13 @@ impl<'a> Loader<'a> {
                             },
                         ));
                     }
+                    let joint = read_joint(node, joint_type, version).map_err(urdf_err)?;
+                    loader.joints.push(joint);
                 }
                 _ => {}
             }
         }
-        let robot = urdf_rs::read_from_string(&kinematics_only(text, root))
-            .map_err(|e| err(None, ModelErrorKind::Urdf(e.to_string())))?;
-        Ok(Loader {
-            file,
-            opts,
-            robot,
-            link_lines,
-            joint_lines,
-            has_inertial,
-        })
+        Ok(loader)
     }
 
     fn link_err(&self, link: &str, kind: ModelErrorKind) -> Error {
@@ -310,11 +597,10 @@ impl<'a> Loader<'a> {
     }
 
     fn load(self) -> Result<Model, Error> {
-        let robot = &self.robot;
-        if robot.links.is_empty() {
+        if self.links.is_empty() {
             return Err(Error::model(self.file, None, ModelErrorKind::NoLinks));
         }
-        let link_index: HashMap<&str, usize> = robot
+        let link_index: HashMap<&str, usize> = self
             .links
             .iter()
             .enumerate()
@@ -322,27 +608,27 @@ impl<'a> Loader<'a> {
             .collect();
 
         // Topology: parent joint of every link, child joints of every link (by name order).
-        let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+        let mut parent_joint: Vec<Option<usize>> = vec![None; self.links.len()];
         let mut children: Vec<BTreeMap<&str, (usize, usize)>> =
-            vec![BTreeMap::new(); robot.links.len()];
-        for (ji, j) in robot.joints.iter().enumerate() {
-            let p = *link_index.get(j.parent.link.as_str()).ok_or_else(|| {
+            vec![BTreeMap::new(); self.links.len()];
+        for (ji, j) in self.joints.iter().enumerate() {
+            let p = *link_index.get(j.parent.as_str()).ok_or_else(|| {
                 self.joint_err(
                     &j.name,
                     ModelErrorKind::MissingLink {
                         joint: j.name.clone(),
                         role: "parent",
-                        link: j.parent.link.clone(),
+                        link: j.parent.clone(),
                     },
                 )
             })?;
-            let c = *link_index.get(j.child.link.as_str()).ok_or_else(|| {
+            let c = *link_index.get(j.child.as_str()).ok_or_else(|| {
                 self.joint_err(
                     &j.name,
                     ModelErrorKind::MissingLink {
                         joint: j.name.clone(),
                         role: "child",
-                        link: j.child.link.clone(),
+                        link: j.child.clone(),
                     },
                 )
             })?;
@@ -350,32 +636,32 @@ impl<'a> Loader<'a> {
                 return Err(self.joint_err(
                     &j.name,
                     ModelErrorKind::TwoParents {
-                        link: j.child.link.clone(),
-                        joints: [robot.joints[other].name.clone(), j.name.clone()],
+                        link: j.child.clone(),
+                        joints: [self.joints[other].name.clone(), j.name.clone()],
                     },
                 ));
             }
             parent_joint[c] = Some(ji);
             children[p].insert(j.name.as_str(), (ji, c));
         }
-        let roots: Vec<usize> = (0..robot.links.len())
+        let roots: Vec<usize> = (0..self.links.len())
             .filter(|&l| parent_joint[l].is_none())
             .collect();
         if roots.len() > 1 {
-            let names = roots.iter().map(|&l| robot.links[l].name.clone()).collect();
+            let names = roots.iter().map(|&l| self.links[l].name.clone()).collect();
             return Err(self.link_err(
-                &robot.links[roots[1]].name,
+                &self.links[roots[1]].name,
                 ModelErrorKind::SeveralRoots(names),
             ));
         }
         let Some(&root) = roots.first() else {
-            let names = robot.links.iter().map(|l| l.name.clone()).collect();
-            return Err(self.link_err(&robot.links[0].name, ModelErrorKind::Cycle(names)));
+            let names = self.links.iter().map(|l| l.name.clone()).collect();
+            return Err(self.link_err(&self.links[0].name, ModelErrorKind::Cycle(names)));
         };
 
         let mut b = Builder {
             model: Model {
-                name: robot.name.clone(),
+                name: self.name.clone(),
                 joints: Vec::new(),
                 frames: vec![Frame {
                     name: "universe".into(),
@@ -388,11 +674,11 @@ impl<'a> Loader<'a> {
                 world_mass: 0.0,
                 warnings: Vec::new(),
             },
-            visited: vec![false; robot.links.len()],
+            visited: vec![false; self.links.len()],
         };
         let mut root_parent = None;
         if self.opts.free_flyer {
-            let root_link = &robot.links[root].name;
+            let root_link = &self.links[root].name;
             b.add_joint(
                 "root_joint".into(),
                 JointKind::FreeFlyer,
@@ -413,11 +699,11 @@ impl<'a> Loader<'a> {
         self.visit(&mut b, root, root_parent, Se3::identity(), &children)?;
 
         if let Some(l) = b.visited.iter().position(|v| !v) {
-            let names = (0..robot.links.len())
+            let names = (0..self.links.len())
                 .filter(|&k| !b.visited[k])
-                .map(|k| robot.links[k].name.clone())
+                .map(|k| self.links[k].name.clone())
                 .collect();
-            return Err(self.link_err(&robot.links[l].name, ModelErrorKind::Cycle(names)));
+            return Err(self.link_err(&self.links[l].name, ModelErrorKind::Cycle(names)));
         }
         Ok(b.model)
     }
@@ -432,8 +718,7 @@ impl<'a> Loader<'a> {
         placement: Se3<f64>,
         children: &[BTreeMap<&str, (usize, usize)>],
     ) -> Result<(), Error> {
-        let robot = &self.robot;
-        let l = &robot.links[link];
+        let l = &self.links[link];
         b.visited[link] = true;
         b.model.frames.push(Frame {
             name: l.name.clone(),
@@ -453,16 +738,16 @@ impl<'a> Loader<'a> {
         }
 
         for &(ji, child) in children[link].values() {
-            let j = &robot.joints[ji];
+            let j = &self.joints[ji];
             let origin = self.pose(&j.origin, || format!("joint '{}' <origin>", j.name))?;
             let to_joint = placement * origin;
             if b.visited[child] {
                 return Err(self.link_err(
-                    &j.child.link,
-                    ModelErrorKind::Cycle(vec![l.name.clone(), j.child.link.clone()]),
+                    &j.child,
+                    ModelErrorKind::Cycle(vec![l.name.clone(), j.child.clone()]),
                 ));
             }
-            if j.joint_type == urdf_rs::JointType::Fixed {
+            let JointType::Moving(make) = j.joint_type else {
                 b.model.frames.push(Frame {
                     name: j.name.clone(),
                     kind: FrameKind::FixedJoint,
@@ -471,8 +756,8 @@ impl<'a> Loader<'a> {
                 });
                 self.visit(b, child, parent, to_joint, children)?;
                 continue;
-            }
-            let axis = Axis::from_xyz(j.axis.xyz.0).ok_or_else(|| {
+            };
+            let axis = Axis::from_xyz(j.axis).ok_or_else(|| {
                 self.joint_err(
                     &j.name,
                     ModelErrorKind::ZeroAxis {
@@ -480,24 +765,11 @@ impl<'a> Loader<'a> {
                     },
                 )
             })?;
-            let kind = match j.joint_type {
-                urdf_rs::JointType::Revolute => JointKind::Revolute(axis),
-                urdf_rs::JointType::Continuous => JointKind::RevoluteUnbounded(axis),
-                urdf_rs::JointType::Prismatic => JointKind::Prismatic(axis),
-                ref other => {
-                    return Err(self.joint_err(
-                        &j.name,
-                        ModelErrorKind::UnsupportedJoint {
-                            joint: j.name.clone(),
-                            joint_type: format!("{other:?}").to_lowercase(),
-                        },
-                    ))
-                }
-            };
+            let kind = make(axis);
             if let Some(m) = &j.mimic {
                 b.model.warnings.push(format!(
                     "joint '{}' mimics '{}': treated as an independent joint",
-                    j.name, m.joint
+                    j.name, m
                 ));
             }
             let lim = &j.limit;
@@ -515,15 +787,14 @@ impl<'a> Loader<'a> {
                     effort: vec![lim.effort],
                 },
             };
-            let dynamics = j.dynamics.as_ref().map(|d| (d.damping, d.friction));
             let idx = b.add_joint(
                 j.name.clone(),
                 kind,
                 parent,
                 to_joint,
                 limits,
-                j.child.link.clone(),
-                dynamics,
+                j.child.clone(),
+                j.dynamics,
             );
             b.model.frames.push(Frame {
                 name: j.name.clone(),
@@ -536,8 +807,12 @@ impl<'a> Loader<'a> {
         Ok(())
     }
 
-    fn pose(&self, p: &urdf_rs::Pose, place: impl Fn() -> String) -> Result<Se3<f64>, Error> {
-        if p.xyz.0.iter().chain(p.rpy.0.iter()).any(|x| !x.is_finite()) {
+    fn pose(&self, p: &Pose, place: impl Fn() -> String) -> Result<Se3<f64>, Error> {
+        if p.xyz
+            .iter()
+            .chain(p.rot.iter().flatten())
+            .any(|x| !x.is_finite())
+        {
             let place = place();
             let name = place.split('\'').nth(1).unwrap_or("").to_string();
             return Err(if place.starts_with("link") {
@@ -547,23 +822,21 @@ impl<'a> Loader<'a> {
             });
         }
         Ok(Se3 {
-            rot: Mat3(rpy_to_matrix(p.rpy.0)),
-            trans: Vec3(p.xyz.0),
+            rot: Mat3(p.rot),
+            trans: Vec3(p.xyz),
         })
     }
 
     /// The inertia of a link in its own frame, and a warning if it is not physical.
-    fn link_inertia(&self, l: &urdf_rs::Link) -> Result<(Inertia, Option<String>), Error> {
-        if !self.has_inertial.get(&l.name).copied().unwrap_or(false) {
+    fn link_inertia(&self, l: &UrdfLink) -> Result<(Inertia, Option<String>), Error> {
+        let Some(i) = &l.inertial else {
             return Ok((Inertia::ZERO, None));
-        }
-        let i = &l.inertial;
+        };
         let origin = self.pose(&i.origin, || {
             format!("link '{}' <inertial><origin>", l.name)
         })?;
-        let t = &i.inertia;
-        let vals = [i.mass.value, t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
-        if vals.iter().any(|x| !x.is_finite()) {
+        let [ixx, ixy, ixz, iyy, iyz, izz] = i.inertia;
+        if !i.mass.is_finite() || i.inertia.iter().any(|x| !x.is_finite()) {
             return Err(self.link_err(
                 &l.name,
                 ModelErrorKind::NonFinite {
@@ -571,23 +844,19 @@ impl<'a> Loader<'a> {
                 },
             ));
         }
-        if i.mass.value < 0.0 {
+        if i.mass < 0.0 {
             return Err(self.link_err(
                 &l.name,
                 ModelErrorKind::NegativeMass {
                     link: l.name.clone(),
-                    mass: i.mass.value,
+                    mass: i.mass,
                 },
             ));
         }
         let local = Inertia {
-            mass: i.mass.value,
+            mass: i.mass,
             com: [0.0; 3],
-            inertia_com: [
-                [t.ixx, t.ixy, t.ixz],
-                [t.ixy, t.iyy, t.iyz],
-                [t.ixz, t.iyz, t.izz],
-            ],
+            inertia_com: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
         };
         let defect = local.physical_defect();
         if let Some(reason) = defect.clone() {

@@ -1,7 +1,7 @@
 //! The project file, read once for every command: one YAML file per robot serves the
 //! compiler (`figaroh-codegen --config`, `robot_model!`), `figaroh identify` and
 //! `figaroh calibrate`. This module owns its syntax (the sections, FIGAROH's keys with
-//! FIGAROH's defaults, and ours), as urdf-rs owns the URDF's: [`Project::read`]
+//! FIGAROH's defaults, and ours), as [`crate::model::urdf`] owns the URDF's: [`Project::read`]
 //! parses the whole file (an unknown key anywhere, or a value of the wrong type, is an
 //! error naming the file, the line and the key); each command then checks and resolves
 //! its section (`figaroh_runtime::identification::config`,
