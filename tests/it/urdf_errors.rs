@@ -1,6 +1,9 @@
 //! Bad URDFs give a one-line error naming the problem, never a panic.
 
-use figaroh_codegen::model::{LoadOptions, MimicPolicy, Model, ModelErrorKind};
+use figaroh_codegen::model::{
+    Axis, JointKind, Limits, LoadOptions, MimicPolicy, Model, ModelErrorKind,
+};
+use figaroh_codegen::spatial::Se3;
 use figaroh_tests::fixture_dir;
 
 fn ur10_text() -> String {
@@ -242,9 +245,10 @@ fn bad_numbers_and_missing_elements_are_named_with_their_line() {
 
 #[test]
 fn visuals_and_simulator_blocks_are_not_read() {
-    // What urdf-rs alone would refuse, in places the dynamics never look at: a
-    // texture without a file name (as in example-robot-data's iCub), an unknown
-    // geometry, a malformed Gazebo block. The model is the same as without them.
+    // What urdf-rs (the reader until roxmltree alone) refused, in places the dynamics
+    // never look at: a texture without a file name (as in example-robot-data's iCub),
+    // an unknown geometry, a malformed Gazebo block. The model is the same as without
+    // them.
     let t = ur10_text();
     let good = Model::from_urdf_str(&t, "good.urdf", &LoadOptions::default()).unwrap();
     let odd = t
@@ -264,4 +268,199 @@ fn visuals_and_simulator_blocks_are_not_read() {
     assert_eq!(m.nv, good.nv);
     assert_eq!(format!("{:?}", m.joints), format!("{:?}", good.joints));
     assert_eq!(format!("{:?}", m.frames), format!("{:?}", good.frames));
+}
+
+/// A robot of one revolute joint `j` from `a` to `b`, `joint` the rest of the joint
+/// (on lines 6 and after) and `robot` more attributes of `<robot>` (a `version`).
+fn one_joint(robot: &str, joint: &str) -> String {
+    format!(
+        r#"<robot name="r"{robot}>
+  <link name="a"/>
+  <link name="b"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="j" type="revolute">
+    <parent link="a"/><child link="b"/>
+{joint}
+  </joint>
+</robot>"#
+    )
+}
+
+fn load(text: &str) -> Model {
+    let opts = LoadOptions {
+        mimic: MimicPolicy::Independent,
+        ..LoadOptions::default()
+    };
+    Model::from_urdf_str(text, "good.urdf", &opts).unwrap()
+}
+
+/// The error of `text` (mimic joints allowed): it names line `line` and `element`,
+/// and says `what`.
+fn assert_err_at(text: &str, line: usize, element: &str, what: &str) {
+    let opts = LoadOptions {
+        mimic: MimicPolicy::Independent,
+        ..LoadOptions::default()
+    };
+    let e = Model::from_urdf_str(text, "bad.urdf", &opts).unwrap_err();
+    let msg = e.to_string();
+    assert!(!msg.contains('\n'), "one line: {msg}");
+    assert!(msg.starts_with(&format!("bad.urdf:{line}:")), "{msg}");
+    assert!(msg.contains(element), "names {element}: {msg}");
+    assert!(msg.contains(what), "says {what}: {msg}");
+}
+
+#[test]
+fn what_a_joint_leaves_out_has_the_urdf_defaults() {
+    // No <origin>, <axis> or <limit>, a <dynamics> without friction: the identity,
+    // (1, 0, 0), zero limits (urdf-rs accepts a revolute joint without <limit>).
+    let m = load(&one_joint("", r#"<dynamics damping="0.5"/>"#));
+    let j = &m.joints[0];
+    assert_eq!(
+        format!("{:?}", j.placement),
+        format!("{:?}", Se3::<f64>::identity())
+    );
+    assert_eq!(
+        j.kind,
+        JointKind::Revolute(Axis::from_xyz([1.0, 0.0, 0.0]).unwrap())
+    );
+    assert_eq!(
+        j.limits,
+        Limits {
+            lower: vec![0.0],
+            upper: vec![0.0],
+            velocity: vec![0.0],
+            effort: vec![0.0],
+        }
+    );
+    assert_eq!(j.dynamics, Some((0.5, 0.0)));
+    // A <limit> with only its velocity: lower, upper and effort 0 before URDF 1.2 (and
+    // the attributes 1.2 added are not read), no limit from 1.2 on.
+    let limit = r#"<limit velocity="2" jerk="not read before 1.2"/>"#;
+    for version in [
+        "",
+        r#" version="1.0""#,
+        r#" version="1.1""#,
+        r#" version="x""#,
+    ] {
+        let j = &load(&one_joint(version, limit)).joints[0];
+        assert_eq!(
+            (j.limits.lower[0], j.limits.upper[0], j.limits.effort[0]),
+            (0.0, 0.0, 0.0),
+            "{version}"
+        );
+        assert_eq!(j.limits.velocity, vec![2.0], "{version}");
+    }
+    for version in [r#" version="1.2""#, r#" version="2.0""#] {
+        let text = one_joint(version, r#"<limit velocity="2" acceleration="1"/>"#);
+        let j = &load(&text).joints[0];
+        let inf = f64::INFINITY;
+        assert_eq!(
+            (j.limits.lower[0], j.limits.upper[0], j.limits.effort[0]),
+            (-inf, inf, inf),
+            "{version}"
+        );
+    }
+}
+
+#[test]
+fn bad_urdf_1_2_limits_are_named_with_their_line() {
+    let v12 = r#" version="1.2""#;
+    for (limit, what) in [
+        (
+            r#"<limit effort="-1" velocity="2"/>"#,
+            "effort=-1 is negative",
+        ),
+        (r#"<limit velocity="-2"/>"#, "velocity=-2 is negative"),
+        (r#"<limit velocity="2" jerk="-1"/>"#, "jerk=-1 is negative"),
+        (r#"<limit lower="nan" velocity="2"/>"#, "lower is NaN"),
+        (
+            r#"<limit lower="1" upper="0" velocity="2"/>"#,
+            "upper=0 is below lower=1",
+        ),
+        (
+            r#"<limit velocity="2" deceleration="x"/>"#,
+            "deceleration=\"x\" (expected a number)",
+        ),
+    ] {
+        let text = one_joint(v12, &format!("\n{limit}"));
+        assert_err_at(&text, 7, "<limit> of 'j'", what);
+        // Before 1.2 the same limits load.
+        load(&one_joint("", limit));
+    }
+}
+
+#[test]
+fn quat_xyzw_is_read_from_urdf_1_1() {
+    // A quarter turn about z, as a quaternion and as roll-pitch-yaw, on the joint and
+    // on the inertial: the same model.
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let with = |version: &str, rotation: &str| {
+        let text = one_joint(version, &format!(r#"<origin xyz="0 0 1" {rotation}/>"#)).replace(
+            "<inertial>",
+            &format!(r#"<inertial><origin xyz="1 0 0" {rotation}/>"#),
+        );
+        let text = text.replace(r#"ixy="0""#, r#"ixy="0.1""#);
+        load(&text)
+    };
+    let quat = with(r#" version="1.1""#, &format!(r#"quat_xyzw="0 0 {h} {h}""#));
+    let rpy = with("", r#"rpy="0 0 1.5707963267948966""#);
+    let close = |a: &Se3<f64>, b: &Se3<f64>| {
+        let (a, b) = (a.rot.0.iter().flatten(), b.rot.0.iter().flatten());
+        a.zip(b).all(|(x, y)| (x - y).abs() < 1e-15)
+    };
+    assert!(close(&quat.joints[0].placement, &rpy.joints[0].placement));
+    assert_eq!(quat.joints[0].placement.trans.0, [0.0, 0.0, 1.0]);
+    let (qb, rb) = (&quat.joints[0].body, &rpy.joints[0].body);
+    assert_eq!(qb.com, rb.com);
+    let (qi, ri) = (
+        qb.inertia_com.iter().flatten(),
+        rb.inertia_com.iter().flatten(),
+    );
+    assert!(qi.zip(ri).all(|(x, y)| (x - y).abs() < 1e-15));
+    assert_ne!(qb.inertia_com[0][1], 0.1, "the inertial is turned");
+    // Not normalised in the file, or zero (the identity, as urdfdom).
+    let scaled = with(r#" version="1.1""#, r#"quat_xyzw="0 0 3 3""#);
+    assert!(close(&scaled.joints[0].placement, &rpy.joints[0].placement));
+    let zero = with(r#" version="1.1""#, r#"quat_xyzw="0 0 0 0""#);
+    assert_eq!(zero.joints[0].placement.rot.0, Se3::<f64>::identity().rot.0);
+    // Before 1.1 it is ignored.
+    let old = with(r#" version="1.0""#, r#"quat_xyzw="0 0 1 1""#);
+    assert_eq!(old.joints[0].placement.rot.0, Se3::<f64>::identity().rot.0);
+    // Both orientations, or a quaternion of three numbers: the line of the <origin>.
+    let v11 = r#" version="1.1""#;
+    let both = one_joint(v11, "\n<origin rpy=\"0 0 1\" quat_xyzw=\"0 0 0 1\"/>");
+    assert_err_at(&both, 7, "<origin> of 'j'", "both rpy and quat_xyzw");
+    let three = one_joint(v11, "\n<origin quat_xyzw=\"0 0 1\"/>");
+    assert_err_at(&three, 7, "<origin> of 'j'", "(expected 4 numbers)");
+    let nan = one_joint(v11, "<origin quat_xyzw=\"0 0 nan 1\"/>");
+    let (msg, kind) = load_err(&nan);
+    assert!(matches!(kind, ModelErrorKind::NonFinite { .. }), "{msg}");
+    assert!(msg.starts_with("bad.urdf:4:"), "the joint's line: {msg}");
+}
+
+#[test]
+fn attributes_the_urdf_requires_are_named_with_their_line() {
+    for (element, tag) in [
+        ("\n<axis/>", "<axis> of 'j' has no attribute xyz"),
+        (
+            "\n<mimic multiplier=\"2\"/>",
+            "<mimic> of 'j' has no attribute joint",
+        ),
+        (
+            "\n<safety_controller k_position=\"1\"/>",
+            "<safety_controller> of 'j' has no attribute k_velocity",
+        ),
+        (
+            "\n<limit effort=\"1\"/>",
+            "<limit> of 'j' has no attribute velocity",
+        ),
+    ] {
+        assert_err_at(&one_joint("", element), 7, tag, "(required)");
+    }
+    // What is given is checked, though not used.
+    let calibration = one_joint("", "\n<calibration rising=\"x\"/>");
+    assert_err_at(&calibration, 7, "<calibration> of 'j'", "expected a number");
+    load(&one_joint(
+        "",
+        r#"<calibration rising="0.1"/><safety_controller k_velocity="1"/>"#,
+    ));
 }
