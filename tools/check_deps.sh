@@ -6,6 +6,8 @@
 #   run at compile time and are not linked);
 # - even counting proc-macro crates, none of the compiler's (prettyplease, the `compiler`
 #   feature of figaroh-codegen) or the binary's crates appear;
+# - the default build has no font stack, no URDF crate, no XML parser but roxmltree and
+#   no regex;
 # - one nalgebra in the whole workspace.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,9 +25,10 @@ done
 if cargo tree -p figaroh-runtime --no-default-features -e features --prefix none | grep -q 'figaroh-codegen feature "compiler"'; then
   echo "check_deps: figaroh-runtime turns on figaroh-codegen's compiler feature"; fail=1
 fi
-# The default build (the `figaroh` command) has no font stack either.
+# The default build (the `figaroh` command) has no font stack either, and reads URDFs
+# with roxmltree alone: no URDF crate, no second XML parser, no regex.
 default=$(names -p figaroh-runtime -e normal)
-for c in font-kit freetype freetype-sys yeslogic-fontconfig-sys prettyplease; do
+for c in font-kit freetype freetype-sys yeslogic-fontconfig-sys prettyplease urdf-rs RustyXML serde-xml-rs xml-rs quick-xml regex; do
   if grep -qx "$c" <<<"$default"; then echo "check_deps: the figaroh command depends on $c"; fail=1; fi
 done
 n=$(cargo tree --workspace -e normal,build,dev --prefix none --format '{p}' | awk '$1=="nalgebra"{print $2}' | sort -u | wc -l)
