@@ -168,6 +168,12 @@ pub fn identify_using(
     let model = load_model(&cfg.urdf, false, cfg.mimic_independent)?;
     let model = IdentModel::new(model, cfg, compiled)?;
     lap("model and base parameters", &mut timings);
+    let run = Run {
+        cfg,
+        model: &model,
+        threads,
+        progress,
+    };
 
     progress.step("reading and filtering the record", None);
     let traj = load_trajectory(cfg, &model, &cfg.data)?;
@@ -187,137 +193,274 @@ pub fn identify_using(
                 .into(),
         );
     }
-    let stages = &cfg.processing.decimation;
-    let blocks_of = |t: &Trajectory, what: &str| -> Result<JointBlocks, Error> {
-        joint_blocks(&model, t, stages, &[], threads, progress)
-            .map_err(|e| e.context(what).with_file(&cfg.path))
-    };
-    let eqs_of = |b: &JointBlocks, what: &str, band: Option<&[f64]>| -> Result<Equations, Error> {
-        equations(&model, b, band, false).map_err(|e| e.context(what).with_file(&cfg.path))
-    };
-    // Held-out rows: a joint may have none (it stands still there).
-    let val_of = |b: &JointBlocks, what: &str, band: Option<&[f64]>| -> Result<Equations, Error> {
-        equations(&model, b, band, true).map_err(|e| e.context(what).with_file(&cfg.path))
-    };
-    let blocks = blocks_of(&traj, "the record")?;
-    let mut eqs = eqs_of(&blocks, "the record", dead_band.as_deref())?;
-    // Every decimated row, for statistics comparable to FIGAROH's: only when the dead
-    // band removed some.
-    let mut all_rows = match dead_band {
-        Some(_) => Some(eqs_of(&blocks, "the record", None)?),
-        None => None,
-    };
-    let n_decimated = blocks.n;
-    // Cross-validation sets: (training equations, validation equations).
-    let mut cv = match &cfg.validation {
-        ValidationSpec::None => None,
-        ValidationSpec::Fraction(f) => {
-            // The last `f` of the decimated rows, with a guard band of GUARD rows on
-            // each side of the cut (the decimation filters smear a few rows across).
-            let n = blocks.n;
-            let cut = ((n as f64) * (1.0 - f)).round() as usize;
-            if cut < GUARD + 1 || cut + GUARD + 1 > n {
-                return Err(Error::in_file(
-                    &cfg.path,
-                    format!("identification.validation.fraction: {f} of {n} decimated samples leaves no training or no validation row"),
-                ));
-            }
-            let train = eqs_of(
-                &blocks.slice(0, cut - GUARD),
-                "the training part",
-                dead_band.as_deref(),
-            )?;
-            let val = val_of(
-                &blocks.slice(cut + GUARD, n),
-                "the validation part",
-                dead_band.as_deref(),
-            )?;
-            Some((Some(train), val))
-        }
-        ValidationSpec::Data(_) => {
-            let b2 = blocks_of(second.as_ref().expect("loaded"), "the validation data")?;
-            Some((
-                None,
-                val_of(&b2, "the validation data", dead_band.as_deref())?,
-            ))
-        }
-    };
+    let band = dead_band.as_deref();
+    let mut sets = run.equation_sets(&traj, second.as_ref(), band)?;
     lap("regressor and decimation", &mut timings);
 
-    // TLS: drive gains from the record and the loaded record, then the torques of
-    // every set of equations corrected by them.
-    let tls = match (cfg.solver, &cfg.payload_data, cfg.payload) {
-        (SolverKind::Tls, Some(spec), Some((mass, body))) => {
-            let (pay, mass_col) = model
-                .payload_columns(body.wrapping_sub(1))
-                .ok_or_else(|| {
-                    Error::in_file(
-                        &cfg.path,
-                        format!("identification.tls_params.which_body_loaded: no body {body} (the robot has {})", model.model.n_bodies()),
-                    )
-                })?;
-            let mut extra = pay.clone();
-            extra.push(mass_col);
-            let lt = load_trajectory(cfg, &model, spec)?;
-            let lb = joint_blocks(&model, &lt, stages, &extra, threads, progress)
-                .map_err(|e| e.context("the payload record").with_file(&cfg.path))?;
-            let le = eqs_of(&lb, "the payload record", dead_band.as_deref())?;
-            let ru = JointRows::per_joint(&eqs.counts).map_err(|e| Error::msg(e.to_string()))?;
-            let rl = JointRows::per_joint(&le.counts).map_err(|e| Error::msg(e.to_string()))?;
-            let p = le.extra.columns(0, pay.len()).into_owned();
-            let c = le.extra.column(pay.len()).into_owned();
-            let input = TlsInput {
-                w_unloaded: &eqs.w,
-                y_unloaded: &eqs.tau,
-                rows_unloaded: &ru,
-                w_loaded: &le.w,
-                y_loaded: &le.tau,
-                rows_loaded: &rl,
-                payload: &p,
-                mass_column: &c,
-                mass,
-            };
-            // Columns equilibrated (see `TlsProblem::equilibrated`).
-            let sol = TlsProblem::new(&input)
-                .map_err(|e| Error::in_file(&cfg.path, format!("tls: {e}")))?
-                .equilibrated()
-                .solve();
-            if sol.status == TlsStatus::Solved {
-                let g: Vec<f64> = sol.gains.iter().copied().collect();
-                scale_torques(&mut eqs, &g);
-                if let Some(a) = &mut all_rows {
-                    scale_torques(a, &g);
-                }
-                if let Some((t, v)) = &mut cv {
-                    if let Some(t) = t {
-                        scale_torques(t, &g);
-                    }
-                    scale_torques(v, &g);
-                }
-            } else {
-                warnings.push(format!("TLS did not solve: {:?}", sol.status));
-            }
-            lap("tls", &mut timings);
-            Some(sol)
-        }
-        _ => None,
-    };
+    let tls = run.tls(&mut sets, band, &mut warnings)?;
+    if tls.is_some() {
+        lap("tls", &mut timings);
+    }
 
     progress.step("solving", None);
-    let problem_of = |e: &Equations| -> Result<LsProblem, Error> {
-        let rows = JointRows::per_joint(&e.counts).map_err(|e| Error::msg(e.to_string()))?;
-        LsProblem::new(&e.w, &e.tau, rows)
-            .map_err(|e| Error::in_file(&cfg.path, format!("the equations: {e}")))
-    };
-    let problem = problem_of(&eqs)?;
+    let problem = run.problem(&sets.eqs)?;
     let ols = problem.ols();
     let wls = problem.wls_from(&ols, JointVariance::Gautier);
     let chosen = cfg.solver.pick(&ols, &wls);
     if chosen.status != Status::Solved {
-        return Err(unsolved_base_fit(cfg, &model, &traj, &eqs, chosen));
+        return Err(unsolved_base_fit(cfg, &model, &traj, &sets.eqs, chosen));
     }
     lap("base fit", &mut timings);
-    let ess_opts = if cfg.processing.essential {
+    let ess_opts = run.essential_options()?;
+    let essential = match &ess_opts {
+        Some(opts) => Some(
+            problem
+                .essential(opts)
+                .map_err(|e| Error::msg(e.to_string()))?,
+        ),
+        None => None,
+    };
+    lap("essential parameters", &mut timings);
+
+    let all_rows_stats = sets.all_rows.as_ref().and_then(|a| {
+        let rows = JointRows::per_joint(&a.counts).ok()?;
+        chosen.validate(&a.w, &a.tau, &rows).ok()
+    });
+    // The training part's problem and fits, when the held-out part comes from the same
+    // record (for the validation of the base, essential and physical fits).
+    let train_fits = match &sets.cv {
+        Some((Some(t), _)) => {
+            let p = run.problem(t)?;
+            let o = p.ols();
+            let w = p.wls_from(&o, JointVariance::Gautier);
+            Some((p, o, w))
+        }
+        _ => None,
+    };
+    let (validation, validation_essential) = match &sets.cv {
+        None => (None, None),
+        Some((train, val)) => run.held_out_fits(
+            train.as_ref(),
+            val,
+            train_fits.as_ref(),
+            chosen,
+            essential.as_ref().zip(ess_opts.as_ref()),
+        )?,
+    };
+    lap("statistics", &mut timings);
+
+    let (physical, validation_physical) = run.physical(
+        &problem,
+        &wls,
+        sets.cv.as_ref().map(|(_, v)| v),
+        train_fits.as_ref(),
+        &mut warnings,
+    )?;
+    lap("physical standard parameters", &mut timings);
+    Ok(IdentificationResult {
+        config: cfg.clone(),
+        n_samples: traj.n,
+        n_decimated: sets.n_decimated,
+        equations: sets.eqs,
+        ols,
+        wls,
+        essential,
+        all_rows_stats,
+        validation,
+        validation_essential,
+        physical,
+        validation_physical,
+        tls,
+        warnings,
+        timings,
+        model,
+    })
+}
+
+/// What every step of [`identify_using`] works from.
+struct Run<'a> {
+    cfg: &'a IdentificationConfig,
+    model: &'a IdentModel,
+    threads: usize,
+    progress: &'a dyn Progress,
+}
+
+/// The equations of the record: all rows kept by the dead band, every decimated row
+/// (only when the dead band removed some), and the cross-validation sets (training
+/// equations when the held-out part comes from the same record, held-out equations).
+struct EquationSets {
+    eqs: Equations,
+    all_rows: Option<Equations>,
+    cv: Option<(Option<Equations>, Equations)>,
+    n_decimated: usize,
+}
+
+/// The training part's problem and its OLS and WLS fits.
+type TrainFits = (LsProblem, Fit, Fit);
+
+impl Run<'_> {
+    /// The regressor blocks of `t` (with the `extra` standard columns).
+    fn blocks(&self, t: &Trajectory, what: &str, extra: &[usize]) -> Result<JointBlocks, Error> {
+        joint_blocks(
+            self.model,
+            t,
+            &self.cfg.processing.decimation,
+            extra,
+            self.threads,
+            self.progress,
+        )
+        .map_err(|e| e.context(what).with_file(&self.cfg.path))
+    }
+
+    /// The equations of `b`; `held_out`: a joint may have no rows (it stands still).
+    fn equations(
+        &self,
+        b: &JointBlocks,
+        what: &str,
+        band: Option<&[f64]>,
+        held_out: bool,
+    ) -> Result<Equations, Error> {
+        equations(self.model, b, band, held_out)
+            .map_err(|e| e.context(what).with_file(&self.cfg.path))
+    }
+
+    /// The least-squares problem of `e`, rows per joint.
+    fn problem(&self, e: &Equations) -> Result<LsProblem, Error> {
+        let rows = JointRows::per_joint(&e.counts).map_err(|e| Error::msg(e.to_string()))?;
+        LsProblem::new(&e.w, &e.tau, rows)
+            .map_err(|e| Error::in_file(&self.cfg.path, format!("the equations: {e}")))
+    }
+
+    /// The record's equations and the cross-validation sets.
+    fn equation_sets(
+        &self,
+        traj: &Trajectory,
+        second: Option<&Trajectory>,
+        band: Option<&[f64]>,
+    ) -> Result<EquationSets, Error> {
+        let cfg = self.cfg;
+        let blocks = self.blocks(traj, "the record", &[])?;
+        let eqs = self.equations(&blocks, "the record", band, false)?;
+        // Every decimated row, for statistics comparable to FIGAROH's.
+        let all_rows = match band {
+            Some(_) => Some(self.equations(&blocks, "the record", None, false)?),
+            None => None,
+        };
+        let cv = match &cfg.validation {
+            ValidationSpec::None => None,
+            ValidationSpec::Fraction(f) => {
+                // The last `f` of the decimated rows, with a guard band of GUARD rows on
+                // each side of the cut (the decimation filters smear a few rows across).
+                let n = blocks.n;
+                let cut = ((n as f64) * (1.0 - f)).round() as usize;
+                if cut < GUARD + 1 || cut + GUARD + 1 > n {
+                    return Err(Error::in_file(
+                        &cfg.path,
+                        format!("identification.validation.fraction: {f} of {n} decimated samples leaves no training or no validation row"),
+                    ));
+                }
+                let train = self.equations(
+                    &blocks.slice(0, cut - GUARD),
+                    "the training part",
+                    band,
+                    false,
+                )?;
+                let val = self.equations(
+                    &blocks.slice(cut + GUARD, n),
+                    "the validation part",
+                    band,
+                    true,
+                )?;
+                Some((Some(train), val))
+            }
+            ValidationSpec::Data(_) => {
+                let t2 = second.expect("loaded with the record");
+                let b2 = self.blocks(t2, "the validation data", &[])?;
+                Some((
+                    None,
+                    self.equations(&b2, "the validation data", band, true)?,
+                ))
+            }
+        };
+        Ok(EquationSets {
+            eqs,
+            all_rows,
+            cv,
+            n_decimated: blocks.n,
+        })
+    }
+
+    /// TLS (solver `tls`): drive gains from the record and the loaded record, then the
+    /// torques of every set of equations corrected by them. `None` for other solvers.
+    fn tls(
+        &self,
+        sets: &mut EquationSets,
+        band: Option<&[f64]>,
+        warnings: &mut Vec<String>,
+    ) -> Result<Option<TlsSolution>, Error> {
+        let (cfg, model) = (self.cfg, self.model);
+        let (SolverKind::Tls, Some(spec), Some((mass, body))) =
+            (cfg.solver, &cfg.payload_data, cfg.payload)
+        else {
+            return Ok(None);
+        };
+        let (pay, mass_col) = model
+            .payload_columns(body.wrapping_sub(1))
+            .ok_or_else(|| {
+                Error::in_file(
+                    &cfg.path,
+                    format!("identification.tls_params.which_body_loaded: no body {body} (the robot has {})", model.model.n_bodies()),
+                )
+            })?;
+        let mut extra = pay.clone();
+        extra.push(mass_col);
+        let lt = load_trajectory(cfg, model, spec)?;
+        let lb = self.blocks(&lt, "the payload record", &extra)?;
+        let le = self.equations(&lb, "the payload record", band, false)?;
+        let ru = JointRows::per_joint(&sets.eqs.counts).map_err(|e| Error::msg(e.to_string()))?;
+        let rl = JointRows::per_joint(&le.counts).map_err(|e| Error::msg(e.to_string()))?;
+        let p = le.extra.columns(0, pay.len()).into_owned();
+        let c = le.extra.column(pay.len()).into_owned();
+        let input = TlsInput {
+            w_unloaded: &sets.eqs.w,
+            y_unloaded: &sets.eqs.tau,
+            rows_unloaded: &ru,
+            w_loaded: &le.w,
+            y_loaded: &le.tau,
+            rows_loaded: &rl,
+            payload: &p,
+            mass_column: &c,
+            mass,
+        };
+        // Columns equilibrated (see `TlsProblem::equilibrated`).
+        let sol = TlsProblem::new(&input)
+            .map_err(|e| Error::in_file(&cfg.path, format!("tls: {e}")))?
+            .equilibrated()
+            .solve();
+        if sol.status == TlsStatus::Solved {
+            let g: Vec<f64> = sol.gains.iter().copied().collect();
+            scale_torques(&mut sets.eqs, &g);
+            if let Some(a) = &mut sets.all_rows {
+                scale_torques(a, &g);
+            }
+            if let Some((t, v)) = &mut sets.cv {
+                if let Some(t) = t {
+                    scale_torques(t, &g);
+                }
+                scale_torques(v, &g);
+            }
+        } else {
+            warnings.push(format!("TLS did not solve: {:?}", sol.status));
+        }
+        Ok(Some(sol))
+    }
+
+    /// The essential-parameter options (`processing.essential`), if asked for.
+    fn essential_options(&self) -> Result<Option<EssentialOptions>, Error> {
+        let cfg = self.cfg;
+        if !cfg.processing.essential {
+            return Ok(None);
+        }
         let ratio = cfg.robot.ratio_essential.unwrap_or(30.0);
         let mut opts = EssentialOptions::new(StopRule::StdRatio(ratio)).map_err(|e| {
             Error::in_file(
@@ -331,99 +474,81 @@ pub fn identify_using(
             Ranking::Ols
         };
         opts.refit_weights = true;
-        Some(opts)
-    } else {
-        None
-    };
-    let essential = match &ess_opts {
-        Some(opts) if chosen.status == Status::Solved => Some(
-            problem
-                .essential(opts)
-                .map_err(|e| Error::msg(e.to_string()))?,
-        ),
-        _ => None,
-    };
-    lap("essential parameters", &mut timings);
+        Ok(Some(opts))
+    }
 
-    let stats = |f: &Fit, e: &Equations| -> Option<Validation> {
-        if f.status != Status::Solved {
-            return None;
-        }
-        let rows = JointRows::per_joint(&e.counts).ok()?;
-        f.validate(&e.w, &e.tau, &rows).ok()
-    };
-    let all_rows_stats = all_rows.as_ref().and_then(|a| stats(chosen, a));
-    let pick = |o: &Fit, w: &Fit| -> Fit { cfg.solver.pick(o, w).clone() };
-    // The training part's problem and fits, when the held-out part comes from the same
-    // record (for the validation of the base, essential and physical fits).
-    let train_fits = match &cv {
-        Some((Some(t), _)) => {
-            let p = problem_of(t)?;
-            let o = p.ols();
-            let w = p.wls_from(&o, JointVariance::Gautier);
-            Some((p, o, w))
-        }
-        _ => None,
-    };
-    let (validation, validation_essential) = match &cv {
-        None => (None, None),
-        Some((train, val)) => {
-            // The base (and essential) fit used for validation: on the training part
-            // when the held-out part comes from the same record, else the main fit.
-            let (base_fit, ess_fit) = match (train, &train_fits) {
-                (Some(t), Some((p, o, w))) => {
-                    let b = pick(o, w);
-                    let e = match (&essential, &ess_opts) {
-                        (Some(e), Some(_)) => {
-                            let (w, cov) = if cfg.solver.weighted() {
-                                let o = p
-                                    .fit(
-                                        &e.kept,
-                                        &vec![1.0; t.counts.len()],
-                                        crate::solve::Covariance::Estimated,
-                                    )
-                                    .map_err(|e| Error::msg(e.to_string()))?;
-                                let w = p
-                                    .wls_weights(&o, JointVariance::Gautier)
-                                    .unwrap_or_else(|_| vec![1.0; t.counts.len()]);
-                                (w, crate::solve::Covariance::FromWeights)
-                            } else {
-                                (
-                                    vec![1.0; e.ols.weights.len()],
+    /// The held-out statistics of the base and essential fits: fitted on the training
+    /// part when the held-out part comes from the same record, else the main fits.
+    fn held_out_fits(
+        &self,
+        train: Option<&Equations>,
+        val: &Equations,
+        train_fits: Option<&TrainFits>,
+        chosen: &Fit,
+        essential: Option<(&Essential, &EssentialOptions)>,
+    ) -> Result<(Option<Validation>, Option<Validation>), Error> {
+        let cfg = self.cfg;
+        let (base_fit, ess_fit) = match (train, train_fits) {
+            (Some(t), Some((p, o, w))) => {
+                let b = cfg.solver.pick(o, w).clone();
+                let e = match essential {
+                    Some((e, _)) => {
+                        let (w, cov) = if cfg.solver.weighted() {
+                            let o = p
+                                .fit(
+                                    &e.kept,
+                                    &vec![1.0; t.counts.len()],
                                     crate::solve::Covariance::Estimated,
                                 )
-                            };
-                            Some(
-                                p.fit(&e.kept, &w, cov)
-                                    .map_err(|e| Error::msg(e.to_string()))?,
+                                .map_err(|e| Error::msg(e.to_string()))?;
+                            let w = p
+                                .wls_weights(&o, JointVariance::Gautier)
+                                .unwrap_or_else(|_| vec![1.0; t.counts.len()]);
+                            (w, crate::solve::Covariance::FromWeights)
+                        } else {
+                            (
+                                vec![1.0; e.ols.weights.len()],
+                                crate::solve::Covariance::Estimated,
                             )
-                        }
-                        _ => None,
-                    };
-                    (b, e)
-                }
-                _ => {
-                    let e = essential.as_ref().map(|e| {
-                        let wls = e.wls.as_ref().unwrap_or(&e.ols);
-                        cfg.solver.pick(&e.ols, wls).clone()
-                    });
-                    (chosen.clone(), e)
-                }
-            };
-            let of_fit = |f: &Fit| {
-                (f.status == Status::Solved)
-                    .then(|| held_out(&f.columns, &f.phi, val))
-                    .flatten()
-            };
-            (of_fit(&base_fit), ess_fit.as_ref().and_then(of_fit))
-        }
-    };
-    lap("statistics", &mut timings);
+                        };
+                        Some(
+                            p.fit(&e.kept, &w, cov)
+                                .map_err(|e| Error::msg(e.to_string()))?,
+                        )
+                    }
+                    None => None,
+                };
+                (b, e)
+            }
+            _ => {
+                let e = essential.map(|(e, _)| {
+                    let wls = e.wls.as_ref().unwrap_or(&e.ols);
+                    cfg.solver.pick(&e.ols, wls).clone()
+                });
+                (chosen.clone(), e)
+            }
+        };
+        let of_fit = |f: &Fit| {
+            (f.status == Status::Solved)
+                .then(|| held_out(&f.columns, &f.phi, val))
+                .flatten()
+        };
+        Ok((of_fit(&base_fit), ess_fit.as_ref().and_then(of_fit)))
+    }
 
-    // Physically consistent standard parameters, from the base regressor and the WLS
-    // weights: the result of `solver: physical`, and for every solver the standard
-    // parameters of the identified URDF (one estimator, clarabel's exact LMI).
-    let (physical, validation_physical) = {
+    /// Physically consistent standard parameters, from the base regressor and the WLS
+    /// weights: the result of `solver: physical`, and for every solver the standard
+    /// parameters of the identified URDF (one estimator, clarabel's exact LMI); with
+    /// their held-out statistics under `solver: physical`.
+    fn physical(
+        &self,
+        problem: &LsProblem,
+        wls: &Fit,
+        val: Option<&Equations>,
+        train_fits: Option<&TrainFits>,
+        warnings: &mut Vec<String>,
+    ) -> Result<(crate::physical::PhysicalSolution, Option<Validation>), Error> {
+        let (cfg, model) = (self.cfg, self.model);
         let opts = cfg
             .physical
             .options(
@@ -446,12 +571,12 @@ pub fn identify_using(
             )
             .map_err(|e| Error::in_file(&cfg.path, format!("identification.physical: {e}")))
         };
-        let sol = solve(&problem, &wls)?;
-        let held = match &cv {
+        let sol = solve(problem, wls)?;
+        let held = match val {
             _ if cfg.solver != SolverKind::Physical => None,
             None => None,
-            Some((_, val)) => {
-                let fitted = match &train_fits {
+            Some(val) => {
+                let fitted = match train_fits {
                     Some((p, _, w)) => Some(solve(p, w)?),
                     None => None,
                 };
@@ -473,27 +598,8 @@ pub fn identify_using(
                 sol.status, sol.solver_status
             ));
         }
-        (sol, held)
-    };
-    lap("physical standard parameters", &mut timings);
-    Ok(IdentificationResult {
-        config: cfg.clone(),
-        n_samples: traj.n,
-        n_decimated,
-        equations: eqs,
-        ols,
-        wls,
-        essential,
-        all_rows_stats,
-        validation,
-        validation_essential,
-        physical,
-        validation_physical,
-        tls,
-        warnings,
-        timings,
-        model,
-    })
+        Ok((sol, held))
+    }
 }
 
 /// The statistics of the parameter values `phi` of columns `columns` on held-out
