@@ -89,6 +89,14 @@ fn check_project(project: &Path, name: &str, skip: &[&str]) {
             b.implausible()
         );
         let [i1, i2, i3] = b.principal_moments;
+        // Not a ghost: the record keeps at least a thousandth of the URDF's mass.
+        assert!(
+            b.params[0] >= PLAUSIBLE_MARGIN * b.nominal[0],
+            "{name}: {} mass {} of {}",
+            b.joint,
+            b.params[0],
+            b.nominal[0]
+        );
         assert!(i1 >= PLAUSIBLE_MARGIN * i3, "{name}: {}", b.joint);
         assert!(
             i1 + i2 >= (1.0 + PLAUSIBLE_MARGIN) * i3,

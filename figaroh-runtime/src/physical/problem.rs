@@ -116,9 +116,10 @@ impl Default for PhysicalOptions {
 /// The default weight of the entropic prior (see [`Prior::Entropic`]).
 pub const DEFAULT_ENTROPIC_WEIGHT: f64 = 0.1;
 
-/// A body is reported plausible when its smallest principal moment is at least this
-/// times its largest and `I1 + I2 >= (1 + PLAUSIBLE_MARGIN) I3` for its principal
-/// moments (and its centre of mass is inside its ellipsoid).
+/// A body is reported plausible when its mass is at least this times the URDF's, its
+/// smallest principal moment at least this times its largest and
+/// `I1 + I2 >= (1 + PLAUSIBLE_MARGIN) I3` for its principal moments (and its centre of
+/// mass is inside its ellipsoid).
 pub const PLAUSIBLE_MARGIN: f64 = 1e-3;
 
 /// The outcome of the solve.
@@ -285,10 +286,11 @@ impl BodyReport {
         })
     }
 
-    /// Why the body is not plausible, if it is not: not physical, a principal moment
+    /// Why the body is not plausible, if it is not: not physical, a mass below
+    /// [`PLAUSIBLE_MARGIN`] of the URDF's (a ghost body), a principal moment
     /// below [`PLAUSIBLE_MARGIN`] of the largest (a rod or a point), the triangle
     /// inequality within that margin (a plate), the centre of mass outside its
-    /// ellipsoid. (MuJoCo refuses the first two kinds.) A massless body is plausible
+    /// ellipsoid. (MuJoCo refuses the non-physical bodies and the rods, points and plates.) A massless body is plausible
     /// when it has no inertia either.
     pub fn implausible(&self) -> Option<String> {
         if let Some(d) = &self.defect {
@@ -298,15 +300,24 @@ impl BodyReport {
             return None;
         }
         let [a, b, c] = self.principal_moments;
+        let (m, m0) = (self.params[0], self.nominal[0]);
+        if m0 > 0.0 && m < PLAUSIBLE_MARGIN * m0 {
+            return Some(format!(
+                "mass {m:.3e} kg, {:.1e} of the URDF's {m0:.3} kg (a body that is not there)",
+                m / m0
+            ));
+        }
         if self.moment_ratio < PLAUSIBLE_MARGIN {
             return Some(format!(
-                "principal moments {a:.3e} {b:.3e} {c:.3e} kg m^2: the smallest is {:.1e} of                  the largest (a rod or a point mass)",
+                "principal moments {a:.3e} {b:.3e} {c:.3e} kg m^2: the smallest is {:.1e} of \
+                 the largest (a rod or a point mass)",
                 self.moment_ratio
             ));
         }
         if self.triangle_margin < PLAUSIBLE_MARGIN {
             return Some(format!(
-                "principal moments {a:.3e} {b:.3e} {c:.3e} kg m^2: {a:.3e} + {b:.3e} is only                  {:.1e} above {c:.3e} (a flat plate)",
+                "principal moments {a:.3e} {b:.3e} {c:.3e} kg m^2: {a:.3e} + {b:.3e} is only \
+                 {:.1e} above {c:.3e} (a flat plate)",
                 self.triangle_margin
             ));
         }
