@@ -67,6 +67,26 @@ macro_rules! calls {
     }};
 }
 
+/// The derivatives of a module generated with them, called 10 times each.
+macro_rules! vjp_calls {
+    ($($m:ident)::+) => {{
+        use $($m)::+ as g;
+        let (q, v, a) = ([0.1; g::NQ], [0.3; g::NV], [-0.2; g::NV]);
+        let ybar = Box::new([0.5; g::N_BASE_ENTRIES]);
+        let ys = Box::new([0.5; g::N_BASE_STATIC_ENTRIES]);
+        let (mut out, mut outq) = ([0.0; g::N_STATE], [0.0; g::NQ]);
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for _ in 0..10 {
+            g::base_regressor_vjp(&q, &v, &a, &ybar, &mut out);
+            g::static_base_regressor_vjp(&q, &ys, &mut outq);
+            g::torques_vjp(&q, &v, &a, &g::NOMINAL_PARAMS, &[0.5; g::NV], &mut out);
+        }
+        let n = ALLOCS.load(Ordering::SeqCst) - before;
+        assert!(out.iter().chain(outq.iter()).all(|x| x.is_finite()));
+        (g::ROBOT, n)
+    }};
+}
+
 #[test]
 fn generated_functions_allocate_nothing() {
     COUNTING.with(|c| c.set(true));
@@ -77,6 +97,10 @@ fn generated_functions_allocate_nothing() {
         calls!(figaroh_generated::panda),
         calls!(figaroh_generated::tiago),
         calls!(figaroh_generated::talos_full_v2),
+        vjp_calls!(figaroh_generated::double_pendulum),
+        vjp_calls!(figaroh_generated::ur10),
+        vjp_calls!(figaroh_generated::staubli_tx40),
+        vjp_calls!(figaroh_generated::tiago),
     ] {
         assert_eq!(
             n, 0,

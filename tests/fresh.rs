@@ -7,25 +7,39 @@ fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// `(module, urdf, free_flyer, config)` from `generated/manifest.txt`.
-pub fn manifest() -> Vec<(String, PathBuf, bool, Option<PathBuf>)> {
+/// One line of `generated/manifest.txt`.
+pub struct Entry {
+    pub module: String,
+    pub urdf: PathBuf,
+    pub free_flyer: bool,
+    pub config: Option<PathBuf>,
+    pub derivatives: bool,
+}
+
+/// The entries of `generated/manifest.txt`.
+pub fn manifest() -> Vec<Entry> {
     let text = std::fs::read_to_string(repo().join("generated/manifest.txt")).unwrap();
     text.lines()
         .map(str::trim)
         .filter(|l| !l.is_empty() && !l.starts_with('#'))
         .map(|l| {
             let mut w = l.split_whitespace();
-            let module = w.next().unwrap().to_string();
-            let urdf = repo().join(w.next().unwrap());
-            let (mut ff, mut cfg) = (false, None);
+            let mut e = Entry {
+                module: w.next().unwrap().to_string(),
+                urdf: repo().join(w.next().unwrap()),
+                free_flyer: false,
+                config: None,
+                derivatives: false,
+            };
             while let Some(opt) = w.next() {
                 match opt {
-                    "--free-flyer" => ff = true,
-                    "--config" => cfg = Some(repo().join(w.next().expect("--config FILE"))),
+                    "--free-flyer" => e.free_flyer = true,
+                    "--derivatives" => e.derivatives = true,
+                    "--config" => e.config = Some(repo().join(w.next().expect("--config FILE"))),
                     other => panic!("generated/manifest.txt: unknown option {other}"),
                 }
             }
-            (module, urdf, ff, cfg)
+            e
         })
         .collect()
 }
@@ -52,19 +66,24 @@ fn generated_code_is_fresh() {
     let entries = manifest();
     let mut files: Vec<(PathBuf, String)> = entries
         .iter()
-        .map(|(module, urdf, ff, cfg)| {
-            let mut c = Config::new().urdf(urdf).free_flyer(*ff).module_name(module);
-            if let Some(cfg) = cfg {
+        .map(|e| {
+            let module = &e.module;
+            let mut c = Config::new()
+                .urdf(&e.urdf)
+                .free_flyer(e.free_flyer)
+                .derivatives(e.derivatives)
+                .module_name(module);
+            if let Some(cfg) = &e.config {
                 c = c.project_yaml(cfg);
             }
-            let g = c.generate().unwrap_or_else(|e| panic!("{module}: {e}"));
+            let g = c.generate().unwrap_or_else(|err| panic!("{module}: {err}"));
             (
                 repo().join(format!("generated/src/{module}.rs")),
                 g.to_file_string(),
             )
         })
         .collect();
-    let modules: Vec<String> = entries.iter().map(|e| e.0.clone()).collect();
+    let modules: Vec<String> = entries.iter().map(|e| e.module.clone()).collect();
     // Every module has its feature in generated/Cargo.toml, on by default.
     let manifest_toml = std::fs::read_to_string(repo().join("generated/Cargo.toml")).unwrap();
     for m in &modules {

@@ -28,6 +28,7 @@ pub struct Config {
     extras: Option<Extras>,
     frames: Option<Vec<String>>,
     tip: Option<String>,
+    derivatives: Option<bool>,
     max_ops: usize,
 }
 
@@ -36,6 +37,7 @@ struct Selection<'a> {
     extras: Extras,
     frames: Option<&'a [String]>,
     tip: Option<&'a str>,
+    derivatives: bool,
 }
 
 impl Default for Config {
@@ -52,6 +54,7 @@ impl Default for Config {
             extras: None,
             frames: None,
             tip: None,
+            derivatives: None,
             max_ops: 2000,
         }
     }
@@ -112,6 +115,13 @@ impl Config {
         self.tip = Some(frame.into());
         self
     }
+    /// Also emit the vector-Jacobian products `base_regressor_vjp`,
+    /// `static_base_regressor_vjp` and `torques_vjp` (reverse mode on the traced graph;
+    /// overrides the project file's `codegen.derivatives`; default: no).
+    pub fn derivatives(mut self, yes: bool) -> Self {
+        self.derivatives = Some(yes);
+        self
+    }
     /// Upper bound on the operations per emitted function.
     pub fn max_ops_per_function(mut self, n: usize) -> Self {
         self.max_ops = n.max(1);
@@ -133,6 +143,7 @@ impl Config {
         let mut extras = Extras::default();
         let mut frames = None;
         let mut tip = None;
+        let mut derivatives = false;
         let mut project_text = String::new();
         if let Some(p) = &self.project {
             let project = Project::read(p)?;
@@ -141,6 +152,10 @@ impl Config {
             extras = view.extras;
             frames = view.frames;
             tip = view.tip;
+            derivatives = view.derivatives;
+        }
+        if let Some(d) = self.derivatives {
+            derivatives = d;
         }
         if let Some(e) = self.extras {
             extras = e;
@@ -159,15 +174,19 @@ impl Config {
             .module_name
             .clone()
             .unwrap_or_else(|| identifier(&model.name));
-        let hash = crate::model::fnv1a(&[
-            text.as_bytes(),
-            project_text.as_bytes(),
-            format!("{extras:?}{frames:?}{tip:?}{}", self.load.free_flyer).as_bytes(),
-        ]);
+        let options = format!("{extras:?}{frames:?}{tip:?}{}", self.load.free_flyer);
+        let mut parts: Vec<&[u8]> =
+            vec![text.as_bytes(), project_text.as_bytes(), options.as_bytes()];
+        // Only when on, so that the modules without derivatives keep their hash.
+        if derivatives {
+            parts.push(b"derivatives");
+        }
+        let hash = crate::model::fnv1a(&parts);
         let sel = Selection {
             extras,
             frames: frames.as_deref(),
             tip: tip.as_deref(),
+            derivatives,
         };
         generate_module(
             &model,
@@ -186,6 +205,7 @@ struct ProjectView {
     extras: Extras,
     frames: Option<Vec<String>>,
     tip: Option<String>,
+    derivatives: bool,
 }
 
 impl ProjectView {
@@ -218,6 +238,7 @@ impl ProjectView {
             extras,
             frames: codegen.frames,
             tip,
+            derivatives: codegen.derivatives.unwrap_or(false),
         }
     }
 }
@@ -361,6 +382,11 @@ fn generate_module(
     out.torques(model, &p.layout);
     out.frame_placements(model, &frame_ids);
     out.kinematic_regressor(model, tip);
+    if sel.derivatives {
+        out.base_regressor_vjp(model, &p);
+        out.static_base_regressor_vjp(model, &p);
+        out.torques_vjp(model, &p.layout);
+    }
 
     let sizes = size_constants(model, file_name, &p, frame_ids.len(), tip);
     let tables = table_constants(model, &p, &frame_ids);
@@ -508,6 +534,54 @@ fn args_qva(nq: usize, nv: usize) -> Vec<Arg> {
     ]
 }
 
+/// The regressor of `p.layout` traced in `g` over new inputs `q`, `v`, `a`.
+fn trace_regressor<'g>(g: &'g Graph, model: &Model, p: &Params) -> Trace<'g> {
+    let (q, v, a) = inputs_qva(g, model.nq, model.nv);
+    let mut rws = RegressorWorkspace::<Expr>::new(model);
+    let mut y = vec![Expr::zero(); model.nv * p.layout.len()];
+    regressor_into(model, &p.layout, &mut rws, &q, &v, &a, GRAVITY, &mut y);
+    Trace { q, v, a, out: y }
+}
+
+/// The torques of `layout` traced in `g` over new inputs `q`, `v`, `a`, `params`.
+fn trace_torques<'g>(g: &'g Graph, model: &Model, layout: &ParamLayout) -> Trace<'g> {
+    let (q, v, a) = inputs_qva(g, model.nq, model.nv);
+    let p = inputs(g, "params", layout.len());
+    let mut rws = RegressorWorkspace::<Expr>::new(model);
+    let mut tau = vec![Expr::zero(); model.nv];
+    torques_into(model, layout, &mut rws, &p, &q, &v, &a, GRAVITY, &mut tau);
+    Trace { q, v, a, out: tau }
+}
+
+/// A traced function of the state: its inputs and its outputs.
+struct Trace<'g> {
+    q: Vec<Expr<'g>>,
+    v: Vec<Expr<'g>>,
+    a: Vec<Expr<'g>>,
+    out: Vec<Expr<'g>>,
+}
+
+impl<'g> Trace<'g> {
+    /// `[q; v; a]`, the inputs the derivatives are taken over.
+    fn state(&self) -> Vec<Expr<'g>> {
+        self.q
+            .iter()
+            .chain(&self.v)
+            .chain(&self.a)
+            .copied()
+            .collect()
+    }
+}
+
+/// `params: &[f64; N_PARAMS]`.
+fn arg_params(np: usize) -> Arg {
+    Arg {
+        name: "params",
+        len: np,
+        len_const: "N_PARAMS",
+    }
+}
+
 /// The generated functions, in the order emitted, with their counts.
 struct Emitted {
     max_ops: usize,
@@ -539,10 +613,7 @@ impl Emitted {
     fn regressors(&mut self, model: &Model, p: &Params) {
         let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
-        let (q, v, a) = inputs_qva(&g, nq, nv);
-        let mut rws = RegressorWorkspace::<Expr>::new(model);
-        let mut y = vec![Expr::zero(); nv * np];
-        regressor_into(model, &p.layout, &mut rws, &q, &v, &a, GRAVITY, &mut y);
+        let y = trace_regressor(&g, model, p).out;
         let f = Function {
             name: "regressor".into(),
             doc: vec![
@@ -614,17 +685,9 @@ impl Emitted {
     fn torques(&mut self, model: &Model, layout: &ParamLayout) {
         let (nq, nv, np) = (model.nq, model.nv, layout.len());
         let g = Graph::new();
-        let (q, v, a) = inputs_qva(&g, nq, nv);
-        let p = inputs(&g, "params", np);
-        let mut rws = RegressorWorkspace::<Expr>::new(model);
-        let mut tau = vec![Expr::zero(); nv];
-        torques_into(model, layout, &mut rws, &p, &q, &v, &a, GRAVITY, &mut tau);
+        let tau = trace_torques(&g, model, layout).out;
         let mut args = args_qva(nq, nv);
-        args.push(Arg {
-            name: "params",
-            len: np,
-            len_const: "N_PARAMS",
-        });
+        args.push(arg_params(np));
         let f = Function {
             name: "torques".into(),
             doc: vec![
@@ -687,6 +750,128 @@ impl Emitted {
                 name: "out",
                 dims: vec![(6, "SIX"), (6 * model.joints.len(), "N_KINEMATIC_PARAMS")],
                 values: k,
+            },
+        };
+        self.emit(&f, &g);
+    }
+}
+
+/// The derivative functions' doc lines on their output.
+const VJP_OUT_DOC: &str =
+    "`out` (length [`N_STATE`]) is `[d/dq; d/dv; d/da]`, overwritten. Reverse mode on the traced";
+
+impl Emitted {
+    /// The derivatives' size constants (emitted once, with the first of them).
+    fn derivative_constants(&mut self, model: &Model, p: &Params) {
+        let ns = Literal::usize_unsuffixed(model.nq + 2 * model.nv);
+        let nbe = Literal::usize_unsuffixed(model.nv * p.base.rank);
+        let nse = Literal::usize_unsuffixed(model.nv * p.base_static.rank);
+        self.items.extend(quote! {
+            /// Length of the derivatives with respect to the state `[q; v; a]`: `NQ + 2 NV`.
+            pub const N_STATE: usize = #ns;
+            /// Entries of [`base_regressor`] (`NV * N_BASE`, row-major).
+            pub const N_BASE_ENTRIES: usize = #nbe;
+            /// Entries of [`static_base_regressor`] (`NV * N_BASE_STATIC`, row-major).
+            pub const N_BASE_STATIC_ENTRIES: usize = #nse;
+        });
+    }
+
+    /// `base_regressor_vjp`: the gradient of `sum ybar_ij Yb_ij` over `[q; v; a]`.
+    fn base_regressor_vjp(&mut self, model: &Model, p: &Params) {
+        self.derivative_constants(model, p);
+        let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
+        let g = Graph::new();
+        let t = trace_regressor(&g, model, p);
+        let yb = columns_of(&t.out, np, &p.base.independent);
+        let ybar = inputs(&g, "ybar", yb.len());
+        let grad = crate::ir::vjp(&g, &yb, &ybar, &t.state());
+        let mut args = args_qva(nq, nv);
+        args.push(Arg {
+            name: "ybar",
+            len: yb.len(),
+            len_const: "N_BASE_ENTRIES",
+        });
+        let f = Function {
+            name: "base_regressor_vjp".into(),
+            doc: vec![
+                "The vector-Jacobian product of [`base_regressor`]: the gradient of".into(),
+                "`sum_ij ybar[i * N_BASE + j] * base_regressor(q, v, a)[i][j]` with respect to `q`, `v`, `a`.".into(),
+                VJP_OUT_DOC.into(),
+                "graph (one adjoint pass), exact to rounding.".into(),
+            ],
+            args,
+            out: Output {
+                name: "out",
+                dims: vec![(nq + 2 * nv, "N_STATE")],
+                values: grad,
+            },
+        };
+        self.emit(&f, &g);
+    }
+
+    /// `static_base_regressor_vjp`: the gradient over `q` of `sum ybar_ij Ys_ij`.
+    fn static_base_regressor_vjp(&mut self, model: &Model, p: &Params) {
+        let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
+        let g = Graph::new();
+        let q = inputs(&g, "q", nq);
+        let z = vec![Expr::zero(); nv];
+        let mut rws = RegressorWorkspace::<Expr>::new(model);
+        let mut y = vec![Expr::zero(); nv * np];
+        regressor_into(model, &p.layout, &mut rws, &q, &z, &z, GRAVITY, &mut y);
+        let ys = columns_of(&y, np, &p.base_static.independent);
+        let ybar = inputs(&g, "ybar", ys.len());
+        let grad = crate::ir::vjp(&g, &ys, &ybar, &q);
+        let f = Function {
+            name: "static_base_regressor_vjp".into(),
+            doc: vec![
+                "The vector-Jacobian product of [`static_base_regressor`]: the gradient over `q` of".into(),
+                "`sum_ij ybar[i * N_BASE_STATIC + j] * static_base_regressor(q)[i][j]`. `out` (length `NQ`)".into(),
+                "is overwritten. Reverse mode on the traced graph, exact to rounding.".into(),
+            ],
+            args: vec![
+                arg_q(nq),
+                Arg {
+                    name: "ybar",
+                    len: ys.len(),
+                    len_const: "N_BASE_STATIC_ENTRIES",
+                },
+            ],
+            out: Output {
+                name: "out",
+                dims: vec![(nq, "NQ")],
+                values: grad,
+            },
+        };
+        self.emit(&f, &g);
+    }
+
+    /// `torques_vjp`: the gradient of `taubar . torques` over `[q; v; a]`.
+    fn torques_vjp(&mut self, model: &Model, layout: &ParamLayout) {
+        let (nq, nv, np) = (model.nq, model.nv, layout.len());
+        let g = Graph::new();
+        let t = trace_torques(&g, model, layout);
+        let taubar = inputs(&g, "taubar", nv);
+        let grad = crate::ir::vjp(&g, &t.out, &taubar, &t.state());
+        let mut args = args_qva(nq, nv);
+        args.push(arg_params(np));
+        args.push(Arg {
+            name: "taubar",
+            len: nv,
+            len_const: "NV",
+        });
+        let f = Function {
+            name: "torques_vjp".into(),
+            doc: vec![
+                "The vector-Jacobian product of [`torques`]: the gradient of `sum_i taubar[i] * tau[i]` with".into(),
+                "respect to `q`, `v`, `a` at the given parameters (for torque limits in a motion design).".into(),
+                VJP_OUT_DOC.into(),
+                "graph (one adjoint pass), exact to rounding.".into(),
+            ],
+            args,
+            out: Output {
+                name: "out",
+                dims: vec![(nq + 2 * nv, "N_STATE")],
+                values: grad,
             },
         };
         self.emit(&f, &g);

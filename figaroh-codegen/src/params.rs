@@ -13,7 +13,7 @@
 
 use crate::algo::{check_len, check_state, joint_torque_regressor_into, Workspace};
 use crate::model::Model;
-use crate::scalar::Scalar;
+use crate::scalar::{Dual, Scalar};
 
 /// One of the 10 standard inertial parameters of a body (about the joint frame origin).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -694,6 +694,119 @@ pub fn torques_into<S: Scalar>(
                 }
             }
         }
+    }
+}
+
+/// The state `(q, v, a)` as dual numbers seeded along coordinate `k` of `[q; v; a]`.
+fn seeded(q: &[f64], v: &[f64], a: &[f64], k: usize) -> [Vec<Dual>; 3] {
+    let mut i = 0;
+    let mut dual = |x: &[f64]| -> Vec<Dual> {
+        x.iter()
+            .map(|&x| {
+                i += 1;
+                Dual::new(x, if i - 1 == k { 1.0 } else { 0.0 })
+            })
+            .collect()
+    };
+    [dual(q), dual(v), dual(a)]
+}
+
+/// The vector-Jacobian product of the regressor's columns `columns` (e.g. the base
+/// columns): `out = d/d[q; v; a] sum_ij ybar[i][j] Y[i][columns[j]]`, length
+/// `model.nq + 2 model.nv` (`[dq; dv; da]`), for the `f64` path. Forward mode with
+/// [`Dual`] numbers, one pass per coordinate (the generated `*_vjp` functions of the
+/// compiler use reverse mode; the two are independent). Allocates its workspace.
+///
+/// # Arguments
+/// - `ybar`: `model.nv * columns.len()` weights, row-major (rows: velocity coordinates).
+///
+/// # Panics
+/// On the sizes (as [`regressor_into`]), `ybar.len()`, `out.len()`, or a column index
+/// outside `layout`.
+#[allow(clippy::too_many_arguments)]
+pub fn regressor_vjp(
+    model: &Model,
+    layout: &ParamLayout,
+    columns: &[usize],
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    gravity: [f64; 3],
+    ybar: &[f64],
+    out: &mut [f64],
+) {
+    const F: &str = "regressor_vjp";
+    check_state(F, model, q, v, a);
+    let (nv, n) = (model.nv, layout.len());
+    check_len(
+        F,
+        "ybar",
+        ybar.len(),
+        "model.nv * columns.len()",
+        nv * columns.len(),
+    );
+    check_len(
+        F,
+        "out",
+        out.len(),
+        "model.nq + 2 * model.nv",
+        model.nq + 2 * nv,
+    );
+    assert!(
+        columns.iter().all(|&c| c < n),
+        "{F}: a column outside the layout"
+    );
+    let mut rws = RegressorWorkspace::<Dual>::new(model);
+    let mut y = vec![Dual::default(); nv * n];
+    for (k, o) in out.iter_mut().enumerate() {
+        let [qd, vd, ad] = seeded(q, v, a, k);
+        regressor_into(model, layout, &mut rws, &qd, &vd, &ad, gravity, &mut y);
+        *o = (0..nv)
+            .flat_map(|r| columns.iter().enumerate().map(move |(j, &c)| (r, j, c)))
+            .map(|(r, j, c)| ybar[r * columns.len() + j] * y[r * n + c].du)
+            .sum();
+    }
+}
+
+/// The vector-Jacobian product of [`torques_into`]: `out = d/d[q; v; a] taubar . tau`,
+/// length `model.nq + 2 model.nv`, for the `f64` path (forward mode, as
+/// [`regressor_vjp`]). Allocates its workspace.
+///
+/// # Panics
+/// On the sizes (as [`torques_into`]), `taubar.len() != model.nv`, `out.len()`.
+#[allow(clippy::too_many_arguments)]
+pub fn torques_vjp(
+    model: &Model,
+    layout: &ParamLayout,
+    params: &[f64],
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    gravity: [f64; 3],
+    taubar: &[f64],
+    out: &mut [f64],
+) {
+    const F: &str = "torques_vjp";
+    check_state(F, model, q, v, a);
+    let nv = model.nv;
+    check_len(F, "params", params.len(), "layout.len()", layout.len());
+    check_len(F, "taubar", taubar.len(), "model.nv", nv);
+    check_len(
+        F,
+        "out",
+        out.len(),
+        "model.nq + 2 * model.nv",
+        model.nq + 2 * nv,
+    );
+    let mut rws = RegressorWorkspace::<Dual>::new(model);
+    let p: Vec<Dual> = params.iter().map(|&x| Dual::from_f64(x)).collect();
+    let mut tau = vec![Dual::default(); nv];
+    for (k, o) in out.iter_mut().enumerate() {
+        let [qd, vd, ad] = seeded(q, v, a, k);
+        torques_into(
+            model, layout, &mut rws, &p, &qd, &vd, &ad, gravity, &mut tau,
+        );
+        *o = taubar.iter().zip(&tau).map(|(w, t)| w * t.du).sum();
     }
 }
 

@@ -85,6 +85,98 @@ pub fn sign_f64(x: f64) -> f64 {
     crate::rt::sign(x)
 }
 
+/// A dual number `re + du ε` (`ε² = 0`): forward-mode differentiation of any
+/// algorithm over [`Scalar`] in one direction. The `f64` path's derivatives (see
+/// [`crate::params::regressor_vjp`]) are computed with it, independently of the
+/// compiler's reverse mode ([`crate::ir`], feature `compiler`). `sign` has derivative
+/// zero (it is piecewise constant; at `0` the one-sided derivatives do not exist).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Dual {
+    /// The value.
+    pub re: f64,
+    /// The derivative along the seeded direction.
+    pub du: f64,
+}
+
+impl Dual {
+    /// `re` with derivative `du`.
+    pub fn new(re: f64, du: f64) -> Self {
+        Dual { re, du }
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    #[inline]
+    fn add(self, o: Dual) -> Dual {
+        Dual::new(self.re + o.re, self.du + o.du)
+    }
+}
+
+impl Sub for Dual {
+    type Output = Dual;
+    #[inline]
+    fn sub(self, o: Dual) -> Dual {
+        Dual::new(self.re - o.re, self.du - o.du)
+    }
+}
+
+impl Mul for Dual {
+    type Output = Dual;
+    #[inline]
+    fn mul(self, o: Dual) -> Dual {
+        Dual::new(self.re * o.re, self.du * o.re + self.re * o.du)
+    }
+}
+
+impl Div for Dual {
+    type Output = Dual;
+    #[inline]
+    fn div(self, o: Dual) -> Dual {
+        let r = self.re / o.re;
+        Dual::new(r, (self.du - r * o.du) / o.re)
+    }
+}
+
+impl Neg for Dual {
+    type Output = Dual;
+    #[inline]
+    fn neg(self) -> Dual {
+        Dual::new(-self.re, -self.du)
+    }
+}
+
+impl Scalar for Dual {
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        Dual::new(x, 0.0)
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        let (s, c) = f64::sin_cos(self.re);
+        Dual::new(s, c * self.du)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        let (s, c) = f64::sin_cos(self.re);
+        Dual::new(c, -s * self.du)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        let r = f64::sqrt(self.re);
+        Dual::new(r, self.du / (2.0 * r))
+    }
+    #[inline]
+    fn sign(self) -> Self {
+        Dual::new(sign_f64(self.re), 0.0)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = f64::sin_cos(self.re);
+        (Dual::new(s, c * self.du), Dual::new(c, -s * self.du))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -95,5 +187,17 @@ mod tests {
         assert_eq!(sign_f64(-1e-300), -1.0);
         assert_eq!(sign_f64(0.0), 0.0);
         assert!(sign_f64(f64::NAN).is_nan());
+    }
+
+    /// `f(x) = sqrt(x) sin(x) / cos(x) - x^2`, against its derivative by hand.
+    #[test]
+    fn dual_differentiates() {
+        let f = |x: Dual| x.sqrt() * x.sin() / x.cos() - x * x;
+        let x = 0.7;
+        let d = f(Dual::new(x, 1.0));
+        let want = 0.5 / x.sqrt() * x.tan() + x.sqrt() / (x.cos() * x.cos()) - 2.0 * x;
+        assert!((d.re - (x.sqrt() * x.tan() - x * x)).abs() < 1e-15);
+        assert!((d.du - want).abs() < 1e-14, "{} vs {want}", d.du);
+        assert_eq!(Dual::new(-2.0, 5.0).sign(), Dual::new(-1.0, 0.0));
     }
 }

@@ -10,7 +10,8 @@
 //! The path is relative to the calling crate's `CARGO_MANIFEST_DIR`. Options after the
 //! path, comma-separated: `free_flyer` (a 6-DoF floating base), `name = ident` (the module
 //! name; default: the URDF robot name), `config = "project.yaml"` (extra columns and frames,
-//! as `figaroh-codegen --config`), `reject_mimic`. A missing file or a bad URDF is a
+//! as `figaroh-codegen --config`), `reject_mimic`, `derivatives` (also the vector-Jacobian
+//! products `base_regressor_vjp`, `static_base_regressor_vjp`, `torques_vjp`). A missing file or a bad URDF is a
 //! compile error on the macro call, with the reason. The expansion includes the input
 //! files with `include_str!`, so Cargo rebuilds when they change.
 //!
@@ -28,6 +29,7 @@ struct Input {
     urdf: LitStr,
     free_flyer: bool,
     reject_mimic: bool,
+    derivatives: bool,
     name: Option<Ident>,
     config: Option<LitStr>,
 }
@@ -39,6 +41,7 @@ impl Parse for Input {
             urdf,
             free_flyer: false,
             reject_mimic: false,
+            derivatives: false,
             name: None,
             config: None,
         };
@@ -51,6 +54,7 @@ impl Parse for Input {
             match key.to_string().as_str() {
                 "free_flyer" => out.free_flyer = true,
                 "reject_mimic" => out.reject_mimic = true,
+                "derivatives" => out.derivatives = true,
                 "name" => {
                     input.parse::<Token![=]>()?;
                     out.name = Some(input.parse()?);
@@ -62,7 +66,7 @@ impl Parse for Input {
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
-                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, name = ident, config = \"file\""),
+                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, name = ident, config = \"file\""),
                     ))
                 }
             }
@@ -111,6 +115,9 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
         } else {
             figaroh_codegen::MimicPolicy::Independent
         });
+    if input.derivatives {
+        cfg = cfg.derivatives(true);
+    }
     let mut tracked = vec![urdf.display().to_string()];
     if let Some(c) = &input.config {
         let p = resolve(c)?;

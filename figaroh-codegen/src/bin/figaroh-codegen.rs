@@ -1,4 +1,4 @@
-//! `figaroh-codegen ROBOT.urdf [--config PROJECT.yaml] [--free-flyer] [-o out.rs]`:
+//! `figaroh-codegen ROBOT.urdf [--config PROJECT.yaml] [--free-flyer] [--derivatives] [-o out.rs]`:
 //! flags into a [`Config`], the generated module out. No logic here.
 
 use clap::Parser;
@@ -25,6 +25,10 @@ struct Cli {
     /// Reject <mimic> joints instead of treating them as independent joints.
     #[arg(long)]
     reject_mimic: bool,
+    /// Also emit the vector-Jacobian products (base_regressor_vjp,
+    /// static_base_regressor_vjp, torques_vjp), by reverse mode on the traced graph.
+    #[arg(long)]
+    derivatives: bool,
     /// Module name (default: the robot name).
     #[arg(long)]
     module_name: Option<String>,
@@ -55,6 +59,9 @@ fn main() -> ExitCode {
     }
     if let Some(n) = &cli.module_name {
         cfg = cfg.module_name(n);
+    }
+    if cli.derivatives {
+        cfg = cfg.derivatives(true);
     }
     let generated = match cfg.generate() {
         Ok(g) => g,

@@ -31,9 +31,11 @@
 //! Counters ([`Stats`]) record how many operations the tracer asked for and how many
 //! nodes they became, so the effect of folding and CSE is visible.
 
+mod grad;
 mod interp;
 mod text;
 
+pub use grad::vjp;
 pub use interp::eval;
 
 use crate::scalar::Scalar;

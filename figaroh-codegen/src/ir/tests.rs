@@ -99,3 +99,27 @@ fn the_interpreter_evaluates_in_order() {
     let want = (0.7 * -2.0 - 0.7f64.sin()) / -2.0 - 1.0;
     assert!((vals[id.0 as usize] - want).abs() < 1e-15);
 }
+
+/// The reverse-mode adjoints of a small function with every operation, evaluated by the
+/// interpreter, against the derivatives by hand.
+#[test]
+fn vjp_matches_derivatives_by_hand() {
+    let g = Graph::new();
+    let (x, y) = (g.input("x"), g.input("y"));
+    let f1 = x.sin() * y + x.sqrt() / y - y.cos() + (-x) * x.sign();
+    let f2 = x * y - y;
+    let (s1, s2) = (g.input("s1"), g.input("s2"));
+    let grad = vjp(&g, &[f1, f2, Expr::from_f64(3.0)], &[s1, s2, s1], &[x, y]);
+    let (xv, yv, s1v, s2v) = (0.8, -1.3, 0.7, -2.0);
+    let vals = eval(&g, &[xv, yv, s1v, s2v]);
+    let at = |e: Expr<'_>| match e {
+        Expr::Const(c) => c,
+        Expr::Node(_, id) => vals[id.0 as usize],
+    };
+    // d f1/dx = cos x y + 1/(2 sqrt x y) - sign x; d f1/dy = sin x - sqrt x / y^2 + sin y.
+    let dx = s1v * (xv.cos() * yv + 0.5 / (xv.sqrt() * yv) - 1.0) + s2v * yv;
+    let dy = s1v * (xv.sin() - xv.sqrt() / (yv * yv) + yv.sin()) + s2v * (xv - 1.0);
+    assert!((at(grad[0]) - dx).abs() < 1e-14, "{} vs {dx}", at(grad[0]));
+    assert!((at(grad[1]) - dy).abs() < 1e-14, "{} vs {dy}", at(grad[1]));
+    g.verify().unwrap();
+}

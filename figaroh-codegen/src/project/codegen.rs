@@ -12,4 +12,7 @@ pub struct CodegenSection {
     /// The frame of `kinematic_regressor` (default: `calibration.tool_frame`, else the
     /// last frame attached to the last joint).
     pub kinematic_frame: Option<String>,
+    /// Also emit the derivatives: `base_regressor_vjp`, `static_base_regressor_vjp`,
+    /// `torques_vjp` (default false: they roughly triple the module).
+    pub derivatives: Option<bool>,
 }
