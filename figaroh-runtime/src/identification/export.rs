@@ -431,6 +431,7 @@ pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value
         "n_essential_params": r.essential.as_ref().map(|e| e.kept.len()),
         "rmse": num(fit.rmse),
         "rmse_per_joint": fit.rmse_per_joint.iter().map(|x| num(*x)).collect::<Vec<_>>(),
+        "r2_per_joint": r.r2_per_joint.iter().map(|x| num(*x)).collect::<Vec<_>>(),
         "correlation": num(fit.correlation),
         "condition_number": num(fit.condition_number),
         "rmse_all_rows": validation_json(&r.all_rows_stats),
@@ -547,6 +548,7 @@ pub fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
         joined(&fit.rmse_per_joint),
         fit.correlation
     );
+    let _ = writeln!(s, "  R² per joint {}", joined(&r.r2_per_joint));
     if let Some(a) = &r.all_rows_stats {
         let _ = writeln!(
             s,

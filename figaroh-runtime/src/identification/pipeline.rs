@@ -54,6 +54,10 @@ pub struct IdentificationResult {
     pub validation_physical: Option<Validation>,
     /// TLS (drive gains, payload) when the solver is `tls`.
     pub tls: Option<TlsSolution>,
+    /// The chosen base fit's coefficient of determination per joint on the training
+    /// rows, `1 - SS_res / SS_tot` about the joint's mean torque (NaN for a joint whose
+    /// torque is constant there); below 0 the fit is worse than that constant.
+    pub r2_per_joint: Vec<f64>,
     /// Warnings for the user.
     pub warnings: Vec<String>,
     /// Wall time of each step [s].
@@ -211,6 +215,8 @@ pub fn identify_using(
         return Err(unsolved_base_fit(cfg, &model, &traj, &sets.eqs, chosen));
     }
     lap("base fit", &mut timings);
+    let r2_per_joint = r_squared(&sets.eqs, &chosen.rmse_per_joint);
+    warnings.extend(poorly_fitted(&model, &sets.eqs, &r2_per_joint));
     let ess_opts = run.essential_options()?;
     let essential = match &ess_opts {
         Some(opts) => Some(
@@ -271,10 +277,59 @@ pub fn identify_using(
         physical,
         validation_physical,
         tls,
+        r2_per_joint,
         warnings,
         timings,
         model,
     })
+}
+
+/// Per joint, `1 - n rmse^2 / sum (tau - mean)^2` over the joint's rows of `e`.
+fn r_squared(e: &Equations, rmse_per_joint: &[f64]) -> Vec<f64> {
+    (0..e.counts.len())
+        .map(|j| {
+            let t = e.tau.rows_range(e.range(j));
+            let n = t.len() as f64;
+            let mean = t.sum() / n;
+            let ss_tot: f64 = t.iter().map(|x| (x - mean) * (x - mean)).sum();
+            if ss_tot > 0.0 {
+                1.0 - n * rmse_per_joint[j] * rmse_per_joint[j] / ss_tot
+            } else {
+                f64::NAN
+            }
+        })
+        .collect()
+}
+
+/// Warnings for the joints whose fit explains less than half of their torque's
+/// variation (R² < 0.5; below 0 it is worse than a constant), with the share of exact
+/// zeros in their torque when that is what the record holds.
+fn poorly_fitted(model: &IdentModel, e: &Equations, r2: &[f64]) -> Vec<String> {
+    r2.iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_nan() || **r < 0.5)
+        .map(|(j, r)| {
+            let name = &model.model.joints[model.active[j]].name;
+            let t = e.tau.rows_range(e.range(j));
+            let zeros = t.iter().filter(|x| **x == 0.0).count() as f64 / t.len().max(1) as f64;
+            let what = if r.is_nan() {
+                "its torque is constant in the record".to_string()
+            } else if *r < 0.0 {
+                format!("R² {r:.2}: the fit is worse than the joint's mean torque")
+            } else {
+                format!("R² {r:.2}: the fit explains less than half of its torque's variation")
+            };
+            let cause = if zeros > 0.5 {
+                format!(
+                    " ({:.0}% of its torque samples are exactly 0: was its torque recorded?)",
+                    100.0 * zeros
+                )
+            } else {
+                String::new()
+            };
+            format!("joint {name}: {what}{cause}; its parameters are poorly determined")
+        })
+        .collect()
 }
 
 /// What every step of [`identify_using`] works from.
