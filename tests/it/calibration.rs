@@ -792,3 +792,62 @@ fn bad_input_is_a_one_line_error_naming_it() {
         "{e}"
     );
 }
+
+/// A value too large to compute with (issue 18: `-1e308` in a measurement hung `--solver
+/// ils` inside nalgebra's SVD, and `--solver lm` wrote NaN results with exit 0; in the
+/// URDF likewise): both solvers stop, the run is an error naming the cause, nothing is
+/// written.
+#[test]
+fn a_value_too_large_to_compute_with_fails_cleanly_with_both_solvers() {
+    let src = repo().join("models/ur10");
+    for (what, file, line, from, to) in [
+        (
+            "measurement",
+            "calibration.csv",
+            8,
+            "-0.2237907449512545",
+            "-1e308",
+        ),
+        (
+            "URDF",
+            "ur10_robot.urdf",
+            546,
+            "xyz=\"0.0 0.0 0.90\"",
+            "xyz=\"0.0 0.0 -1e308\"",
+        ),
+    ] {
+        let dir = tmp(&format!("huge-{what}"));
+        for f in ["calibration.yaml", "calibration.csv", "ur10_robot.urdf"] {
+            std::fs::copy(src.join(f), dir.join(f)).unwrap();
+        }
+        let path = dir.join(file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        assert!(lines[line].contains(from), "{what}: line {}", line + 1);
+        lines[line] = lines[line].replacen(from, to, 1);
+        std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+        for solver in [
+            figaroh_runtime::calibration::config::SolverKind::Lm,
+            figaroh_runtime::calibration::config::SolverKind::Ils,
+        ] {
+            let out = dir.join(format!("out-{solver:?}"));
+            let o = Overrides {
+                holdout_every: None,
+                solver: Some(solver),
+            };
+            let e = calibrate_command(&dir.join("calibration.yaml"), None, &out, false, &o)
+                .err()
+                .unwrap_or_else(|| panic!("{what} {solver:?}: accepted"))
+                .to_string();
+            assert!(
+                e.contains("did not solve") && e.contains("too large to compute with"),
+                "{what} {solver:?}: {e}"
+            );
+            assert!(
+                !out.exists(),
+                "{what} {solver:?}: {} written",
+                out.display()
+            );
+        }
+    }
+}

@@ -23,6 +23,11 @@ fn to_arr(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
 
 /// The rotation closest to `m` (Frobenius).
 fn project_rotation(m: &Matrix3<f64>) -> Matrix3<f64> {
+    // nalgebra's SVD does not end on non-finite entries (a measurement of 1e308): the
+    // identity then, and the fit reports the non-finite residuals.
+    if !m.iter().all(|x| x.is_finite()) {
+        return Matrix3::identity();
+    }
     let svd = m.svd(true, true);
     let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
     let d = (u * vt).determinant().signum();
@@ -90,6 +95,10 @@ pub fn initial_guess(
                 for j in 0..3 {
                     a[(i, j)] = p[j] - c[j];
                 }
+            }
+            if !a.iter().all(|x| x.is_finite()) {
+                // nalgebra's SVD does not end on non-finite entries; the fit reports them.
+                return "nominal plane (the contact points are not finite)".into();
             }
             let svd = a.svd(false, true);
             let vt = svd.v_t.unwrap();
@@ -193,10 +202,14 @@ pub fn initial_guess(
                         }
                     }
                 }
-                let sol = a
-                    .svd(true, true)
-                    .solve(&b, 1e-12)
-                    .unwrap_or_else(|_| DVector::zeros(nu));
+                let finite = a.iter().chain(b.iter()).all(|x| x.is_finite());
+                let sol = if finite {
+                    a.svd(true, true)
+                        .solve(&b, 1e-12)
+                        .unwrap_or_else(|_| DVector::zeros(nu))
+                } else {
+                    DVector::zeros(nu)
+                };
                 for (k, t) in tt.iter_mut().enumerate() {
                     *t = Vector3::new(sol[3 * k], sol[3 * k + 1], sol[3 * k + 2]);
                 }

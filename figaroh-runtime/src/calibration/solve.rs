@@ -184,7 +184,14 @@ fn termination_words(t: &TerminationReason) -> (FitStatus, String) {
         TerminationReason::LostPatience => FitStatus::MaxIterations,
         _ => FitStatus::Failed,
     };
-    (status, format!("{t:?}"))
+    let words = match t {
+        // What `Problem` refuses: non-finite residuals or Jacobian.
+        TerminationReason::User(what) => {
+            format!("non-finite {what} (a measurement or a URDF value too large to compute with)")
+        }
+        other => format!("{other:?}"),
+    };
+    (status, words)
 }
 
 /// One fit of the `selected` parameters of `theta` on `postures`.
@@ -239,6 +246,13 @@ fn fit_once(
             let mut msg = format!("{max_iterations} linearisations without convergence");
             let mut its = 0;
             for _ in 0..max_iterations {
+                // nalgebra's SVD does not end on non-finite entries (a measurement or a
+                // URDF value of 1e308): stop first.
+                if !(cost.is_finite() && j.iter().all(|x| x.is_finite())) {
+                    status = FitStatus::Failed;
+                    msg = "non-finite residuals or Jacobian (a measurement or a URDF value too large to compute with)".into();
+                    break;
+                }
                 its += 1;
                 let rv = DVector::from_vec(r.clone());
                 let Ok(step) = j.clone().svd(true, true).solve(&rv, 1e-12) else {

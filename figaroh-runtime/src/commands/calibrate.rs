@@ -4,6 +4,7 @@
 
 use crate::calibration::config::{CalibrationConfig, SolverKind};
 use crate::calibration::results::CalibrationResult;
+use crate::calibration::solve::FitStatus;
 use crate::calibration::{calibrate, plots, Overrides};
 use crate::output::{refuse_existing, write_new};
 use crate::progress::Progress;
@@ -74,6 +75,7 @@ pub fn calibrate_command_with(
     let names = output_files(&cfg);
     refuse_existing(out_dir, &names, force)?;
     let result = calibrate(&cfg, progress)?;
+    refuse_failed(&cfg, &result)?;
     let urdf_text = result.calibrated_urdf()?;
     let check = result.check_calibrated_urdf(&urdf_text)?;
     let mut files = Vec::new();
@@ -95,6 +97,25 @@ pub fn calibrate_command_with(
         summary,
         files,
     })
+}
+
+/// A fit that failed, or whose error after the fit is not a number, is an error:
+/// nothing is written (a script must not take it for a calibration).
+fn refuse_failed(cfg: &CalibrationConfig, r: &CalibrationResult) -> Result<(), Error> {
+    let (p, o) = (r.after_train.position_rmse, r.after_train.orientation_rmse);
+    // NaN alone means "not measured"; both NaN, or an infinite one, is no result.
+    let no_number = p.is_infinite() || o.is_infinite() || (p.is_nan() && o.is_nan());
+    if r.fit.status == FitStatus::Failed || no_number {
+        return Err(Error::in_file(
+            &cfg.path,
+            format!(
+                "the calibration did not solve ({}: {}; position RMSE after the fit {p} m, \
+                 orientation {o} rad); nothing was written",
+                r.fit.status, r.fit.message
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Parses a `--solver` value.
