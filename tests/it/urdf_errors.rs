@@ -362,7 +362,7 @@ fn what_a_joint_leaves_out_has_the_urdf_defaults() {
 }
 
 #[test]
-fn bad_urdf_1_2_limits_are_named_with_their_line() {
+fn bad_limits_are_named_with_their_line() {
     let v12 = r#" version="1.2""#;
     for (limit, what) in [
         (
@@ -383,8 +383,22 @@ fn bad_urdf_1_2_limits_are_named_with_their_line() {
     ] {
         let text = one_joint(v12, &format!("\n{limit}"));
         assert_err_at(&text, 7, "<limit> of 'j'", what);
-        // Before 1.2 the same limits load.
-        load(&one_joint("", limit));
+        // Before 1.2 the order of lower and upper is not checked (urdf-rs's rule) and
+        // jerk and deceleration do not exist; a NaN, a negative effort or velocity is an
+        // error in every version (issue 18: they reached the generated limit constants).
+        if what.starts_with("upper=")
+            || what.starts_with("jerk")
+            || what.starts_with("deceleration")
+        {
+            load(&one_joint("", limit));
+        } else {
+            assert_err_at(
+                &one_joint("", &format!("\n{limit}")),
+                7,
+                "<limit> of 'j'",
+                what,
+            );
+        }
     }
 }
 
@@ -463,4 +477,21 @@ fn attributes_the_urdf_requires_are_named_with_their_line() {
         "",
         r#"<calibration rising="0.1"/><safety_controller k_velocity="1"/>"#,
     ));
+}
+
+/// A NaN or infinite axis is named as such, not as an axis of zero length (issue 18).
+#[test]
+fn a_non_finite_axis_is_named_as_such() {
+    for xyz in ["nan 0 1", "0 inf 0"] {
+        let text = one_joint("", &format!(r#"<axis xyz="{xyz}"/><limit velocity="1"/>"#));
+        // Line 4: the joint's own line.
+        assert_err_at(
+            &text,
+            4,
+            "joint 'j'",
+            "is not finite (expected a direction)",
+        );
+    }
+    let text = one_joint("", r#"<axis xyz="0 0 0"/><limit velocity="1"/>"#);
+    assert_err_at(&text, 4, "joint 'j'", "has zero length");
 }

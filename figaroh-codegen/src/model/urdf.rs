@@ -27,7 +27,7 @@
 //! | `<origin quat_xyzw>` | URDF 1.1 and later (`<robot version>`; missing or malformed is 1.0): the rotation, normalised (a zero quaternion is the identity), an error with `rpy` too; before 1.1, ignored (as urdfdom) |
 //! | no `<axis>` | `(1, 0, 0)`; an `<axis>` without `xyz` is an error |
 //! | `<limit>` | kept as [`super::Limits`]; none at all (even on a `revolute` or `prismatic` joint): all zero |
-//! | `<limit>` without `lower`, `upper` or `effort` | before URDF 1.2: 0; from 1.2: no limit (`-inf`, `inf`, `inf`), and a NaN, a negative `effort`, `velocity`, `acceleration`, `deceleration` or `jerk`, or `upper < lower` is an error. `velocity` is always required |
+//! | `<limit>` without `lower`, `upper` or `effort` | before URDF 1.2: 0; from 1.2: no limit (`-inf`, `inf`, `inf`), and `upper < lower` is an error. In every version a NaN or a negative `effort` or `velocity` is an error; from 1.2 also a negative `acceleration`, `deceleration` or `jerk`. `velocity` is always required |
 //! | `<dynamics>` | kept as `(damping, friction)`, 0 for a missing attribute |
 //! | `<visual>`, `<collision>`, `<gazebo>`, `<transmission>`, `<material>`, `<calibration>`, `<safety_controller>` | ignored (visuals, collisions and top-level blocks other than links and joints are not read at all: a texture without a file name or an unknown geometry does not stop the load); `<calibration>` and `<safety_controller>` are still checked (numbers, `k_velocity` required) |
 //! | a child element given twice (`<origin>`, `<axis>`, `<mass>`, ...), a required one missing (`<parent>`, `<mass>`, `<inertia>`), a required attribute missing (`name`, `link`, `value`, `ixx`.., `xyz` of `<axis>`, `joint` of `<mimic>`), a number or vector that does not parse | error with the line and the element |
@@ -463,23 +463,22 @@ fn read_limit(joint: Node<'_, '_>, version: Version) -> Result<UrdfLimit, XmlErr
     };
     let checked = version >= LIMITS_SINCE;
     let err = |msg: String| (line_of(l), format!("{}: {msg}", what(l)));
-    if checked {
-        for a in [
-            "lower",
-            "upper",
-            "effort",
-            "velocity",
-            "acceleration",
-            "deceleration",
-            "jerk",
-        ] {
-            let Some(x) = number(l, a)? else { continue };
-            if x.is_nan() {
-                return Err(err(format!("{a} is NaN")));
-            }
-            if x < 0.0 && a != "lower" && a != "upper" {
-                return Err(err(format!("{a}={x} is negative (URDF 1.2)")));
-            }
+    // In every version: a NaN limit, or a negative effort or velocity, means nothing a
+    // robot can have (URDF 1.2 says so; before, urdf-rs let them through into the limits
+    // a design or a controller reads). `acceleration`, `deceleration` and `jerk` exist
+    // from 1.2 only.
+    let rates: &[&str] = if checked {
+        &["acceleration", "deceleration", "jerk"]
+    } else {
+        &[]
+    };
+    for &a in ["lower", "upper", "effort", "velocity"].iter().chain(rates) {
+        let Some(x) = number(l, a)? else { continue };
+        if x.is_nan() {
+            return Err(err(format!("{a} is NaN")));
+        }
+        if x < 0.0 && a != "lower" && a != "upper" {
+            return Err(err(format!("{a}={x} is negative (expected >= 0)")));
         }
     }
     let (lower, upper, effort) = if checked {
@@ -757,6 +756,15 @@ impl<'a> Loader<'a> {
                 self.visit(b, child, parent, to_joint, children)?;
                 continue;
             };
+            if !j.axis.iter().all(|x| x.is_finite()) {
+                return Err(self.joint_err(
+                    &j.name,
+                    ModelErrorKind::Urdf(format!(
+                        "joint '{}': <axis xyz> {:?} is not finite (expected a direction)",
+                        j.name, j.axis
+                    )),
+                ));
+            }
             let axis = Axis::from_xyz(j.axis).ok_or_else(|| {
                 self.joint_err(
                     &j.name,
