@@ -117,7 +117,8 @@ impl Default for PhysicalOptions {
 pub const DEFAULT_ENTROPIC_WEIGHT: f64 = 0.1;
 
 /// A body is reported plausible when its mass is at least this times the URDF's, its
-/// smallest principal moment at least this times its largest and
+/// largest principal moment at least this times `m r^2` (`r` the smallest semi-axis of
+/// its ellipsoid), its smallest principal moment at least this times its largest and
 /// `I1 + I2 >= (1 + PLAUSIBLE_MARGIN) I3` for its principal moments (and its centre of
 /// mass is inside its ellipsoid).
 pub const PLAUSIBLE_MARGIN: f64 = 1e-3;
@@ -287,7 +288,9 @@ impl BodyReport {
     }
 
     /// Why the body is not plausible, if it is not: not physical, a mass below
-    /// [`PLAUSIBLE_MARGIN`] of the URDF's (a ghost body), a principal moment
+    /// [`PLAUSIBLE_MARGIN`] of the URDF's (a ghost body), a largest principal moment below
+    /// [`PLAUSIBLE_MARGIN`] `m r^2` (`r` the smallest semi-axis of its ellipsoid: a point
+    /// mass), a principal moment
     /// below [`PLAUSIBLE_MARGIN`] of the largest (a rod or a point), the triangle
     /// inequality within that margin (a plate), the centre of mass outside its
     /// ellipsoid. (MuJoCo refuses the non-physical bodies and the rods, points and plates.) A massless body is plausible
@@ -306,6 +309,23 @@ impl BodyReport {
                 "mass {m:.3e} kg, {:.1e} of the URDF's {m0:.3} kg (a body that is not there)",
                 m / m0
             ));
+        }
+        // A point mass: spread over its ellipsoid (smallest semi-axis `r`), a body of
+        // mass `m` has its largest principal moment of the order of `m r^2 / 5`.
+        if let Some(e) = &self.ellipsoid {
+            let r = e
+                .ellipsoid
+                .semi_axes
+                .iter()
+                .fold(f64::INFINITY, |a, &x| a.min(x));
+            if m > 0.0 && c < PLAUSIBLE_MARGIN * m * r * r {
+                return Some(format!(
+                    "principal moments {a:.3e} {b:.3e} {c:.3e} kg m^2 for {m:.3} kg: a point mass \
+                     (spread over its {} ellipsoid it would have about {:.1e})",
+                    e.ellipsoid.source.name(),
+                    m * r * r / 5.0
+                ));
+            }
         }
         if self.moment_ratio < PLAUSIBLE_MARGIN {
             return Some(format!(
