@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod calibration;
+pub mod collision;
 pub mod commands;
 pub mod compiled;
 pub mod csv;

@@ -29,8 +29,13 @@
 //! | `<limit>` | kept as [`super::Limits`]; none at all (even on a `revolute` or `prismatic` joint): all zero |
 //! | `<limit>` without `lower`, `upper` or `effort` | before URDF 1.2: 0; from 1.2: no limit (`-inf`, `inf`, `inf`), and a NaN, a negative `effort`, `velocity`, `acceleration`, `deceleration` or `jerk`, or `upper < lower` is an error. `velocity` is always required |
 //! | `<dynamics>` | kept as `(damping, friction)`, 0 for a missing attribute |
-//! | `<visual>`, `<collision>`, `<gazebo>`, `<transmission>`, `<material>`, `<calibration>`, `<safety_controller>` | ignored (visuals, collisions and top-level blocks other than links and joints are not read at all: a texture without a file name or an unknown geometry does not stop the load); `<calibration>` and `<safety_controller>` are still checked (numbers, `k_velocity` required) |
+//! | `<collision>` | not read by the loader; [`collision_geometry`] reads its primitives apart (its table says what each geometry gives) |
+//! | `<visual>`, `<gazebo>`, `<transmission>`, `<material>`, `<calibration>`, `<safety_controller>` | ignored (visuals and top-level blocks other than links and joints are not read at all: a texture without a file name or an unknown geometry does not stop the load); `<calibration>` and `<safety_controller>` are still checked (numbers, `k_velocity` required) |
 //! | a child element given twice (`<origin>`, `<axis>`, `<mass>`, ...), a required one missing (`<parent>`, `<mass>`, `<inertia>`), a required attribute missing (`name`, `link`, `value`, `ixx`.., `xyz` of `<axis>`, `joint` of `<mimic>`), a number or vector that does not parse | error with the line and the element |
+
+mod collision;
+
+pub use collision::{collision_geometry, CollisionGeometry, CollisionPrimitive, Shape};
 
 use super::{Axis, Frame, FrameKind, Inertia, Joint, JointKind, Limits, Model, ModelErrorKind};
 use crate::spatial::{quat_to_matrix, rpy_to_matrix, Mat3, Se3, Vec3};

@@ -20,6 +20,7 @@
 //! kinematic extent: the larger of 5 cm and a quarter of the largest extent, since a
 //! link's shell reaches beyond its joint axes).
 
+use figaroh_codegen::model::urdf::{collision_geometry, Shape};
 use figaroh_codegen::model::{FrameKind, Model};
 use figaroh_codegen::spatial::{rpy_to_matrix, Mat3, Se3, Vec3};
 use nalgebra::{Matrix3, Matrix4, Vector3};
@@ -160,107 +161,67 @@ impl Ellipsoid {
 
 /// The collision primitives of a URDF, as points in each link's frame (by link name).
 /// Links without primitives (meshes only, or no `<collision>`) are absent. The URDF was
-/// validated by the model's loader; a primitive whose numbers do not parse is skipped.
+/// validated by the model's loader; the primitives are read by
+/// `figaroh_codegen::model::urdf::collision_geometry`, and a malformed one is skipped
+/// here (the bound is then the kinematic one, or the other primitives').
 pub fn collision_points(urdf: &str) -> std::collections::HashMap<String, Vec<[f64; 3]>> {
-    let mut out = std::collections::HashMap::new();
-    let Ok(doc) = roxmltree::Document::parse(urdf) else {
+    let mut out: std::collections::HashMap<String, Vec<[f64; 3]>> =
+        std::collections::HashMap::new();
+    let Ok(geometry) = collision_geometry(urdf, "") else {
         return out;
     };
-    let nums = |s: Option<&str>, k: usize| -> Option<Vec<f64>> {
-        let v: Vec<f64> = s?
-            .split_whitespace()
-            .map(|x| x.parse().ok())
-            .collect::<Option<_>>()?;
-        (v.len() == k).then_some(v)
-    };
-    for link in doc
-        .root_element()
-        .children()
-        .filter(|n| n.has_tag_name("link"))
-    {
-        let Some(name) = link.attribute("name") else {
-            continue;
-        };
-        let mut pts = Vec::new();
-        for col in link.children().filter(|n| n.has_tag_name("collision")) {
-            let origin = col.children().find(|n| n.has_tag_name("origin"));
-            let xyz = origin
-                .and_then(|o| nums(o.attribute("xyz"), 3))
-                .unwrap_or(vec![0.0; 3]);
-            let rpy = origin
-                .and_then(|o| nums(o.attribute("rpy"), 3))
-                .unwrap_or(vec![0.0; 3]);
-            let rot = rpy_to_matrix([rpy[0], rpy[1], rpy[2]]);
-            let place = |p: [f64; 3]| -> [f64; 3] {
-                std::array::from_fn(|i| {
-                    xyz[i] + rot[i][0] * p[0] + rot[i][1] * p[1] + rot[i][2] * p[2]
-                })
-            };
-            let Some(g) = col
-                .children()
-                .find(|n| n.has_tag_name("geometry"))
-                .and_then(|g| g.children().find(|n| n.is_element()))
-            else {
-                continue;
-            };
-            let local: Vec<[f64; 3]> = match g.tag_name().name() {
-                "box" => match nums(g.attribute("size"), 3) {
-                    Some(s) => (0..8)
-                        .map(|c| {
-                            std::array::from_fn(|k| {
-                                let sign = if c >> k & 1 == 1 { 0.5 } else { -0.5 };
-                                sign * s[k]
-                            })
-                        })
-                        .collect(),
-                    None => continue,
-                },
-                "cylinder" => {
-                    let (Some(r), Some(l)) = (
-                        nums(g.attribute("radius"), 1),
-                        nums(g.attribute("length"), 1),
-                    ) else {
-                        continue;
-                    };
-                    let (r, l) = (r[0], l[0]);
-                    (0..32)
-                        .map(|i| {
-                            let a = std::f64::consts::PI * (i % 16) as f64 / 8.0;
-                            let z = if i < 16 { -0.5 * l } else { 0.5 * l };
-                            [r * a.cos(), r * a.sin(), z]
-                        })
-                        .collect()
-                }
-                "sphere" => {
-                    let Some(r) = nums(g.attribute("radius"), 1) else {
-                        continue;
-                    };
-                    let r = r[0];
-                    let d = r / 3f64.sqrt();
-                    let mut p = Vec::new();
-                    for k in 0..3 {
-                        for s in [-r, r] {
-                            let mut v = [0.0; 3];
-                            v[k] = s;
-                            p.push(v);
-                        }
-                    }
-                    for c in 0..8 {
-                        p.push(std::array::from_fn(
-                            |k| if c >> k & 1 == 1 { d } else { -d },
-                        ));
-                    }
-                    p
-                }
-                _ => continue,
-            };
-            pts.extend(local.into_iter().map(place));
-        }
-        if !pts.is_empty() {
-            out.insert(name.to_string(), pts);
-        }
+    for p in &geometry.primitives {
+        let local = shape_points(&p.shape);
+        out.entry(p.link.clone())
+            .or_default()
+            .extend(local.into_iter().map(|x| point_in(&p.origin, x)));
     }
     out
+}
+
+/// Points of a primitive in its own frame whose enclosing ellipsoid encloses it: box
+/// corners, 16 points on each cylinder rim, the 14 axis and diagonal points of a sphere
+/// (of each end sphere of a capsule).
+fn shape_points(shape: &Shape) -> Vec<[f64; 3]> {
+    let ball = |r: f64, z: f64| {
+        let d = r / 3f64.sqrt();
+        let mut p = Vec::new();
+        for k in 0..3 {
+            for s in [-r, r] {
+                let mut v = [0.0, 0.0, z];
+                v[k] += s;
+                p.push(v);
+            }
+        }
+        for c in 0..8 {
+            p.push(std::array::from_fn(|k| {
+                let base = if k == 2 { z } else { 0.0 };
+                base + if c >> k & 1 == 1 { d } else { -d }
+            }));
+        }
+        p
+    };
+    match *shape {
+        Shape::Box { size } => (0..8)
+            .map(|c| std::array::from_fn(|k| if c >> k & 1 == 1 { 0.5 } else { -0.5 } * size[k]))
+            .collect(),
+        Shape::Cylinder {
+            radius: r,
+            length: l,
+        } => (0..32)
+            .map(|i| {
+                let a = std::f64::consts::PI * (i % 16) as f64 / 8.0;
+                let z = if i < 16 { -0.5 * l } else { 0.5 * l };
+                [r * a.cos(), r * a.sin(), z]
+            })
+            .collect(),
+        Shape::Sphere { radius } => ball(radius, 0.0),
+        Shape::Capsule { radius, length } => {
+            let mut p = ball(radius, -0.5 * length);
+            p.extend(ball(radius, 0.5 * length));
+            p
+        }
+    }
 }
 
 fn point_in(m: &Se3<f64>, p: [f64; 3]) -> [f64; 3] {

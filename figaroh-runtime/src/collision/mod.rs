@@ -1,0 +1,610 @@
+//! Self-collision of a robot: the smallest signed distance between its bodies at a
+//! configuration, to filter candidate postures (experiment design) and, later,
+//! trajectories.
+//!
+//! # Geometry
+//!
+//! Each link's URDF `<collision>` primitives (read by
+//! `figaroh_codegen::model::urdf::collision_geometry`; meshes are never read), placed
+//! in the frame of the model's body that carries the link (links merged into a body
+//! by fixed joints keep their placement: the model's frames give it; links fixed to
+//! the world form the world's body, at its origin), as [`Solid`]s:
+//!
+//! | URDF | solid |
+//! |---|---|
+//! | `<sphere>` | a ball (exact) |
+//! | `<capsule>` (not URDF; some files carry it) | a capsule (exact) |
+//! | `<cylinder>` | the capsule of its axis and radius: it contains the cylinder, reaching beyond each cap by up to the radius |
+//! | `<box>` | a box (exact, but box-box distances are bounded, see [`distance`]) |
+//! | a body none of whose links has a primitive (meshes only, or no `<collision>`) | the body's kinematic extent: capsules of radius [`CollisionOptions::default_radius`] (default 0.05 m) from its joint origin to its nominal centre of mass (when it has mass), and from there to each origin of its child joints and of its frames; a ball of that radius at the origin if all are there |
+//!
+//! A body with primitives on some of its links and only meshes on others is covered by
+//! its primitives alone (the mesh links are not bounded).
+//!
+//! # Pairs
+//!
+//! Geometry is grouped by link (a kinematic capsule stands for all the links of its
+//! body). Every pair of groups is tested but those of the same body, of adjacent
+//! bodies (parent and child in the kinematic tree; the world is the parent of the root
+//! joints' bodies), those an SRDF disables (`<disable_collisions link1 link2>`),
+//! [`CollisionOptions::excluded_pairs`], and, if asked
+//! ([`CollisionOptions::exclude_colliding_at_neutral`]), those already in collision at
+//! the neutral configuration.
+//!
+//! # Distances, and why not parry3d
+//!
+//! The distances are hand-written ([`distance`]): exact for balls and capsules
+//! (segment-segment distance), exact for capsule-box (to 1e-9 m), a lower bound for
+//! box-box. Every value is a lower bound of the true distance between the solids, and
+//! the solids contain the URDF's primitives, so [`CollisionModel::collides`] can only
+//! over-report collisions (never miss one between the primitives), and the kinematic
+//! capsules are a model of the mesh, not a bound of it.
+//!
+//! parry3d (dimforge), the well-kept alternative, is not used: its current release
+//! (parry3d-f64 0.31.1) no longer uses nalgebra (so no second nalgebra, but a second
+//! linear-algebra stack: glam, glamx, simba 0.10 and wide 1.8 beside nalgebra 0.34's
+//! simba 0.9 and wide 0.7; 37 crates), and it costs about 50 s of CPU more in a cold
+//! release build (parry3d-f64 alone 31 s, wide 1.8 7 s) for the four primitive pairs
+//! needed here, with meshes never read.
+//!
+//! # Cost
+//!
+//! One forward kinematics, one placement per solid, then per tested pair of groups
+//! every pair of their solids, skipped when their bounding balls are farther apart than
+//! the best distance so far ([`CollisionModel::min_distance`]) or than the margin
+//! ([`CollisionModel::collides`], which stops at the first colliding pair). The `_in`
+//! methods work in a caller's [`CollisionWorkspace`] and allocate nothing.
+
+pub mod distance;
+pub mod srdf;
+
+pub use distance::Solid;
+
+use crate::Error;
+use distance::{bounding_ball, P3};
+use figaroh_codegen::algo::{forward_kinematics, Workspace};
+use figaroh_codegen::model::urdf::{collision_geometry, Shape};
+use figaroh_codegen::model::{FrameKind, Model};
+use figaroh_codegen::spatial::{Se3, Vec3};
+use std::collections::HashSet;
+use std::path::PathBuf;
+
+/// Where an SRDF comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SrdfSource {
+    /// A file, read by [`CollisionModel::from_urdf`].
+    File(PathBuf),
+    /// The text of one; `name` names it in errors.
+    Text {
+        /// The name in errors.
+        name: String,
+        /// The SRDF.
+        text: String,
+    },
+}
+
+/// How to build a [`CollisionModel`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionOptions {
+    /// Radius of the capsules along the kinematic extent of the bodies without
+    /// collision primitives (m, finite, > 0). Default 0.05.
+    pub default_radius: f64,
+    /// A configuration collides when the smallest distance is below this (m, finite;
+    /// negative tolerates overlap). Default 0.
+    pub margin: f64,
+    /// An SRDF whose `<disable_collisions>` pairs are not tested.
+    pub srdf: Option<SrdfSource>,
+    /// Further pairs of link names not tested.
+    pub excluded_pairs: Vec<(String, String)>,
+    /// Do not test the pairs closer than the margin at the model's neutral
+    /// configuration (as MoveIt's setup assistant disables the pairs "in collision by
+    /// default"): the kinematic capsules of bodies whose joints share an origin (a hip,
+    /// a wrist, fingers, a suspension) overlap whatever the posture. Default false.
+    pub exclude_colliding_at_neutral: bool,
+}
+
+impl Default for CollisionOptions {
+    fn default() -> Self {
+        CollisionOptions {
+            default_radius: 0.05,
+            margin: 0.0,
+            srdf: None,
+            excluded_pairs: Vec::new(),
+            exclude_colliding_at_neutral: false,
+        }
+    }
+}
+
+/// A solid in the frame of its body.
+#[derive(Clone, Copy, Debug)]
+enum Local {
+    Capsule { a: P3, b: P3, radius: f64 },
+    Box { place: Se3<f64>, half: P3 },
+}
+
+/// The geometry of one link (or, for a kinematic capsule, of a whole body).
+#[derive(Clone, Debug)]
+struct Group {
+    /// The name in pairs: the link, or the body's link.
+    name: String,
+    /// The body (`None`: the world).
+    body: Option<usize>,
+    /// The links it stands for (in exclusions).
+    links: Vec<String>,
+    /// Its solids: a range of `CollisionModel::solids`.
+    solids: std::ops::Range<usize>,
+}
+
+/// Where a group's geometry comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum GeometrySource {
+    /// The link's collision primitives.
+    Primitives,
+    /// Capsules along its body's kinematic extent (the body has no primitive).
+    Kinematic,
+}
+
+/// The self-collision model of a robot (see the module docs).
+#[derive(Clone, Debug)]
+pub struct CollisionModel {
+    model: Model,
+    solids: Vec<(Option<usize>, Local)>,
+    groups: Vec<Group>,
+    sources: Vec<GeometrySource>,
+    /// Tested pairs, as group indices.
+    tested: Vec<(usize, usize)>,
+    names: Vec<(String, String)>,
+    excluded_at_neutral: Vec<(String, String)>,
+    margin: f64,
+}
+
+/// The buffers of one evaluation: create with [`CollisionModel::workspace`].
+#[derive(Clone, Debug)]
+pub struct CollisionWorkspace {
+    fk: Workspace<f64>,
+    solids: Vec<Solid>,
+    balls: Vec<(P3, f64)>,
+}
+
+fn point(m: &Se3<f64>, p: P3) -> P3 {
+    m.act_point(&Vec3(p)).0
+}
+
+impl CollisionModel {
+    /// The collision model of `model` from the text of its URDF (`urdf_text`, named
+    /// `<urdf>` in errors; [`CollisionModel::from_urdf_file`] names the file).
+    ///
+    /// # Errors
+    /// Options out of range; a URDF that is not XML or whose collision primitives are
+    /// malformed (file, line, element); a primitive on a link the model does not have
+    /// (a URDF other than the model's); an SRDF that cannot be read or is malformed
+    /// (file, line); an SRDF or excluded pair naming a link the model does not have.
+    pub fn from_urdf(
+        model: &Model,
+        urdf_text: &str,
+        options: &CollisionOptions,
+    ) -> Result<Self, Error> {
+        Self::build(model, urdf_text, "<urdf>", options)
+    }
+
+    /// [`CollisionModel::from_urdf`] from a file.
+    pub fn from_urdf_file(
+        model: &Model,
+        path: impl AsRef<std::path::Path>,
+        options: &CollisionOptions,
+    ) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let text =
+            std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading the URDF", &e))?;
+        Self::build(model, &text, &path.display().to_string(), options)
+    }
+
+    fn build(
+        model: &Model,
+        text: &str,
+        file: &str,
+        options: &CollisionOptions,
+    ) -> Result<Self, Error> {
+        let r = options.default_radius;
+        if !(r.is_finite() && r > 0.0) {
+            return Err(Error::msg(format!(
+                "CollisionOptions::default_radius = {r} (expected a finite number > 0, in m)"
+            )));
+        }
+        if !options.margin.is_finite() {
+            return Err(Error::msg(format!(
+                "CollisionOptions::margin = {} (expected a finite number, in m)",
+                options.margin
+            )));
+        }
+        let geometry = collision_geometry(text, file)?;
+        if let Some(e) = geometry.invalid.into_iter().next() {
+            return Err(e);
+        }
+        // Every link: its body and its placement in the body's frame.
+        let link_of = |name: &str| {
+            model
+                .frames
+                .iter()
+                .find(|f| f.kind == FrameKind::Body && f.name == name)
+        };
+        let mut solids = Vec::new();
+        let mut groups: Vec<Group> = Vec::new();
+        let mut sources = Vec::new();
+        for p in &geometry.primitives {
+            let Some(frame) = link_of(&p.link) else {
+                return Err(Error::at_line(
+                    file,
+                    p.line,
+                    format!(
+                        "<collision> of '{}': the model '{}' has no link '{}' (a URDF other than the model's?)",
+                        p.link, model.name, p.link
+                    ),
+                ));
+            };
+            let place = frame.placement * p.origin;
+            let local = match p.shape {
+                Shape::Box { size } => Local::Box {
+                    place,
+                    half: size.map(|s| 0.5 * s),
+                },
+                Shape::Sphere { radius } => Local::Capsule {
+                    a: place.trans.0,
+                    b: place.trans.0,
+                    radius,
+                },
+                Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+                    Local::Capsule {
+                        a: point(&place, [0.0, 0.0, -0.5 * length]),
+                        b: point(&place, [0.0, 0.0, 0.5 * length]),
+                        radius,
+                    }
+                }
+            };
+            let n = solids.len();
+            solids.push((frame.parent_joint, local));
+            match groups.iter_mut().find(|g| g.name == p.link) {
+                Some(g) => g.solids.end = n + 1,
+                None => {
+                    groups.push(Group {
+                        name: p.link.clone(),
+                        body: frame.parent_joint,
+                        links: vec![p.link.clone()],
+                        solids: n..n + 1,
+                    });
+                    sources.push(GeometrySource::Primitives);
+                }
+            }
+        }
+        // Primitives of a link are contiguous (the file lists a link's collisions
+        // together), so each group's range is exact.
+        // Bodies without primitives: the kinematic extent.
+        let bodies: Vec<Option<usize>> = std::iter::once(None)
+            .chain((0..model.n_bodies()).map(Some))
+            .collect();
+        for body in bodies {
+            if groups.iter().any(|g| g.body == body) {
+                continue;
+            }
+            let links: Vec<String> = model
+                .frames
+                .iter()
+                .filter(|f| f.kind == FrameKind::Body && f.parent_joint == body)
+                .map(|f| f.name.clone())
+                .collect();
+            let name = match body {
+                Some(j) => model.joints[j].link.clone(),
+                // A world without links (a free-flying base): nothing to bound.
+                None => match links.first() {
+                    Some(l) => l.clone(),
+                    None => continue,
+                },
+            };
+            let mut ends: Vec<P3> = Vec::new();
+            let tips = model
+                .joints
+                .iter()
+                .filter(|j| j.parent == body)
+                .map(|j| j.placement.trans.0)
+                .chain(
+                    model
+                        .frames
+                        .iter()
+                        .filter(|f| f.parent_joint == body)
+                        .map(|f| f.placement.trans.0),
+                );
+            for t in tips {
+                let far = t.iter().map(|x| x * x).sum::<f64>() > 1e-12;
+                let new = ends
+                    .iter()
+                    .all(|e| (0..3).any(|k| (e[k] - t[k]).abs() > 1e-6));
+                if far && new {
+                    ends.push(t);
+                }
+            }
+            // Through the nominal centre of mass, where the body's material is (the
+            // links of a UR arm run beside the line of their joints).
+            let hub = match body {
+                Some(j) if model.joints[j].body.mass > 0.0 => model.joints[j].body.com,
+                _ => [0.0; 3],
+            };
+            if hub != [0.0; 3] {
+                ends.push(hub);
+            }
+            if ends.is_empty() {
+                ends.push([0.0; 3]);
+            }
+            let n = solids.len();
+            solids.extend(ends.iter().map(|&b| {
+                let a = if b == hub { [0.0; 3] } else { hub };
+                (body, Local::Capsule { a, b, radius: r })
+            }));
+            groups.push(Group {
+                name,
+                body,
+                links,
+                solids: n..solids.len(),
+            });
+            sources.push(GeometrySource::Kinematic);
+        }
+        // Exclusions, by link name.
+        let known = |l: &str| link_of(l).is_some();
+        let mut excluded: HashSet<(String, String)> = HashSet::new();
+        let mut exclude = |a: &str, b: &str| {
+            excluded.insert((a.to_string(), b.to_string()));
+            excluded.insert((b.to_string(), a.to_string()));
+        };
+        for (a, b) in &options.excluded_pairs {
+            for l in [a, b] {
+                if !known(l) {
+                    return Err(Error::msg(format!(
+                        "CollisionOptions::excluded_pairs: ('{a}', '{b}'): the model '{}' has no link '{l}'",
+                        model.name
+                    )));
+                }
+            }
+            exclude(a, b);
+        }
+        if let Some(src) = &options.srdf {
+            let (name, text) = match src {
+                SrdfSource::File(p) => (
+                    p.display().to_string(),
+                    std::fs::read_to_string(p).map_err(|e| Error::io(p, "reading the SRDF", &e))?,
+                ),
+                SrdfSource::Text { name, text } => (name.clone(), text.clone()),
+            };
+            for p in srdf::disabled_pairs(&text, &name)? {
+                for l in [&p.link1, &p.link2] {
+                    if !known(l) {
+                        return Err(Error::at_line(
+                            &name,
+                            p.line,
+                            format!(
+                                "<disable_collisions link1=\"{}\" link2=\"{}\">: the model '{}' has no link '{l}'",
+                                p.link1, p.link2, model.name
+                            ),
+                        ));
+                    }
+                }
+                exclude(&p.link1, &p.link2);
+            }
+        }
+        let parent = |b: Option<usize>| b.map(|j| model.joints[j].parent);
+        let mut tested = Vec::new();
+        for i in 0..groups.len() {
+            for k in i + 1..groups.len() {
+                let (g, h) = (&groups[i], &groups[k]);
+                let adjacent = g.body == h.body
+                    || parent(g.body) == Some(h.body)
+                    || parent(h.body) == Some(g.body);
+                let disabled = g.links.iter().any(|a| {
+                    h.links
+                        .iter()
+                        .any(|b| excluded.contains(&(a.clone(), b.clone())))
+                });
+                if !adjacent && !disabled {
+                    tested.push((i, k));
+                }
+            }
+        }
+        let names = tested
+            .iter()
+            .map(|&(i, k)| (groups[i].name.clone(), groups[k].name.clone()))
+            .collect();
+        let mut c = CollisionModel {
+            model: model.clone(),
+            solids,
+            groups,
+            sources,
+            tested,
+            names,
+            excluded_at_neutral: Vec::new(),
+            margin: options.margin,
+        };
+        if options.exclude_colliding_at_neutral {
+            let mut d = vec![0.0; c.tested.len()];
+            c.pair_distances_in(&mut c.workspace(), &model.neutral(), &mut d);
+            let keep: Vec<bool> = d.iter().map(|&x| x >= c.margin).collect();
+            let mut k = keep.iter();
+            c.tested.retain(|_| *k.next().unwrap_or(&true));
+            let names = std::mem::take(&mut c.names);
+            for (n, keep) in names.into_iter().zip(keep) {
+                if keep {
+                    c.names.push(n);
+                } else {
+                    c.excluded_at_neutral.push(n);
+                }
+            }
+        }
+        Ok(c)
+    }
+
+    /// The tested pairs, by link name (a kinematic capsule is named by its body's link),
+    /// in the order [`CollisionModel::min_distance_in`] indexes them.
+    pub fn pairs(&self) -> &[(String, String)] {
+        &self.names
+    }
+
+    /// The pairs left out because they are closer than the margin at the neutral
+    /// configuration ([`CollisionOptions::exclude_colliding_at_neutral`]).
+    pub fn excluded_at_neutral(&self) -> &[(String, String)] {
+        &self.excluded_at_neutral
+    }
+
+    /// The links (or bodies' links) that carry geometry, and where it comes from.
+    pub fn geometry_sources(&self) -> impl Iterator<Item = (&str, GeometrySource)> {
+        self.groups
+            .iter()
+            .zip(&self.sources)
+            .map(|(g, s)| (g.name.as_str(), *s))
+    }
+
+    /// The margin of [`CollisionModel::collides`] (m).
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
+    /// Buffers for the `_in` methods.
+    pub fn workspace(&self) -> CollisionWorkspace {
+        let dummy = Solid::Capsule {
+            a: [0.0; 3],
+            b: [0.0; 3],
+            radius: 0.0,
+        };
+        CollisionWorkspace {
+            fk: Workspace::new(&self.model),
+            solids: vec![dummy; self.solids.len()],
+            balls: vec![([0.0; 3], 0.0); self.solids.len()],
+        }
+    }
+
+    /// Places every solid at `q`.
+    fn place(&self, ws: &mut CollisionWorkspace, q: &[f64], func: &str) {
+        assert_eq!(
+            q.len(),
+            self.model.nq,
+            "CollisionModel::{func}: q has {} values, expected model.nq = {}",
+            q.len(),
+            self.model.nq
+        );
+        assert_eq!(
+            ws.solids.len(),
+            self.solids.len(),
+            "CollisionModel::{func}: a CollisionWorkspace of another model"
+        );
+        forward_kinematics(&self.model, &mut ws.fk, q);
+        for (k, (body, local)) in self.solids.iter().enumerate() {
+            let identity = Se3::identity();
+            let o_m_b = match body {
+                Some(j) => &ws.fk.o_m_i[*j],
+                None => &identity,
+            };
+            let s = match local {
+                Local::Capsule { a, b, radius } => Solid::Capsule {
+                    a: point(o_m_b, *a),
+                    b: point(o_m_b, *b),
+                    radius: *radius,
+                },
+                Local::Box { place, half } => {
+                    let m = o_m_b * place;
+                    Solid::Box {
+                        center: m.trans.0,
+                        rot: m.rot.0,
+                        half: *half,
+                    }
+                }
+            };
+            ws.balls[k] = bounding_ball(&s);
+            ws.solids[k] = s;
+        }
+    }
+
+    /// The smallest distance over the solids of tested pair `p`, or `None` if every
+    /// pair of their solids is at least `above` apart by their bounding balls.
+    fn pair_distance(&self, ws: &CollisionWorkspace, p: usize, above: f64) -> Option<f64> {
+        let (i, k) = self.tested[p];
+        let mut best: Option<f64> = None;
+        for a in self.groups[i].solids.clone() {
+            for b in self.groups[k].solids.clone() {
+                let bound = above.min(best.unwrap_or(f64::INFINITY));
+                let ((ca, ra), (cb, rb)) = (ws.balls[a], ws.balls[b]);
+                let gap = distance::segment_segment(ca, ca, cb, cb).0.sqrt() - ra - rb;
+                if gap >= bound {
+                    continue;
+                }
+                let d = distance::distance(&ws.solids[a], &ws.solids[b]);
+                if d < bound {
+                    best = Some(d);
+                }
+            }
+        }
+        best
+    }
+
+    /// The smallest signed distance over the tested pairs at `q` (m; negative: an
+    /// overlap) and which pair (an index into [`CollisionModel::pairs`]);
+    /// `(f64::INFINITY, None)` when no pair is tested. Allocates nothing.
+    ///
+    /// # Panics
+    /// If `q.len() != model.nq`, or `ws` is a workspace of another model.
+    pub fn min_distance_in(&self, ws: &mut CollisionWorkspace, q: &[f64]) -> (f64, Option<usize>) {
+        self.place(ws, q, "min_distance_in");
+        let mut best = (f64::INFINITY, None);
+        for p in 0..self.tested.len() {
+            if let Some(d) = self.pair_distance(ws, p, best.0) {
+                best = (d, Some(p));
+            }
+        }
+        best
+    }
+
+    /// [`CollisionModel::min_distance_in`] with a fresh workspace, the pair by name.
+    ///
+    /// # Panics
+    /// If `q.len() != model.nq`.
+    pub fn min_distance(&self, q: &[f64]) -> (f64, Option<(String, String)>) {
+        let (d, p) = self.min_distance_in(&mut self.workspace(), q);
+        (d, p.map(|p| self.names[p].clone()))
+    }
+
+    /// Whether some tested pair is closer than the margin at `q`; stops at the first.
+    /// Allocates nothing.
+    ///
+    /// # Panics
+    /// If `q.len() != model.nq`, or `ws` is a workspace of another model.
+    pub fn collides_in(&self, ws: &mut CollisionWorkspace, q: &[f64]) -> bool {
+        self.place(ws, q, "collides_in");
+        (0..self.tested.len()).any(|p| self.pair_distance(ws, p, self.margin).is_some())
+    }
+
+    /// The distance of every tested pair at `q` (m; index as [`CollisionModel::pairs`])
+    /// into `out`. Allocates nothing.
+    ///
+    /// # Panics
+    /// If `q.len() != model.nq`, `out.len() != pairs().len()`, or `ws` is a workspace
+    /// of another model.
+    pub fn pair_distances_in(&self, ws: &mut CollisionWorkspace, q: &[f64], out: &mut [f64]) {
+        assert_eq!(
+            out.len(),
+            self.tested.len(),
+            "CollisionModel::pair_distances_in: out has {} values, expected pairs().len() = {}",
+            out.len(),
+            self.tested.len()
+        );
+        self.place(ws, q, "pair_distances_in");
+        for (p, o) in out.iter_mut().enumerate() {
+            *o = self
+                .pair_distance(ws, p, f64::INFINITY)
+                .unwrap_or(f64::INFINITY);
+        }
+    }
+
+    /// [`CollisionModel::collides_in`] with a fresh workspace.
+    ///
+    /// # Panics
+    /// If `q.len() != model.nq`.
+    pub fn collides(&self, q: &[f64]) -> bool {
+        self.collides_in(&mut self.workspace(), q)
+    }
+}
