@@ -88,83 +88,108 @@ fn ur10_zero_folded_and_table() {
     assert!(wide.collides(&q0));
 }
 
-/// The links of the bodies in the subtree of `joint` (the joint's own body included).
-fn subtree_links(model: &Model, joint: &str) -> Vec<String> {
-    let root = model.joint_index(joint).unwrap();
-    model
-        .frames
+/// TIAGo's postures from `calibration_joint_names` / `calibration_joint_configurations`,
+/// the other joints at neutral.
+fn tiago_postures(model: &Model) -> Vec<Vec<f64>> {
+    let path = models_dir().join("tiago/tiago_calibration_joint_configurations_500_pmb2_hey5.yaml");
+    let yaml: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let names: Vec<String> =
+        serde_yaml::from_value(yaml["calibration_joint_names"].clone()).unwrap();
+    let configs: Vec<Vec<f64>> =
+        serde_yaml::from_value(yaml["calibration_joint_configurations"].clone()).unwrap();
+    assert_eq!((names.len(), configs.len()), (9, 500));
+    configs
         .iter()
-        .filter(|f| f.kind == figaroh_codegen::model::FrameKind::Body)
-        .filter(|f| {
-            f.parent_joint
-                .is_some_and(|j| model.support(j).contains(&root))
+        .map(|values| {
+            let mut q = model.neutral();
+            for (n, v) in names.iter().zip(values) {
+                set(model, &mut q, n, *v);
+            }
+            q
         })
-        .map(|f| f.name.clone())
         .collect()
 }
 
 /// FIGAROH's 500 candidate postures of TIAGo (Hey5 hand) for its calibration
-/// (`optimal_config.py`): they were its feasible ones, so few collide. The hand's links
-/// are excluded among themselves (fingers of 1-2 cm with capsules of 5 cm: a MoveIt
-/// SRDF of TIAGo disables them), and the pairs already touching at the neutral
-/// configuration (the base's suspension and casters, the head's two joints).
+/// (`optimal_config.py`): they were its feasible ones, so few collide. The pairs
+/// already touching at the neutral configuration are left out (the hand's fingers,
+/// 1-2 cm apart, with capsules of 5 cm; the base's suspensions; the first arm link in
+/// the torso's column), as a MoveIt SRDF of TIAGo disables them.
 #[test]
 fn tiago_candidate_postures() {
     let (model, text) = load("tiago", "tiago_48_hey5.urdf");
-    let hand = subtree_links(&model, "arm_7_joint");
-    assert!(hand.iter().any(|l| l == "hand_index_flex_3_link"));
-    let mut excluded = Vec::new();
-    for (i, a) in hand.iter().enumerate() {
-        for b in &hand[i + 1..] {
-            excluded.push((a.clone(), b.clone()));
-        }
-    }
     let opts = CollisionOptions {
-        excluded_pairs: excluded,
         exclude_colliding_at_neutral: true,
         ..CollisionOptions::default()
     };
     let c = CollisionModel::from_urdf(&model, &text, &opts).unwrap();
     let q0 = model.neutral();
     assert!(!c.collides(&q0));
-    // The arm against the torso's column is tested.
-    assert!(c
-        .pairs()
-        .iter()
-        .any(|p| p == &("torso_fixed_column_link".into(), "arm_4_link".into())));
+    let left_out = |a: &str, b: &str| {
+        c.excluded_at_neutral()
+            .iter()
+            .any(|p| p == &(a.into(), b.into()))
+    };
+    assert!(left_out(
+        "hand_index_flex_1_link",
+        "hand_middle_flex_1_link"
+    ));
+    assert!(left_out("suspension_left_link", "suspension_right_link"));
+    // The arm against the torso's base and column is tested.
+    let tested = |a: &str, b: &str| c.pairs().iter().any(|p| p == &(a.into(), b.into()));
+    assert!(
+        tested("torso_fixed_column_link", "arm_4_link") && tested("torso_fixed_link", "arm_3_link")
+    );
 
-    let yaml_path =
-        models_dir().join("tiago/tiago_calibration_joint_configurations_500_pmb2_hey5.yaml");
-    let yaml: serde_yaml::Value =
-        serde_yaml::from_str(&std::fs::read_to_string(yaml_path).unwrap()).unwrap();
-    let names: Vec<String> =
-        serde_yaml::from_value(yaml["calibration_joint_names"].clone()).unwrap();
-    let configs: Vec<Vec<f64>> =
-        serde_yaml::from_value(yaml["calibration_joint_configurations"].clone()).unwrap();
-    assert_eq!((names.len(), configs.len()), (9, 500));
+    let postures = tiago_postures(&model);
     let mut ws = c.workspace();
-    let mut colliding = Vec::new();
-    let mut pairs = std::collections::BTreeMap::new();
-    for (k, values) in configs.iter().enumerate() {
-        let mut q = q0.clone();
-        for (n, v) in names.iter().zip(values) {
-            set(&model, &mut q, n, *v);
+    let count = |c: &CollisionModel,
+                 ws: &mut _|
+     -> (
+        Vec<usize>,
+        std::collections::BTreeMap<(String, String), usize>,
+    ) {
+        let mut hits = Vec::new();
+        let mut pairs = std::collections::BTreeMap::new();
+        for (k, q) in postures.iter().enumerate() {
+            let hit = c.collides_in(ws, q);
+            let (d, p) = c.min_distance_in(ws, q);
+            assert_eq!(hit, d < c.margin(), "posture {k}: {d}");
+            if hit {
+                hits.push(k);
+                *pairs.entry(c.pairs()[p.unwrap()].clone()).or_insert(0) += 1;
+            }
         }
-        let hit = c.collides_in(&mut ws, &q);
-        let (d, p) = c.min_distance_in(&mut ws, &q);
-        assert_eq!(hit, d < c.margin(), "posture {k}: {d}");
-        if hit {
-            colliding.push(k);
-            *pairs.entry(c.pairs()[p.unwrap()].clone()).or_insert(0) += 1;
-        }
-    }
+        (hits, pairs)
+    };
+    let (hits, pairs) = count(&c, &mut ws);
     eprintln!(
-        "TIAGo: {} of 500 candidate postures collide ({} pairs tested, {} left out at neutral); by pair: {pairs:?}",
-        colliding.len(),
+        "TIAGo: {} of 500 candidate postures collide ({} pairs tested, {} left out at neutral) {pairs:?}",
+        hits.len(),
         c.pairs().len(),
         c.excluded_at_neutral().len()
     );
-    assert!(colliding.len() <= 50, "{colliding:?}");
+    assert!(hits.len() <= 10, "{hits:?}");
+    // With a safety margin of 2 cm, a few more, and every one of the first.
+    let wide = CollisionModel::from_urdf(
+        &model,
+        &text,
+        &CollisionOptions {
+            margin: 0.02,
+            ..opts
+        },
+    )
+    .unwrap();
+    let (wide_hits, wide_pairs) = count(&wide, &mut wide.workspace());
+    eprintln!(
+        "TIAGo, margin 2 cm: {} of 500 collide {wide_pairs:?}",
+        wide_hits.len()
+    );
+    assert!(
+        wide_hits.len() <= 50 && hits.iter().all(|k| wide_hits.contains(k)),
+        "{wide_hits:?}"
+    );
     // Folding the arm into the torso does collide.
     let mut q = q0.clone();
     set(&model, &mut q, "arm_1_joint", 0.0);

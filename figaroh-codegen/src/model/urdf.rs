@@ -35,7 +35,9 @@
 
 mod collision;
 
-pub use collision::{collision_geometry, CollisionGeometry, CollisionPrimitive, Shape};
+pub use collision::{
+    collision_geometry, xml_document, CollisionGeometry, CollisionPrimitive, Shape,
+};
 
 use super::{Axis, Frame, FrameKind, Inertia, Joint, JointKind, Limits, Model, ModelErrorKind};
 use crate::spatial::{quat_to_matrix, rpy_to_matrix, Mat3, Se3, Vec3};

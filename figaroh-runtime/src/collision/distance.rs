@@ -259,6 +259,21 @@ fn separating_gap(c1: P3, r1: &[[f64; 3]; 3], h1: P3, c2: P3, r2: &[[f64; 3]; 3]
     best
 }
 
+/// Whether the two solids are at least `bound` apart by a cheap test: the distance
+/// of a capsule's segment to a box's bounding ball (a box pair is never decided here).
+/// `false` means "maybe closer": [`distance`] decides.
+pub fn surely_apart(x: &Solid, y: &Solid, bound: f64) -> bool {
+    let (a, b, radius, center, half) = match (x, y) {
+        (Solid::Capsule { a, b, radius }, Solid::Box { center, half, .. })
+        | (Solid::Box { center, half, .. }, Solid::Capsule { a, b, radius }) => {
+            (a, b, radius, center, half)
+        }
+        _ => return false,
+    };
+    let reach = bound + radius + norm(*half);
+    reach < 0.0 || segment_segment(*a, *b, *center, *center).0 >= reach * reach
+}
+
 /// A ball enclosing the solid: centre and radius.
 pub fn bounding_ball(x: &Solid) -> (P3, f64) {
     match x {

@@ -50,10 +50,16 @@
 //! # Cost
 //!
 //! One forward kinematics, one placement per solid, then per tested pair of groups
-//! every pair of their solids, skipped when their bounding balls are farther apart than
-//! the best distance so far ([`CollisionModel::min_distance`]) or than the margin
-//! ([`CollisionModel::collides`], which stops at the first colliding pair). The `_in`
-//! methods work in a caller's [`CollisionWorkspace`] and allocate nothing.
+//! (skipped when the balls enclosing the two groups are farther apart than the bound
+//! below) every pair of their solids, skipped when their bounding balls are farther
+//! apart than the best distance so far ([`CollisionModel::min_distance`]) or than the margin
+//! ([`CollisionModel::collides`], which stops at the first colliding pair), and
+//! capsule-box pairs first by the box's bounding ball. The `_in` methods work in a
+//! caller's [`CollisionWorkspace`] and allocate nothing. Measured (release, one core of
+//! the development machine, the 500 candidate postures of TIAGo with the Hey5 hand:
+//! 65 link groups, 1674 tested pairs): `collides_in` 26 us, `min_distance_in` 37 us
+//! per posture, of which the forward kinematics of its 58 moving joints and the
+//! placement of the solids take about a quarter.
 
 pub mod distance;
 pub mod srdf;
@@ -165,6 +171,19 @@ pub struct CollisionWorkspace {
     fk: Workspace<f64>,
     solids: Vec<Solid>,
     balls: Vec<(P3, f64)>,
+    /// A ball enclosing each group's solids.
+    group_balls: Vec<(P3, f64)>,
+}
+
+fn dist(a: &P3, b: &P3) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Whether two balls are at least `bound` apart (then so is what they enclose).
+fn apart((ca, ra): (P3, f64), (cb, rb): (P3, f64), bound: f64) -> bool {
+    let reach = bound + ra + rb;
+    let d2 = (ca[0] - cb[0]).powi(2) + (ca[1] - cb[1]).powi(2) + (ca[2] - cb[2]).powi(2);
+    reach < 0.0 || d2 >= reach * reach
 }
 
 fn point(m: &Se3<f64>, p: P3) -> P3 {
@@ -476,6 +495,7 @@ impl CollisionModel {
             fk: Workspace::new(&self.model),
             solids: vec![dummy; self.solids.len()],
             balls: vec![([0.0; 3], 0.0); self.solids.len()],
+            group_balls: vec![([0.0; 3], 0.0); self.groups.len()],
         }
     }
 
@@ -518,19 +538,32 @@ impl CollisionModel {
             ws.balls[k] = bounding_ball(&s);
             ws.solids[k] = s;
         }
+        for (g, out) in self.groups.iter().zip(ws.group_balls.iter_mut()) {
+            let balls = &ws.balls[g.solids.clone()];
+            let n = balls.len() as f64;
+            let c: P3 = std::array::from_fn(|i| balls.iter().map(|b| b.0[i]).sum::<f64>() / n);
+            let r = balls
+                .iter()
+                .map(|(x, rx)| dist(&c, x) + rx)
+                .fold(0.0, f64::max);
+            *out = (c, r);
+        }
     }
 
     /// The smallest distance over the solids of tested pair `p`, or `None` if every
     /// pair of their solids is at least `above` apart by their bounding balls.
     fn pair_distance(&self, ws: &CollisionWorkspace, p: usize, above: f64) -> Option<f64> {
         let (i, k) = self.tested[p];
+        if apart(ws.group_balls[i], ws.group_balls[k], above) {
+            return None;
+        }
         let mut best: Option<f64> = None;
         for a in self.groups[i].solids.clone() {
             for b in self.groups[k].solids.clone() {
                 let bound = above.min(best.unwrap_or(f64::INFINITY));
-                let ((ca, ra), (cb, rb)) = (ws.balls[a], ws.balls[b]);
-                let gap = distance::segment_segment(ca, ca, cb, cb).0.sqrt() - ra - rb;
-                if gap >= bound {
+                if apart(ws.balls[a], ws.balls[b], bound)
+                    || distance::surely_apart(&ws.solids[a], &ws.solids[b], bound)
+                {
                     continue;
                 }
                 let d = distance::distance(&ws.solids[a], &ws.solids[b]);
@@ -606,5 +639,72 @@ impl CollisionModel {
     /// If `q.len() != model.nq`.
     pub fn collides(&self, q: &[f64]) -> bool {
         self.collides_in(&mut self.workspace(), q)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use figaroh_codegen::LoadOptions;
+
+    /// A ground box (world), two revolute joints, and a ball on a link fixed 2 m
+    /// out along x of the second: its placement goes through the fixed joint.
+    const URDF: &str = r#"<robot name="r">
+  <link name="ground"><collision><origin xyz="0 0 -1"/><geometry><box size="10 10 2"/></geometry></collision></link>
+  <link name="l1"><inertial><origin xyz="0 0 0.25"/><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l2"/>
+  <link name="l3"><collision><origin xyz="0 0 0"/><geometry><sphere radius="0.1"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="ground"/><child link="l1"/><origin xyz="0 0 1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.5"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="f" type="fixed"><parent link="l2"/><child link="l3"/><origin xyz="2 0 0"/></joint>
+</robot>"#;
+
+    #[test]
+    fn placement_through_fixed_joints_and_pairs() {
+        let model = Model::from_urdf_str(URDF, "r.urdf", &LoadOptions::default()).unwrap();
+        let c = CollisionModel::from_urdf(&model, URDF, &CollisionOptions::default()).unwrap();
+        // l1 is kinematic (no collision), adjacent to both: one pair.
+        let sources: Vec<_> = c.geometry_sources().collect();
+        assert_eq!(
+            sources,
+            [
+                ("ground", GeometrySource::Primitives),
+                ("l3", GeometrySource::Primitives),
+                ("l1", GeometrySource::Kinematic)
+            ]
+        );
+        assert_eq!(c.pairs(), [("ground".to_string(), "l3".to_string())]);
+        // The ball at (2, 0, 1.5), 1.4 above the ground's top (z = 0), radius 0.1.
+        let (d, p) = c.min_distance(&[0.0, 0.0]);
+        assert!((d - 1.4).abs() < 1e-9, "{d}");
+        assert_eq!(p, Some(("ground".into(), "l3".into())));
+        // j2 about y lowers it by 2 sin(j2); j1 about z changes nothing.
+        let want = 1.5 - 2.0 * 0.5f64.sin() - 0.1;
+        for j1 in [0.0, 1.0] {
+            let (d, _) = c.min_distance(&[j1, 0.5]);
+            assert!((d - want).abs() < 1e-9, "{d} vs {want}");
+        }
+        // A quarter turn takes it 0.5 m into the ground; a margin of 0.5 m catches 0.5.
+        let quarter = std::f64::consts::FRAC_PI_2;
+        assert!(c.collides(&[0.0, quarter]) && !c.collides(&[0.0, 0.5]));
+        let (d, _) = c.min_distance(&[0.0, quarter]);
+        assert!((d + 0.6).abs() < 1e-9, "{d}");
+        let opts = CollisionOptions {
+            margin: 0.5,
+            ..CollisionOptions::default()
+        };
+        let wide = CollisionModel::from_urdf(&model, URDF, &opts).unwrap();
+        assert!(wide.collides(&[0.0, 0.5]));
+        // Excluding the pair leaves nothing to test.
+        let opts = CollisionOptions {
+            excluded_pairs: vec![("l3".into(), "ground".into())],
+            ..CollisionOptions::default()
+        };
+        let none = CollisionModel::from_urdf(&model, URDF, &opts).unwrap();
+        assert!(none.pairs().is_empty());
+        assert_eq!(none.min_distance(&[0.0, 2.0]), (f64::INFINITY, None));
+        let mut out = vec![0.0; 1];
+        c.pair_distances_in(&mut c.workspace(), &[0.0, 0.0], &mut out);
+        assert!((out[0] - 1.4).abs() < 1e-9);
     }
 }

@@ -2,6 +2,7 @@
 //! description); nothing else of the file is read.
 
 use crate::Error;
+use figaroh_codegen::model::urdf::xml_document;
 
 /// A pair of link names whose collisions are not tested, with the line it is on.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -18,23 +19,9 @@ pub struct DisabledPair {
 /// errors (not XML, a root other than `<robot>`, a `link1` or `link2` missing, each
 /// with its line).
 pub fn disabled_pairs(text: &str, file: &str) -> Result<Vec<DisabledPair>, Error> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
-        Error::new(figaroh_codegen::ErrorKind::Syntax(e.to_string()))
-            .with_file(file)
-            .with_line(e.pos().row)
-    })?;
+    let doc = xml_document(text, file, "robot", " (an SRDF)")?;
     let line = |n: roxmltree::Node<'_, '_>| doc.text_pos_at(n.range().start).row;
     let root = doc.root_element();
-    if !root.has_tag_name("robot") {
-        return Err(Error::at_line(
-            file,
-            line(root),
-            format!(
-                "the root element is <{}>, expected <robot> (an SRDF)",
-                root.tag_name().name()
-            ),
-        ));
-    }
     root.children()
         .filter(|n| n.has_tag_name("disable_collisions"))
         .map(|n| {

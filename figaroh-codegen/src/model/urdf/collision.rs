@@ -51,6 +51,34 @@ pub struct CollisionPrimitive {
     pub line: u32,
 }
 
+/// `text` parsed as XML whose root element is `<root>` (`file` names it in errors:
+/// not XML, at the parser's line; another root, at its line, `what` after the
+/// expected root, e.g. ` (an SRDF)`). The one parse of the files that go with a URDF.
+pub fn xml_document<'i>(
+    text: &'i str,
+    file: &str,
+    root: &str,
+    what: &str,
+) -> Result<roxmltree::Document<'i>, Error> {
+    let doc = roxmltree::Document::parse(text).map_err(|e| {
+        Error::new(crate::ErrorKind::Syntax(e.to_string()))
+            .with_file(file)
+            .with_line(e.pos().row)
+    })?;
+    let r = doc.root_element();
+    if !r.has_tag_name(root) {
+        return Err(Error::at_line(
+            file,
+            line_of(r),
+            format!(
+                "the root element is <{}>, expected <{root}>{what}",
+                r.tag_name().name()
+            ),
+        ));
+    }
+    Ok(doc)
+}
+
 /// Everything the `<collision>` elements of a URDF give.
 #[derive(Clone, Debug, Default)]
 pub struct CollisionGeometry {
@@ -78,22 +106,8 @@ pub struct CollisionGeometry {
 /// it in errors. Only a document that is not XML, or whose root is not `<robot>`, is an
 /// error; a malformed primitive is recorded in [`CollisionGeometry::invalid`].
 pub fn collision_geometry(text: &str, file: &str) -> Result<CollisionGeometry, Error> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
-        Error::new(crate::ErrorKind::Syntax(e.to_string()))
-            .with_file(file)
-            .with_line(e.pos().row)
-    })?;
+    let doc = xml_document(text, file, "robot", "")?;
     let root = doc.root_element();
-    if !root.has_tag_name("robot") {
-        return Err(Error::at_line(
-            file,
-            line_of(root),
-            format!(
-                "the root element is <{}>, expected <robot>",
-                root.tag_name().name()
-            ),
-        ));
-    }
     let version = urdf_version(root);
     let mut out = CollisionGeometry::default();
     for link in root.children().filter(|n| n.has_tag_name("link")) {
