@@ -7,6 +7,7 @@ use figaroh_codegen::model::{LoadOptions, MimicPolicy, Model};
 use figaroh_codegen::sampling::Rng;
 use figaroh_runtime::calibration::config::CalibrationConfig;
 use figaroh_runtime::calibration::Overrides;
+use figaroh_runtime::collision::{CollisionModel, CollisionOptions};
 use figaroh_runtime::commands::calibrate::calibrate_command;
 use figaroh_runtime::identification::config::IdentificationConfig;
 use figaroh_tests::{models_dir, shipped_project_text};
@@ -103,9 +104,20 @@ fn mutated_urdfs_never_panic() {
         assert!(Model::from_urdf_str(&text, "good.urdf", &opts).is_ok());
         for (what, m) in mutations(&text, 400, 11) {
             n += 1;
+            let mut model = None;
             ok += check(&what, "bad.urdf", || {
-                Model::from_urdf_str(&m, "bad.urdf", &opts).map_err(|e| e.to_string())
+                Model::from_urdf_str(&m, "bad.urdf", &opts)
+                    .map(|x| model = Some(x))
+                    .map_err(|e| e.to_string())
             }) as usize;
+            // The self-collision model reads the <collision> elements the loader skips.
+            if let Some(model) = model {
+                check(&what, "<urdf>", || {
+                    CollisionModel::from_urdf(&model, &m, &CollisionOptions::default())
+                        .map(|c| c.collides(&model.neutral()))
+                        .map_err(|e| e.to_string())
+                });
+            }
         }
     }
     // Most single mutations of a URDF break it; some (a digit in a number, a
