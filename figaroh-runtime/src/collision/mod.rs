@@ -219,244 +219,60 @@ impl CollisionModel {
         Self::build(model, &text, &path.display().to_string(), options)
     }
 
+    /// The steps of [`CollisionModel::from_urdf`].
     fn build(
         model: &Model,
         text: &str,
         file: &str,
         options: &CollisionOptions,
     ) -> Result<Self, Error> {
-        let r = options.default_radius;
-        if !(r.is_finite() && r > 0.0) {
-            return Err(Error::msg(format!(
-                "CollisionOptions::default_radius = {r} (expected a finite number > 0, in m)"
-            )));
-        }
-        if !options.margin.is_finite() {
-            return Err(Error::msg(format!(
-                "CollisionOptions::margin = {} (expected a finite number, in m)",
-                options.margin
-            )));
-        }
-        let geometry = collision_geometry(text, file)?;
-        if let Some(e) = geometry.invalid.into_iter().next() {
-            return Err(e);
-        }
-        // Every link: its body and its placement in the body's frame.
-        let link_of = |name: &str| {
-            model
-                .frames
-                .iter()
-                .find(|f| f.kind == FrameKind::Body && f.name == name)
-        };
-        let mut solids = Vec::new();
-        let mut groups: Vec<Group> = Vec::new();
-        let mut sources = Vec::new();
-        for p in &geometry.primitives {
-            let Some(frame) = link_of(&p.link) else {
-                return Err(Error::at_line(
-                    file,
-                    p.line,
-                    format!(
-                        "<collision> of '{}': the model '{}' has no link '{}' (a URDF other than the model's?)",
-                        p.link, model.name, p.link
-                    ),
-                ));
-            };
-            let place = frame.placement * p.origin;
-            let local = match p.shape {
-                Shape::Box { size } => Local::Box {
-                    place,
-                    half: size.map(|s| 0.5 * s),
-                },
-                Shape::Sphere { radius } => Local::Capsule {
-                    a: place.trans.0,
-                    b: place.trans.0,
-                    radius,
-                },
-                Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
-                    Local::Capsule {
-                        a: point(&place, [0.0, 0.0, -0.5 * length]),
-                        b: point(&place, [0.0, 0.0, 0.5 * length]),
-                        radius,
-                    }
-                }
-            };
-            let n = solids.len();
-            solids.push((frame.parent_joint, local));
-            match groups.iter_mut().find(|g| g.name == p.link) {
-                Some(g) => g.solids.end = n + 1,
-                None => {
-                    groups.push(Group {
-                        name: p.link.clone(),
-                        body: frame.parent_joint,
-                        links: vec![p.link.clone()],
-                        solids: n..n + 1,
-                    });
-                    sources.push(GeometrySource::Primitives);
-                }
-            }
-        }
-        // Primitives of a link are contiguous (the file lists a link's collisions
-        // together), so each group's range is exact.
-        // Bodies without primitives: the kinematic extent.
-        let bodies: Vec<Option<usize>> = std::iter::once(None)
-            .chain((0..model.n_bodies()).map(Some))
-            .collect();
-        for body in bodies {
-            if groups.iter().any(|g| g.body == body) {
-                continue;
-            }
-            let links: Vec<String> = model
-                .frames
-                .iter()
-                .filter(|f| f.kind == FrameKind::Body && f.parent_joint == body)
-                .map(|f| f.name.clone())
-                .collect();
-            let name = match body {
-                Some(j) => model.joints[j].link.clone(),
-                // A world without links (a free-flying base): nothing to bound.
-                None => match links.first() {
-                    Some(l) => l.clone(),
-                    None => continue,
-                },
-            };
-            let mut ends: Vec<P3> = Vec::new();
-            let tips = model
-                .joints
-                .iter()
-                .filter(|j| j.parent == body)
-                .map(|j| j.placement.trans.0)
-                .chain(
-                    model
-                        .frames
-                        .iter()
-                        .filter(|f| f.parent_joint == body)
-                        .map(|f| f.placement.trans.0),
-                );
-            for t in tips {
-                let far = t.iter().map(|x| x * x).sum::<f64>() > 1e-12;
-                let new = ends
-                    .iter()
-                    .all(|e| (0..3).any(|k| (e[k] - t[k]).abs() > 1e-6));
-                if far && new {
-                    ends.push(t);
-                }
-            }
-            // Through the nominal centre of mass, where the body's material is (the
-            // links of a UR arm run beside the line of their joints).
-            let hub = match body {
-                Some(j) if model.joints[j].body.mass > 0.0 => model.joints[j].body.com,
-                _ => [0.0; 3],
-            };
-            if hub != [0.0; 3] {
-                ends.push(hub);
-            }
-            if ends.is_empty() {
-                ends.push([0.0; 3]);
-            }
-            let n = solids.len();
-            solids.extend(ends.iter().map(|&b| {
-                let a = if b == hub { [0.0; 3] } else { hub };
-                (body, Local::Capsule { a, b, radius: r })
-            }));
-            groups.push(Group {
-                name,
-                body,
-                links,
-                solids: n..solids.len(),
-            });
-            sources.push(GeometrySource::Kinematic);
-        }
-        // Exclusions, by link name.
-        let known = |l: &str| link_of(l).is_some();
-        let mut excluded: HashSet<(String, String)> = HashSet::new();
-        let mut exclude = |a: &str, b: &str| {
-            excluded.insert((a.to_string(), b.to_string()));
-            excluded.insert((b.to_string(), a.to_string()));
-        };
-        for (a, b) in &options.excluded_pairs {
-            for l in [a, b] {
-                if !known(l) {
-                    return Err(Error::msg(format!(
-                        "CollisionOptions::excluded_pairs: ('{a}', '{b}'): the model '{}' has no link '{l}'",
-                        model.name
-                    )));
-                }
-            }
-            exclude(a, b);
-        }
-        if let Some(src) = &options.srdf {
-            let (name, text) = match src {
-                SrdfSource::File(p) => (
-                    p.display().to_string(),
-                    std::fs::read_to_string(p).map_err(|e| Error::io(p, "reading the SRDF", &e))?,
-                ),
-                SrdfSource::Text { name, text } => (name.clone(), text.clone()),
-            };
-            for p in srdf::disabled_pairs(&text, &name)? {
-                for l in [&p.link1, &p.link2] {
-                    if !known(l) {
-                        return Err(Error::at_line(
-                            &name,
-                            p.line,
-                            format!(
-                                "<disable_collisions link1=\"{}\" link2=\"{}\">: the model '{}' has no link '{l}'",
-                                p.link1, p.link2, model.name
-                            ),
-                        ));
-                    }
-                }
-                exclude(&p.link1, &p.link2);
-            }
-        }
-        let parent = |b: Option<usize>| b.map(|j| model.joints[j].parent);
-        let mut tested = Vec::new();
-        for i in 0..groups.len() {
-            for k in i + 1..groups.len() {
-                let (g, h) = (&groups[i], &groups[k]);
-                let adjacent = g.body == h.body
-                    || parent(g.body) == Some(h.body)
-                    || parent(h.body) == Some(g.body);
-                let disabled = g.links.iter().any(|a| {
-                    h.links
-                        .iter()
-                        .any(|b| excluded.contains(&(a.clone(), b.clone())))
-                });
-                if !adjacent && !disabled {
-                    tested.push((i, k));
-                }
-            }
-        }
+        check_options(options)?;
+        let mut geometry = Geometry::default();
+        geometry.add_primitives(model, text, file)?;
+        geometry.add_kinematic(model, options.default_radius);
+        let excluded = excluded_pairs(model, options)?;
+        let tested = tested_pairs(model, &geometry.groups, &excluded);
         let names = tested
             .iter()
-            .map(|&(i, k)| (groups[i].name.clone(), groups[k].name.clone()))
+            .map(|&(i, k)| {
+                (
+                    geometry.groups[i].name.clone(),
+                    geometry.groups[k].name.clone(),
+                )
+            })
             .collect();
         let mut c = CollisionModel {
             model: model.clone(),
-            solids,
-            groups,
-            sources,
+            solids: geometry.solids,
+            groups: geometry.groups,
+            sources: geometry.sources,
             tested,
             names,
             excluded_at_neutral: Vec::new(),
             margin: options.margin,
         };
         if options.exclude_colliding_at_neutral {
-            let mut d = vec![0.0; c.tested.len()];
-            c.pair_distances_in(&mut c.workspace(), &model.neutral(), &mut d);
-            let keep: Vec<bool> = d.iter().map(|&x| x >= c.margin).collect();
-            let mut k = keep.iter();
-            c.tested.retain(|_| *k.next().unwrap_or(&true));
-            let names = std::mem::take(&mut c.names);
-            for (n, keep) in names.into_iter().zip(keep) {
-                if keep {
-                    c.names.push(n);
-                } else {
-                    c.excluded_at_neutral.push(n);
-                }
-            }
+            c.exclude_colliding_at_neutral();
         }
         Ok(c)
+    }
+
+    /// Moves the pairs closer than the margin at the neutral configuration from the
+    /// tested ones to `excluded_at_neutral`.
+    fn exclude_colliding_at_neutral(&mut self) {
+        let mut d = vec![0.0; self.tested.len()];
+        self.pair_distances_in(&mut self.workspace(), &self.model.neutral(), &mut d);
+        let keep: Vec<bool> = d.iter().map(|&x| x >= self.margin).collect();
+        let mut k = keep.iter();
+        self.tested.retain(|_| *k.next().unwrap_or(&true));
+        let names = std::mem::take(&mut self.names);
+        for (n, keep) in names.into_iter().zip(keep) {
+            if keep {
+                self.names.push(n);
+            } else {
+                self.excluded_at_neutral.push(n);
+            }
+        }
     }
 
     /// The tested pairs, by link name (a kinematic capsule is named by its body's link),
@@ -640,6 +456,248 @@ impl CollisionModel {
     pub fn collides(&self, q: &[f64]) -> bool {
         self.collides_in(&mut self.workspace(), q)
     }
+}
+
+fn check_options(options: &CollisionOptions) -> Result<(), Error> {
+    let r = options.default_radius;
+    if !(r.is_finite() && r > 0.0) {
+        return Err(Error::msg(format!(
+            "CollisionOptions::default_radius = {r} (expected a finite number > 0, in m)"
+        )));
+    }
+    if !options.margin.is_finite() {
+        return Err(Error::msg(format!(
+            "CollisionOptions::margin = {} (expected a finite number, in m)",
+            options.margin
+        )));
+    }
+    Ok(())
+}
+
+/// The frame of link `name` in `model`.
+fn link_frame<'m>(model: &'m Model, name: &str) -> Option<&'m figaroh_codegen::model::Frame> {
+    model
+        .frames
+        .iter()
+        .find(|f| f.kind == FrameKind::Body && f.name == name)
+}
+
+/// Solids in their bodies' frames, grouped by link.
+#[derive(Default)]
+struct Geometry {
+    solids: Vec<(Option<usize>, Local)>,
+    groups: Vec<Group>,
+    sources: Vec<GeometrySource>,
+}
+
+impl Geometry {
+    /// The URDF's collision primitives, one group per link (a link's primitives are
+    /// contiguous: the reader lists them link by link).
+    fn add_primitives(&mut self, model: &Model, text: &str, file: &str) -> Result<(), Error> {
+        let geometry = collision_geometry(text, file)?;
+        if let Some(e) = geometry.invalid.into_iter().next() {
+            return Err(e);
+        }
+        for p in &geometry.primitives {
+            let Some(frame) = link_frame(model, &p.link) else {
+                return Err(Error::at_line(
+                    file,
+                    p.line,
+                    format!(
+                        "<collision> of '{}': the model '{}' has no link '{}' (a URDF other than the model's?)",
+                        p.link, model.name, p.link
+                    ),
+                ));
+            };
+            // The link's placement in its body's frame (through fixed joints).
+            let place = frame.placement * p.origin;
+            let local = match p.shape {
+                Shape::Box { size } => Local::Box {
+                    place,
+                    half: size.map(|s| 0.5 * s),
+                },
+                Shape::Sphere { radius } => Local::Capsule {
+                    a: place.trans.0,
+                    b: place.trans.0,
+                    radius,
+                },
+                Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+                    Local::Capsule {
+                        a: point(&place, [0.0, 0.0, -0.5 * length]),
+                        b: point(&place, [0.0, 0.0, 0.5 * length]),
+                        radius,
+                    }
+                }
+            };
+            let n = self.solids.len();
+            self.solids.push((frame.parent_joint, local));
+            match self.groups.iter_mut().find(|g| g.name == p.link) {
+                Some(g) => g.solids.end = n + 1,
+                None => {
+                    self.groups.push(Group {
+                        name: p.link.clone(),
+                        body: frame.parent_joint,
+                        links: vec![p.link.clone()],
+                        solids: n..n + 1,
+                    });
+                    self.sources.push(GeometrySource::Primitives);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Capsules of `radius` along the kinematic extent of the bodies (the world
+    /// included, if it has links) none of whose links has a primitive.
+    fn add_kinematic(&mut self, model: &Model, radius: f64) {
+        let bodies = std::iter::once(None).chain((0..model.n_bodies()).map(Some));
+        for body in bodies {
+            if self.groups.iter().any(|g| g.body == body) {
+                continue;
+            }
+            let links: Vec<String> = model
+                .frames
+                .iter()
+                .filter(|f| f.kind == FrameKind::Body && f.parent_joint == body)
+                .map(|f| f.name.clone())
+                .collect();
+            let name = match body {
+                Some(j) => model.joints[j].link.clone(),
+                // A world without links (a free-flying base): nothing to bound.
+                None => match links.first() {
+                    Some(l) => l.clone(),
+                    None => continue,
+                },
+            };
+            let n = self.solids.len();
+            self.solids.extend(
+                kinematic_segments(model, body)
+                    .into_iter()
+                    .map(|(a, b)| (body, Local::Capsule { a, b, radius })),
+            );
+            self.groups.push(Group {
+                name,
+                body,
+                links,
+                solids: n..self.solids.len(),
+            });
+            self.sources.push(GeometrySource::Kinematic);
+        }
+    }
+}
+
+/// The skeleton of `body` in its frame: from its origin to its nominal centre of mass
+/// (where its material is: the links of a UR arm run beside the line of their joints)
+/// and from there to each distinct origin of its child joints and frames; a point at
+/// the origin if all are there.
+fn kinematic_segments(model: &Model, body: Option<usize>) -> Vec<(P3, P3)> {
+    let hub = match body {
+        Some(j) if model.joints[j].body.mass > 0.0 => model.joints[j].body.com,
+        _ => [0.0; 3],
+    };
+    let tips = model
+        .joints
+        .iter()
+        .filter(|j| j.parent == body)
+        .map(|j| j.placement.trans.0)
+        .chain(
+            model
+                .frames
+                .iter()
+                .filter(|f| f.parent_joint == body)
+                .map(|f| f.placement.trans.0),
+        );
+    let mut segments: Vec<(P3, P3)> = Vec::new();
+    if hub != [0.0; 3] {
+        segments.push(([0.0; 3], hub));
+    }
+    for t in tips {
+        // The origin is the start of the first segment already.
+        let far = dist(&t, &hub) > 1e-6 && dist(&t, &[0.0; 3]) > 1e-6;
+        let new = segments.iter().all(|(_, e)| dist(e, &t) > 1e-6);
+        if far && new {
+            segments.push((hub, t));
+        }
+    }
+    if segments.is_empty() {
+        segments.push(([0.0; 3], [0.0; 3]));
+    }
+    segments
+}
+
+/// The pairs of link names not tested (both orders): [`CollisionOptions::excluded_pairs`]
+/// and the SRDF's, each link checked against the model.
+fn excluded_pairs(
+    model: &Model,
+    options: &CollisionOptions,
+) -> Result<HashSet<(String, String)>, Error> {
+    let mut excluded = HashSet::new();
+    let mut exclude = |a: &str, b: &str| {
+        excluded.insert((a.to_string(), b.to_string()));
+        excluded.insert((b.to_string(), a.to_string()));
+    };
+    for (a, b) in &options.excluded_pairs {
+        if let Some(l) = [a, b].into_iter().find(|l| link_frame(model, l).is_none()) {
+            return Err(Error::msg(format!(
+                "CollisionOptions::excluded_pairs: ('{a}', '{b}'): the model '{}' has no link '{l}'",
+                model.name
+            )));
+        }
+        exclude(a, b);
+    }
+    if let Some(src) = &options.srdf {
+        let (name, text) = match src {
+            SrdfSource::File(p) => (
+                p.display().to_string(),
+                std::fs::read_to_string(p).map_err(|e| Error::io(p, "reading the SRDF", &e))?,
+            ),
+            SrdfSource::Text { name, text } => (name.clone(), text.clone()),
+        };
+        for p in srdf::disabled_pairs(&text, &name)? {
+            let missing = [&p.link1, &p.link2]
+                .into_iter()
+                .find(|l| link_frame(model, l).is_none());
+            if let Some(l) = missing {
+                return Err(Error::at_line(
+                    &name,
+                    p.line,
+                    format!(
+                        "<disable_collisions link1=\"{}\" link2=\"{}\">: the model '{}' has no link '{l}'",
+                        p.link1, p.link2, model.name
+                    ),
+                ));
+            }
+            exclude(&p.link1, &p.link2);
+        }
+    }
+    Ok(excluded)
+}
+
+/// The pairs of groups to test: not of one body, not of adjacent bodies (the world is
+/// the parent of the root joints' bodies), no pair of their links excluded.
+fn tested_pairs(
+    model: &Model,
+    groups: &[Group],
+    excluded: &HashSet<(String, String)>,
+) -> Vec<(usize, usize)> {
+    let parent = |b: Option<usize>| b.map(|j| model.joints[j].parent);
+    let mut tested = Vec::new();
+    for (i, g) in groups.iter().enumerate() {
+        for (k, h) in groups.iter().enumerate().skip(i + 1) {
+            let adjacent = g.body == h.body
+                || parent(g.body) == Some(h.body)
+                || parent(h.body) == Some(g.body);
+            let disabled = g.links.iter().any(|a| {
+                h.links
+                    .iter()
+                    .any(|b| excluded.contains(&(a.clone(), b.clone())))
+            });
+            if !adjacent && !disabled {
+                tested.push((i, k));
+            }
+        }
+    }
+    tested
 }
 
 #[cfg(test)]
