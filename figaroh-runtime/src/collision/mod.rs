@@ -58,9 +58,8 @@
 //! caller's [`CollisionWorkspace`] and allocate nothing. Measured (release, one core of
 //! the development machine, the 500 candidate postures of TIAGo with the Hey5 hand:
 //! 65 link groups, 1674 tested pairs): `collides_in` about 20 us, `min_distance_in`
-//! about 25 us
-//! per posture, of which the forward kinematics of its 58 moving joints and the
-//! placement of the solids take about a quarter.
+//! about 25 us per posture, of which the forward kinematics of its 58 moving joints
+//! and the placement of the solids take about a quarter.
 
 pub mod distance;
 pub mod srdf;
