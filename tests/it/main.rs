@@ -3,6 +3,7 @@
 mod calibration;
 mod calibration_pinocchio;
 mod calibration_regressor;
+mod collision;
 mod derivatives;
 mod figaroh_projects;
 mod generated_models;
