@@ -1,6 +1,6 @@
 //! figaroh-runtime: what runs on recorded data. Solvers, data processing, statistics
-//! and export, driven by the `figaroh` command (`identify`, `calibrate`, `inspect`,
-//! `regressor`). The rigid-body model and algorithms come from `figaroh-codegen`
+//! and export, driven by the `figaroh` command (`identify`, `calibrate`, `excite`,
+//! `inspect`, `regressor`). The rigid-body model and algorithms come from `figaroh-codegen`
 //! (its `f64` path) or from code it generated.
 
 #![deny(unsafe_code)]
@@ -11,6 +11,7 @@ pub mod commands;
 pub mod compiled;
 pub mod csv;
 pub mod error;
+pub mod excitation;
 pub mod identification;
 pub mod model;
 pub mod output;

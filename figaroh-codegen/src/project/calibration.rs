@@ -68,10 +68,15 @@ pub struct CalibrationSection {
     #[serde(default)]
     pub coeff_regularize: f64,
     pub outlier_eps: Option<f64>,
-    pub data_file: String,
-    /// FIGAROH's candidate postures for optimal-posture selection: accepted, unused.
-    #[allow(dead_code)]
+    /// The measurements (required by `figaroh calibrate`; `figaroh excite` reads none).
+    pub data_file: Option<String>,
+    /// FIGAROH's candidate postures for optimal-posture selection: the default
+    /// candidates of `figaroh excite postures` (`excitation.candidates` replaces it).
     pub sample_configs_file: Option<String>,
+    /// FIGAROH's camera frames (`base_to_ref_frame`, `ref_frame` of its TIAGo example):
+    /// accepted, informative (the chain is `base_frame` to `tool_frame`).
+    pub base_to_ref_frame: Option<String>,
+    pub ref_frame: Option<String>,
     // --- keys of ours (all optional) ---
     pub measurement: Option<MeasurementKind>,
     pub solver: Option<SolverKind>,

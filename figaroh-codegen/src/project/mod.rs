@@ -1,6 +1,6 @@
 //! The project file, read once for every command: one YAML file per robot serves the
 //! compiler (`figaroh-codegen --config`, `robot_model!`), `figaroh identify` and
-//! `figaroh calibrate`. This module owns its syntax (the sections, FIGAROH's keys with
+//! `figaroh calibrate`, `figaroh excite`. This module owns its syntax (the sections, FIGAROH's keys with
 //! FIGAROH's defaults, and ours), as [`crate::model::urdf`] owns the URDF's: [`Project::read`]
 //! parses the whole file (an unknown key anywhere, or a value of the wrong type, is an
 //! error naming the file, the line and the key); each command then checks and resolves
@@ -12,10 +12,12 @@
 //! identification: { ... }        # FIGAROH's section plus our keys (identification.rs)
 //! calibration: { ... }           # FIGAROH's section plus our keys (calibration.rs)
 //! codegen: { frames: [...] }     # the compiler's keys (codegen.rs)
+//! excitation: { ... }            # ours: figaroh excite postures (excitation.rs)
 //! ```
 
 pub mod calibration;
 pub mod codegen;
+pub mod excitation;
 pub mod identification;
 pub mod physical;
 
@@ -25,6 +27,7 @@ use std::path::{Path, PathBuf};
 
 pub use calibration::CalibrationSection;
 pub use codegen::CodegenSection;
+pub use excitation::ExcitationSection;
 pub use identification::{IdentificationSection, ProblemParams};
 pub use physical::PhysicalConfig;
 
@@ -40,6 +43,8 @@ pub struct ProjectFile {
     pub calibration: Option<CalibrationSection>,
     /// `codegen:`.
     pub codegen: Option<CodegenSection>,
+    /// `excitation:` (ours: `figaroh excite postures`).
+    pub excitation: Option<ExcitationSection>,
 }
 
 /// `robot:`.

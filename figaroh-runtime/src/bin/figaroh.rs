@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use figaroh_runtime::calibration::Overrides;
 use figaroh_runtime::commands::calibrate::{calibrate_command_with, parse_solver};
+use figaroh_runtime::commands::excite::excite_command_with;
 use figaroh_runtime::commands::identify::identify_command_with;
 use figaroh_runtime::commands::{inspect::inspect_report, load_model, regressor::regressor_report};
 use figaroh_runtime::progress::Progress;
@@ -89,9 +90,36 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Excitation design: the experiments that make the parameters observable.
+    Excite {
+        #[command(subcommand)]
+        what: Excite,
+    },
 }
 
-fn run(cli: Cli) -> Result<(), Error> {
+#[derive(Subcommand)]
+enum Excite {
+    /// Optimal postures for a calibration project (its `calibration:` and `excitation:` sections).
+    Postures {
+        /// The project file (YAML): `robot: {urdf}`, `calibration:`, `excitation:`.
+        project: PathBuf,
+        /// Output folder for postures.yaml, postures.csv, summary.json and the plot.
+        #[arg(short, long, default_value = "excitation_results")]
+        output: PathBuf,
+        /// Replace output files that exist.
+        #[arg(long)]
+        force: bool,
+        /// A design to evaluate against the optimum: `candidate_indices: [...]` (0-based), optional `weights: [...]`.
+        #[arg(long, value_name = "DESIGN.yaml")]
+        evaluate: Option<PathBuf>,
+    },
+}
+
+/// Exit status of a run that wrote its results with a warning (a design whose
+/// optimality is not certified).
+const EXIT_WARNING: u8 = 2;
+
+fn run(cli: Cli) -> Result<ExitCode, Error> {
     match cli.command {
         Command::Inspect { robot } => {
             let model = load_model(&robot.urdf, robot.free_flyer, robot.mimic_independent)?;
@@ -163,8 +191,33 @@ fn run(cli: Cli) -> Result<(), Error> {
                     .join(", ")
             );
         }
+        Command::Excite {
+            what:
+                Excite::Postures {
+                    project,
+                    output,
+                    force,
+                    evaluate,
+                },
+        } => {
+            let bar = BarProgress::new();
+            let out =
+                excite_command_with(&project, &output, force, evaluate.as_deref(), None, &bar);
+            bar.finish();
+            let out = out?;
+            print!("{}", out.design.text_report(out.evaluated.as_ref()));
+            println!("wrote {} files into {}", out.files.len(), output.display());
+            if !out.certified() {
+                eprintln!(
+                    "warning: the optimal weights are not certified (gap {:.3e} after the iteration cap \
+                     excitation.max_iterations); the design is written, summary.json says \"not certified\"",
+                    out.design.optimum.gap
+                );
+                return Ok(ExitCode::from(EXIT_WARNING));
+            }
+        }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
 /// A progress bar on standard error (hidden when it is not a terminal).
@@ -206,7 +259,7 @@ impl Progress for BarProgress {
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE

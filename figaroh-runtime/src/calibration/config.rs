@@ -44,8 +44,11 @@ pub struct CalibrationConfig {
     /// `outlier_eps` [m]: postures whose position error exceeds it after a fit are
     /// excluded and the fit repeated (at most `outlier_rounds` times).
     pub outlier_eps: Option<f64>,
-    /// `data_file` (resolved).
+    /// `data_file` (resolved; empty when read by [`CalibrationConfig::for_design`]
+    /// from a project that has none).
     pub data_file: PathBuf,
+    /// `sample_configs_file` (resolved), FIGAROH's candidate postures.
+    pub sample_configs_file: Option<PathBuf>,
     /// Pose or plane-contact measurements.
     pub measurement: MeasurementKind,
     /// LM or ILS.
@@ -84,6 +87,20 @@ impl CalibrationConfig {
 
     /// Checks the `calibration:` section of `project`.
     pub fn from_project(project: &Project, urdf_override: Option<&Path>) -> Result<Self, Error> {
+        Self::check(project, urdf_override, true)
+    }
+
+    /// [`CalibrationConfig::from_project`] for a design of experiments (`figaroh
+    /// excite`), which reads no measurements: `data_file` may be absent.
+    pub fn for_design(project: &Project, urdf_override: Option<&Path>) -> Result<Self, Error> {
+        Self::check(project, urdf_override, false)
+    }
+
+    fn check(
+        project: &Project,
+        urdf_override: Option<&Path>,
+        need_data: bool,
+    ) -> Result<Self, Error> {
         let path = project.path.as_path();
         let c = project
             .file
@@ -157,6 +174,16 @@ impl CalibrationConfig {
         if let Some(e) = c.outlier_eps {
             pos("outlier_eps", Some(e), 1.0)?;
         }
+        let data_file = match (none_str(c.data_file.clone()), need_data) {
+            (Some(f), _) => project.resolve(&f),
+            (None, false) => PathBuf::new(),
+            (None, true) => {
+                return Err(project.error_at(
+                    &["calibration"],
+                    "no `data_file:` naming the measurements (a CSV file, relative to the project file)",
+                ))
+            }
+        };
         Ok(CalibrationConfig {
             path: path.to_path_buf(),
             urdf,
@@ -170,7 +197,9 @@ impl CalibrationConfig {
             tip_pose: c.tip_pose.unwrap_or([0.0; 6]),
             coeff_regularize: c.coeff_regularize,
             outlier_eps: c.outlier_eps,
-            data_file: project.resolve(&c.data_file),
+            data_file,
+            sample_configs_file: none_str(c.sample_configs_file.clone())
+                .map(|f| project.resolve(&f)),
             measurement,
             solver: c.solver.unwrap_or(SolverKind::Lm),
             max_iterations: c.max_iterations.unwrap_or(100),

@@ -20,7 +20,8 @@ pub struct Posture {
     pub measured: Vec<[f64; 6]>,
 }
 
-const COMPONENTS: [&str; 6] = ["x", "y", "z", "phix", "phiy", "phiz"];
+/// The measured components of a marker, as their CSV columns are named (`x1`, `phiz2`).
+pub const COMPONENTS: [&str; 6] = ["x", "y", "z", "phix", "phiy", "phiz"];
 
 /// Reads `path`: `chain` joints (indices into `model.joints`) and, for each marker,
 /// the components its `mask` measures (`masks` empty: no measurement columns). The
@@ -54,15 +55,7 @@ pub fn read_postures(
         .map(|row| {
             let mut q = neutral.clone();
             for (i, &j) in chain.iter().enumerate() {
-                let x = table.columns[i][row];
-                let joint = &model.joints[j];
-                match joint.kind {
-                    JointKind::RevoluteUnbounded(_) => {
-                        q[joint.idx_q] = x.cos();
-                        q[joint.idx_q + 1] = x.sin();
-                    }
-                    _ => q[joint.idx_q] = x,
-                }
+                set_coordinate(model, j, table.columns[i][row], &mut q);
             }
             let measured = meas_cols
                 .iter()
@@ -76,4 +69,17 @@ pub fn read_postures(
         })
         .collect();
     Ok(postures)
+}
+
+/// Writes joint `joint`'s coordinate `x` ([rad] or [m]) into the configuration `q`
+/// (length `model.nq`): a continuous joint's angle as `[cos, sin]`.
+pub fn set_coordinate(model: &Model, joint: usize, x: f64, q: &mut [f64]) {
+    let joint = &model.joints[joint];
+    match joint.kind {
+        JointKind::RevoluteUnbounded(_) => {
+            q[joint.idx_q] = x.cos();
+            q[joint.idx_q + 1] = x.sin();
+        }
+        _ => q[joint.idx_q] = x,
+    }
 }

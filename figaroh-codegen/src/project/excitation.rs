@@ -1,0 +1,57 @@
+//! The `excitation:` section as written (the keys of `figaroh excite postures`; the
+//! runtime's `figaroh_runtime::excitation::config` checks them; `docs/excitation.md`
+//! documents them):
+//!
+//! ```yaml
+//! excitation:
+//!   candidates: candidates.yaml   # FIGAROH's calibration_joint_names/_configurations, or a CSV
+//!   random: {n: 500, seed: 1, margin: 0.05}   # or seeded random postures (not both)
+//!   fixed_joints: {torso_lift_joint: 0.1}     # joints no candidate gives (default: 0)
+//!   workspace: {lo: [-1, -1, 0], hi: [1, 1, 2]}  # tool_frame origin in base_frame [m]
+//!   noise_std: [1.0e-3, 1.0e-3]   # [m, rad] (default: calibration's position_std, orientation_std)
+//!   plateau: 0.999                # k: the first within this fraction of the curve's peak O1
+//!   max_postures: 100             # the cap of the curve over k
+//!   tolerance: 1.0e-6             # certificate gap
+//!   max_iterations: 1000          # of the weight solver
+//! ```
+#![allow(missing_docs)]
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// `excitation.random`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomCandidates {
+    /// How many postures.
+    pub n: usize,
+    /// Seed of the generator (default 1).
+    pub seed: Option<u64>,
+    /// Distance kept from each joint limit [rad or m] (default 0.05).
+    pub margin: Option<f64>,
+}
+
+/// `excitation.workspace`: an axis-aligned box [m].
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorkspaceBox {
+    /// Lower corner.
+    pub lo: [f64; 3],
+    /// Upper corner.
+    pub hi: [f64; 3],
+}
+
+/// `excitation:`; every key is optional.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExcitationSection {
+    pub candidates: Option<String>,
+    pub random: Option<RandomCandidates>,
+    pub fixed_joints: Option<BTreeMap<String, f64>>,
+    pub workspace: Option<WorkspaceBox>,
+    pub noise_std: Option<[f64; 2]>,
+    pub plateau: Option<f64>,
+    pub max_postures: Option<usize>,
+    pub tolerance: Option<f64>,
+    pub max_iterations: Option<usize>,
+}

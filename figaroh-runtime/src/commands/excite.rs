@@ -1,0 +1,114 @@
+//! `figaroh excite postures PROJECT.yaml [-o DIR] [--force] [--evaluate DESIGN.yaml]`:
+//! optimal exciting postures for the calibration of a project (its `calibration:`
+//! section plus `excitation:`), writing `postures.yaml`, `postures.csv`,
+//! `summary.json` and the criterion-over-k plot.
+
+use crate::excitation::candidates::Feasibility;
+use crate::excitation::config::ExcitationConfig;
+use crate::excitation::design::Criteria;
+use crate::excitation::export::{design_error, read_design};
+use crate::excitation::{design_postures, plots, CandidateFilter, PostureDesign};
+use crate::output::{refuse_existing, write_new};
+use crate::progress::Progress;
+use crate::Error;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What `figaroh excite postures` did.
+pub struct ExciteOutcome {
+    /// The design.
+    pub design: PostureDesign,
+    /// The `--evaluate` design's criteria.
+    pub evaluated: Option<Criteria>,
+    /// `summary.json`'s content.
+    pub summary: Value,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+impl ExciteOutcome {
+    /// False when the weights stopped on the iteration cap (a warning: the outputs
+    /// are written, `summary.json` says `"status": "not certified"`).
+    pub fn certified(&self) -> bool {
+        self.design.optimum.certified
+    }
+}
+
+/// Every file `figaroh excite postures` writes, in order.
+pub fn output_files() -> Vec<String> {
+    let mut v = vec![
+        "postures.yaml".to_string(),
+        "postures.csv".to_string(),
+        "summary.json".to_string(),
+    ];
+    for f in plots::plot_stems() {
+        v.extend(["png", "svg"].map(|ext| format!("{f}.{ext}")));
+    }
+    v
+}
+
+/// Runs the design of `project` with every candidate feasible (no collision model;
+/// see [`excite_command_with`]) and writes its outputs into `out_dir`.
+pub fn excite_command(
+    project: &Path,
+    out_dir: &Path,
+    force: bool,
+    evaluate: Option<&Path>,
+) -> Result<ExciteOutcome, Error> {
+    excite_command_with(project, out_dir, force, evaluate, None, &())
+}
+
+/// [`excite_command`] with a feasibility predicate on the model configuration
+/// (`None`: every candidate is feasible) and progress reports.
+pub fn excite_command_with(
+    project: &Path,
+    out_dir: &Path,
+    force: bool,
+    evaluate: Option<&Path>,
+    feasible: Option<Feasibility<'_>>,
+    progress: &dyn Progress,
+) -> Result<ExciteOutcome, Error> {
+    let t0 = Instant::now();
+    let cfg = ExcitationConfig::load(project)?;
+    let names = output_files();
+    refuse_existing(out_dir, &names, force)?;
+    let design_file = evaluate
+        .map(|p| read_design(p).map(|d| (p, d)))
+        .transpose()?;
+    let mut filter = CandidateFilter::workspace_only(cfg.workspace.clone());
+    if let Some(f) = feasible {
+        filter.feasible = f;
+    }
+    let design = design_postures(&cfg, &filter, progress)?;
+    let evaluated = match &design_file {
+        Some((path, (d, text))) => Some(design.evaluate(
+            &d.candidate_indices,
+            d.weights.as_deref(),
+            &|m| design_error(path, text, m),
+        )?),
+        None => None,
+    };
+    let mut files = Vec::new();
+    for (name, text) in [
+        (&names[0], design.postures_yaml()),
+        (&names[1], design.postures_csv()),
+    ] {
+        let p = out_dir.join(name);
+        write_new(&p, text.as_bytes(), force)?;
+        files.push(p);
+    }
+    files.extend(plots::write_plots(&design, out_dir)?);
+    let summary = design.summary(evaluated.as_ref(), t0.elapsed().as_secs_f64());
+    let p = out_dir.join(&names[2]);
+    let text =
+        serde_json::to_string_pretty(&summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
+    write_new(&p, text.as_bytes(), force)?;
+    files.push(p);
+    Ok(ExciteOutcome {
+        design,
+        evaluated,
+        summary,
+        files,
+    })
+}
