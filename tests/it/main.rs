@@ -3,6 +3,7 @@
 mod calibration;
 mod calibration_pinocchio;
 mod calibration_regressor;
+mod excitation;
 mod generated_models;
 mod identification_errors;
 mod identification_pinocchio;
