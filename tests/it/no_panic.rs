@@ -176,3 +176,54 @@ fn mutated_calibration_records_never_panic() {
     assert!(ok > 0 && ok < n, "{ok} of {n} mutated records calibrated");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn mutated_excitation_inputs_never_panic() {
+    use figaroh_runtime::excitation::candidates::read_candidates;
+    use figaroh_runtime::excitation::config::ExcitationConfig;
+    let dir = std::env::temp_dir().join(format!("figaroh-nopanic-ex-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("project.yaml");
+    let file = p.display().to_string();
+    let text = shipped_project_text("ur10", "optimal_postures.yaml");
+    let mut errors = 0;
+    for (what, m) in mutations(&text, 150, 21) {
+        std::fs::write(&p, &m).unwrap();
+        errors += !check(&what, &file, || {
+            ExcitationConfig::load(&p).map_err(|e| e.to_string())
+        }) as usize;
+    }
+    assert!(errors > 0);
+    // Candidate files: the first postures of FIGAROH's TIAGo file, as YAML and as CSV.
+    let d = models_dir().join("tiago");
+    let urdf = d.join("tiago_48_hey5.urdf");
+    let opts = LoadOptions {
+        mimic: MimicPolicy::Independent,
+        ..Default::default()
+    };
+    let model = Model::from_urdf_file(&urdf, &opts).unwrap();
+    let yaml = std::fs::read_to_string(
+        d.join("tiago_calibration_joint_configurations_500_pmb2_hey5.yaml"),
+    )
+    .unwrap();
+    let short = yaml[..yaml.find("], [").unwrap() + 1].to_string() + "]\n";
+    let csv = "arm_1_joint,arm_2_joint,head_1_joint\n0.1,0.2,0.3\n1.0,-0.5,0.0\n";
+    for (name, text, seed) in [("c.yaml", short.as_str(), 22), ("c.csv", csv, 23)] {
+        let c = dir.join(name);
+        let cfile = c.display().to_string();
+        std::fs::write(&c, text).unwrap();
+        assert!(
+            read_candidates(&c, &model, &urdf, &Default::default()).is_ok(),
+            "{name}"
+        );
+        let mut errors = 0;
+        for (what, m) in mutations(text, 100, seed) {
+            std::fs::write(&c, &m).unwrap();
+            errors += !check(&what, &cfile, || {
+                read_candidates(&c, &model, &urdf, &Default::default()).map_err(|e| e.to_string())
+            }) as usize;
+        }
+        assert!(errors > 0, "{name}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
