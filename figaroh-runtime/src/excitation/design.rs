@@ -357,3 +357,54 @@ fn newton(info: &Information, set: &mut Vec<usize>, ws: &mut Vec<f64>, budget: u
     }
     its
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Quadratic regression `[1, x, x^2]` on a grid of [-1, 1]: the D-optimal design
+    /// is known in closed form, weight 1/3 on each of -1, 0 and 1 (Kiefer & Wolfowitz
+    /// 1960), with `det M* = 4/27`.
+    #[test]
+    fn quadratic_regression_has_its_textbook_optimum() {
+        let xs: Vec<f64> = (0..21).map(|i| -1.0 + 0.1 * i as f64).collect();
+        let rows: Vec<DMatrix<f64>> = xs
+            .iter()
+            .map(|&x| DMatrix::from_row_slice(1, 3, &[1.0, x, x * x]))
+            .collect();
+        let info = Information::new(&rows);
+        let s = d_optimal(&info, 1e-9, 1000).unwrap();
+        assert!(s.certified && s.gap <= 1e-9, "gap {}", s.gap);
+        for (i, &w) in s.weights.iter().enumerate() {
+            let expected = if [0, 10, 20].contains(&i) {
+                1.0 / 3.0
+            } else {
+                0.0
+            };
+            assert!((w - expected).abs() < 1e-7, "x = {}: w = {w}", xs[i]);
+        }
+        assert!((s.criteria.log_det - (4.0f64 / 27.0).ln()).abs() < 1e-9);
+    }
+
+    /// Two rows per candidate (multiresponse): certified, and the certificate holds
+    /// when recomputed with an explicit inverse.
+    #[test]
+    fn multiresponse_rows_are_certified() {
+        let rows: Vec<DMatrix<f64>> = (0..40)
+            .map(|i| {
+                let t = i as f64 * 0.157;
+                DMatrix::from_row_slice(2, 3, &[t.cos(), t.sin(), 1.0, -t.sin(), t.cos(), 0.3 * t])
+            })
+            .collect();
+        let info = Information::new(&rows);
+        let s = d_optimal(&info, 1e-8, 1000).unwrap();
+        assert!(s.certified);
+        let m = info.matrix(s.weights.iter().copied().enumerate());
+        let minv = m.clone().try_inverse().unwrap();
+        let max_d = rows
+            .iter()
+            .map(|r| (&minv * r.transpose() * r).trace())
+            .fold(0.0f64, f64::max);
+        assert!(max_d / 3.0 - 1.0 <= 1e-8);
+    }
+}
