@@ -320,7 +320,7 @@ pub fn design_postures(
             measured: vec![[f64::NAN; 6]; nm],
         })
         .collect();
-    let too_few = |n: usize, what: String| {
+    let too_few = |what: String| {
         Error::in_file(
             cfg.path(),
             format!(
@@ -332,10 +332,10 @@ pub fn design_postures(
                 filtered.infeasible,
             ),
         )
-        .with_element(if n == 0 { "excitation" } else { "excitation.candidates" })
+        .with_element("excitation")
     };
     if postures.is_empty() {
-        return Err(too_few(0, "none is left".into()));
+        return Err(too_few("none is left".into()));
     }
     let theta0 = nominal_parameters(&mut cm, cfg, &postures);
     // Measurements at the nominal poses: zero residuals, the Jacobian of the model.
@@ -366,7 +366,6 @@ pub fn design_postures(
     let k_min = n / rows + 1;
     if postures.len() < k_min {
         return Err(too_few(
-            1,
             format!(
                 "at least {k_min} are needed (floor({n} identifiable parameters / {rows} rows per posture) + 1)"
             ),
@@ -380,7 +379,7 @@ pub fn design_postures(
 
     progress.step("D-optimal weights", None);
     let optimum = design::d_optimal(&info, cfg.tolerance, cfg.max_iterations).ok_or_else(|| {
-        too_few(1, "their information matrix is singular: they do not determine the identifiable parameters".into())
+        too_few("their information matrix is singular: they do not determine the identifiable parameters".into())
     })?;
     lap("optimum", &mut timings);
 
