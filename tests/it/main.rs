@@ -5,6 +5,7 @@ mod calibration_pinocchio;
 mod calibration_regressor;
 mod collision;
 mod derivatives;
+mod excitation;
 mod figaroh_projects;
 mod generated_models;
 mod identification_errors;
