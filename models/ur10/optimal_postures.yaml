@@ -28,3 +28,8 @@ excitation:
   random: {n: 500, seed: 1, margin: 0.05}
   noise_std: [1.0e-3, 1.0e-3] # [m, rad] per measured component
   plateau: 0.999 # k: the first k whose O1 is within 0.1% of the curve's peak
+  # Self-collisions: the UR10 URDF gives meshes only, so every body is capsules along
+  # its kinematic extent; 7 cm covers the links' 5-7 cm radius; forearm_link and
+  # wrist_2_link are 12 cm apart in every posture (adjacent through wrist_1), as an
+  # SRDF would disable.
+  collision: {radius: 0.07, excluded_pairs: [[forearm_link, wrist_2_link]]}

@@ -495,3 +495,43 @@ fn designed_postures_calibrate_better_than_random_ones() {
         );
     }
 }
+
+/// `excitation.collision` (the shipped UR10 project): `figaroh excite postures` rejects
+/// the random candidates that the robot's own collision model finds colliding (checked
+/// here independently with `CollisionModel`), and every chosen posture is free.
+#[test]
+fn self_colliding_candidates_are_rejected_by_the_collision_model() {
+    use figaroh_runtime::collision::CollisionModel;
+    let project = models_dir().join("ur10/optimal_postures.yaml");
+    let out = tmp("collision").join("results");
+    let o = excite_command(&project, &out, false, None).unwrap();
+    let cfg = ExcitationConfig::load(&project).unwrap();
+    let opts = cfg
+        .collision
+        .clone()
+        .expect("the UR10 project has excitation.collision");
+    let model = figaroh_runtime::calibration::load_model(&cfg.calibration).unwrap();
+    let cm = CollisionModel::from_urdf_file(&model, &cfg.calibration.urdf, &opts).unwrap();
+    let d = &o.design;
+    let colliding = d.candidates.q.iter().filter(|q| cm.collides(q)).count();
+    assert!(
+        colliding > 0,
+        "no random UR10 posture collides: the test shows nothing"
+    );
+    assert_eq!(d.filtered.infeasible, colliding);
+    assert_eq!(
+        o.summary["candidates"]["infeasible"].as_u64(),
+        Some(colliding as u64)
+    );
+    for &i in &d.chosen.indices {
+        assert!(
+            !cm.collides(&d.candidates.q[i]),
+            "chosen posture {i} collides"
+        );
+    }
+    println!(
+        "UR10: {colliding} of {} random candidates collide; k = {}",
+        d.candidates.q.len(),
+        d.chosen.k
+    );
+}

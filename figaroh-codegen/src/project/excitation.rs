@@ -13,6 +13,12 @@
 //!   max_postures: 100             # the cap of the curve over k
 //!   tolerance: 1.0e-6             # certificate gap
 //!   max_iterations: 1000          # of the weight solver
+//!   collision:                    # reject self-colliding candidates (figaroh_runtime::collision)
+//!     radius: 0.05                # capsules of the bodies without collision primitives [m]
+//!     margin: 0.0                 # a posture collides below this distance [m]
+//!     srdf: robot.srdf            # its <disable_collisions> pairs are not tested
+//!     excluded_pairs: [[forearm_link, wrist_2_link]]
+//!     exclude_colliding_at_neutral: false
 //! ```
 #![allow(missing_docs)]
 
@@ -41,6 +47,22 @@ pub struct WorkspaceBox {
     pub hi: [f64; 3],
 }
 
+/// `excitation.collision`: the self-collision filter; every key is optional.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionSpec {
+    /// Capsule radius of the bodies without collision primitives [m].
+    pub radius: Option<f64>,
+    /// A posture collides below this distance [m].
+    pub margin: Option<f64>,
+    /// An SRDF (relative to the project file).
+    pub srdf: Option<String>,
+    /// Pairs of link names not tested.
+    pub excluded_pairs: Option<Vec<[String; 2]>>,
+    /// Do not test the pairs in collision at the neutral configuration.
+    pub exclude_colliding_at_neutral: Option<bool>,
+}
+
 /// `excitation:`; every key is optional.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -54,4 +76,5 @@ pub struct ExcitationSection {
     pub max_postures: Option<usize>,
     pub tolerance: Option<f64>,
     pub max_iterations: Option<usize>,
+    pub collision: Option<CollisionSpec>,
 }

@@ -3,6 +3,7 @@
 //! section plus `excitation:`), writing `postures.yaml`, `postures.csv`,
 //! `summary.json` and the criterion-over-k plot.
 
+use crate::collision::CollisionModel;
 use crate::excitation::candidates::Feasibility;
 use crate::excitation::config::ExcitationConfig;
 use crate::excitation::design::Criteria;
@@ -12,6 +13,7 @@ use crate::output::{refuse_existing, write_new};
 use crate::progress::Progress;
 use crate::Error;
 use serde_json::Value;
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -77,8 +79,26 @@ pub fn excite_command_with(
         .map(|p| read_design(p).map(|d| (p, d)))
         .transpose()?;
     let mut filter = CandidateFilter::workspace_only(cfg.workspace.clone());
+    // `excitation.collision`: the robot's own self-collision model rejects candidates
+    // (unless the caller gives its own predicate).
+    let collision = match (&cfg.collision, &feasible) {
+        (Some(opts), None) => {
+            let model = crate::calibration::load_model(&cfg.calibration)?;
+            let cm = CollisionModel::from_urdf_file(&model, &cfg.calibration.urdf, opts)
+                .map_err(|e| e.context("excitation.collision"))?;
+            let ws = RefCell::new(cm.workspace());
+            Some((cm, ws))
+        }
+        _ => None,
+    };
+    let collision_free = |q: &[f64]| match &collision {
+        Some((cm, ws)) => !cm.collides_in(&mut ws.borrow_mut(), q),
+        None => true,
+    };
     if let Some(f) = feasible {
         filter.feasible = f;
+    } else if collision.is_some() {
+        filter.feasible = &collision_free;
     }
     let design = design_postures(&cfg, &filter, progress)?;
     let evaluated = match &design_file {

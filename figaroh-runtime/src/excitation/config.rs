@@ -49,6 +49,8 @@ pub struct ExcitationConfig {
     pub tolerance: f64,
     /// Iteration cap of the weight solver.
     pub max_iterations: usize,
+    /// The self-collision filter (`excitation.collision`), if asked for.
+    pub collision: Option<crate::collision::CollisionOptions>,
 }
 
 impl ExcitationConfig {
@@ -153,7 +155,43 @@ impl ExcitationConfig {
                 format!("expected a finite value, got {}", v.1),
             ));
         }
+        let collision = match &e.collision {
+            None => None,
+            Some(c) => {
+                let d = crate::collision::CollisionOptions::default();
+                let radius = c.radius.unwrap_or(d.default_radius);
+                if !(radius.is_finite() && radius > 0.0) {
+                    return Err(at(
+                        &["collision", "radius"],
+                        format!("expected a radius > 0 [m], got {radius}"),
+                    ));
+                }
+                let margin = c.margin.unwrap_or(d.margin);
+                if !margin.is_finite() {
+                    return Err(at(
+                        &["collision", "margin"],
+                        format!("expected a distance [m], got {margin}"),
+                    ));
+                }
+                Some(crate::collision::CollisionOptions {
+                    default_radius: radius,
+                    margin,
+                    srdf: c
+                        .srdf
+                        .as_ref()
+                        .map(|f| crate::collision::SrdfSource::File(project.resolve(f))),
+                    excluded_pairs: c
+                        .excluded_pairs
+                        .iter()
+                        .flatten()
+                        .map(|[a, b]| (a.clone(), b.clone()))
+                        .collect(),
+                    exclude_colliding_at_neutral: c.exclude_colliding_at_neutral.unwrap_or(false),
+                })
+            }
+        };
         Ok(ExcitationConfig {
+            collision,
             calibration,
             source,
             fixed_joints: e.fixed_joints.unwrap_or_default(),

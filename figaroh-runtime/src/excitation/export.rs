@@ -183,10 +183,13 @@ impl PostureDesign {
     pub fn text_report(&self, evaluated: Option<&Criteria>) -> String {
         let o = &self.optimum;
         let mut s = format!(
-            "{} candidates ({}), {} feasible; {} identifiable parameters, {} rows per posture\n",
+            "{} candidates ({}), {} feasible ({} outside the workspace, {} self-colliding or \
+             otherwise infeasible); {} identifiable parameters, {} rows per posture\n",
             self.candidates.q.len(),
             self.candidates.source,
             self.filtered.feasible.len(),
+            self.filtered.outside_workspace,
+            self.filtered.infeasible,
             self.n_params(),
             self.info.rows
         );
