@@ -89,3 +89,27 @@ fn a_states_file_for_another_robot_is_named() {
         "{e}"
     );
 }
+
+/// A reader that closes the pipe early (`| head -c 100`): the command ends quietly, with
+/// no panic message (issue 18: "failed printing to stdout: Broken pipe").
+#[test]
+fn a_closed_pipe_ends_the_command_quietly() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = figaroh()
+        .arg("regressor")
+        .arg(repo().join("tests/fixtures/urdf/ur10_robot.urdf"))
+        .arg("--states")
+        .arg(repo().join("tests/fixtures/ur10.json"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 100];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The read end is dropped here: the rest of the output meets a closed pipe.
+    let out = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "status {:?}: {e}", out.status);
+    assert!(!e.contains("panicked"), "{e}");
+}

@@ -10,6 +10,9 @@
 # shipped here; base_pose starts at FIGAROH's talos example guess [-0.16, 0.047, 0.16].
 robot:
   urdf: talos_full_v2.urdf
+  # its 24 <mimic> joints (the grippers), not in the chain calibrated, as independent joints (as
+  # Pinocchio and FIGAROH); without this key a <mimic> joint is an error.
+  mimic: independent
 calibration:
   calib_level: full_params
   non_geom: False

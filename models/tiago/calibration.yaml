@@ -6,6 +6,9 @@
 # closed-form frame estimate replaces them when the marker position is measured).
 robot:
   urdf: tiago_48_schunk.urdf
+  # its 2 <mimic> joints (the gripper fingers), not in the chain calibrated, as independent joints (as
+  # Pinocchio and FIGAROH); without this key a <mimic> joint is an error.
+  mimic: independent
 calibration:
   calib_level: full_params
   non_geom: False

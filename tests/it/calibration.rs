@@ -47,7 +47,7 @@ const TALOS: Robot = Robot {
 
 fn project_yaml(r: &Robot, level: &str, measure: &str, extra: &str, data: &str) -> String {
     format!(
-        "robot:\n  urdf: {}\ncalibration:\n  calib_level: {level}\n  base_frame: universe\n  tool_frame: {}\n  markers:\n    - ref_joint: x\n      measure: {measure}\n  data_file: {data}\n{extra}",
+        "robot:\n  urdf: {}\n  mimic: independent\ncalibration:\n  calib_level: {level}\n  base_frame: universe\n  tool_frame: {}\n  markers:\n    - ref_joint: x\n      measure: {measure}\n  data_file: {data}\n{extra}",
         repo().join(r.urdf).display(),
         r.tool
     )
@@ -850,4 +850,34 @@ fn a_value_too_large_to_compute_with_fails_cleanly_with_both_solvers() {
             );
         }
     }
+}
+
+/// One mimic policy for every command (issue 18): `calibrate` rejects a URDF with
+/// `<mimic>` joints unless the project says `robot.mimic: independent`, and the error
+/// names that key, as `identify` does.
+#[test]
+fn calibrate_rejects_mimic_joints_unless_the_project_accepts_them() {
+    let dir = tmp("mimic");
+    let src = repo().join("models/tiago");
+    for f in [
+        "calibration.yaml",
+        "tiago_48_schunk.urdf",
+        "qualysis_base_hand_calibration.csv",
+    ] {
+        std::fs::copy(src.join(f), dir.join(f)).unwrap();
+    }
+    let p = dir.join("calibration.yaml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    assert!(text.contains("  mimic: independent\n"));
+    std::fs::write(&p, text.replace("  mimic: independent\n", "")).unwrap();
+    let out = dir.join("out");
+    let e = calibrate_command(&p, None, &out, false, &Overrides::default())
+        .err()
+        .expect("a <mimic> joint accepted without robot.mimic")
+        .to_string();
+    assert!(
+        e.contains("mimics") && e.contains("robot.mimic: independent"),
+        "{e}"
+    );
+    assert!(!out.exists());
 }

@@ -119,7 +119,7 @@ impl fmt::Display for ModelErrorKind {
             }
             Mimic { joint, leader } => write!(
                 f,
-                "joint '{joint}' mimics '{leader}': mimic joints are not modelled; to treat it as an independent joint (as Pinocchio does), pass --mimic-independent, or set `robot.mimic: independent` in the project (MimicPolicy::Independent in the library)"
+                "joint '{joint}' mimics '{leader}': mimic joints are not modelled; to treat it as an independent joint (as Pinocchio does), set `robot.mimic: independent` in the project (identify, calibrate, excite) or pass --mimic-independent (inspect, regressor)"
             ),
             ZeroAxis { joint } => write!(f, "joint '{joint}': <axis xyz> has zero length"),
             NegativeMass { link, mass } => {

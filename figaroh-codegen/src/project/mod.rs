@@ -109,6 +109,21 @@ impl Project {
         locate(&self.text, keys)
     }
 
+    /// `robot.mimic`: `independent` (each `<mimic>` joint its own coordinate, as
+    /// Pinocchio and FIGAROH) is `true`; `reject` or no key (the default: the model would
+    /// silently be wrong) is `false`; anything else is an error at the key. One policy for
+    /// every project command (identify, calibrate, excite).
+    pub fn mimic_independent(&self) -> Result<bool, Error> {
+        match self.file.robot.as_ref().and_then(|r| r.mimic.as_deref()) {
+            None | Some("reject") => Ok(false),
+            Some("independent") => Ok(true),
+            Some(other) => Err(self.error_at(
+                &["robot", "mimic"],
+                format!("`{other}`, expected `reject` or `independent`"),
+            )),
+        }
+    }
+
     /// An [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) error about the key
     /// `keys`, at its line when found.
     pub fn error_at(&self, keys: &[&str], message: impl Into<String>) -> Error {

@@ -11,6 +11,16 @@ use figaroh_runtime::{output::write_new, Error};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// `print!` through [`emit`].
+macro_rules! out {
+    ($($t:tt)*) => { emit(&format!($($t)*)) };
+}
+
+/// `println!` through [`emit`].
+macro_rules! outln {
+    ($($t:tt)*) => { emit(&(format!($($t)*) + "\n")) };
+}
+
 #[derive(Parser)]
 #[command(
     name = "figaroh",
@@ -123,7 +133,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
     match cli.command {
         Command::Inspect { robot } => {
             let model = load_model(&robot.urdf, robot.free_flyer, robot.mimic_independent)?;
-            print!(
+            out!(
                 "{}",
                 inspect_report(&model, &robot.urdf.display().to_string())
             );
@@ -140,7 +150,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 serde_json::to_string_pretty(&doc).map_err(|e| Error::msg(e.to_string()))? + "\n";
             match output {
                 Some(path) => write_new(&path, text.as_bytes(), force)?,
-                None => print!("{text}"),
+                None => out!("{text}"),
             }
         }
         Command::Identify {
@@ -155,8 +165,8 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 identify_command_with(&project, output.as_deref(), force, solver, threads, &bar);
             bar.finish();
             let out = out?;
-            print!("{}", out.report);
-            println!(
+            out!("{}", out.report);
+            outln!(
                 "wrote {} files into {}",
                 out.files.len(),
                 out.files
@@ -181,8 +191,8 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let out = calibrate_command_with(&project, urdf.as_deref(), &output, force, &o, &bar);
             bar.finish();
             let out = out?;
-            print!("{}", out.result.text_report());
-            println!(
+            out!("{}", out.result.text_report());
+            outln!(
                 "wrote {}",
                 out.files
                     .iter()
@@ -205,8 +215,8 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 excite_command_with(&project, &output, force, evaluate.as_deref(), None, &bar);
             bar.finish();
             let out = out?;
-            print!("{}", out.design.text_report(out.evaluated.as_ref()));
-            println!("wrote {} files into {}", out.files.len(), output.display());
+            out!("{}", out.design.text_report(out.evaluated.as_ref()));
+            outln!("wrote {} files into {}", out.files.len(), output.display());
             if !out.certified() {
                 eprintln!(
                     "warning: the optimal weights are not certified (gap {:.3e} after the iteration cap \
@@ -254,6 +264,20 @@ impl Progress for BarProgress {
     }
     fn inc(&self, n: u64) {
         self.0.inc(n);
+    }
+}
+
+/// Writes to standard output; a closed pipe (`figaroh regressor ... | head`) ends the
+/// command quietly, as `cat` does, instead of panicking as `print!` would.
+fn emit(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to standard output: {e}");
+        std::process::exit(1);
     }
 }
 

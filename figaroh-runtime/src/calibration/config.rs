@@ -31,6 +31,9 @@ pub struct CalibrationConfig {
     /// `free_flyer`: load the URDF with a free-flyer root (its joint is never part of
     /// the chain: the base pose parameters play that role).
     pub free_flyer: bool,
+    /// `robot.mimic: independent`: `<mimic>` joints are independent joints (as
+    /// Pinocchio); default: an error, as for identification.
+    pub mimic_independent: bool,
     /// `nb_sample` as written (informative: every row of `data_file` is used).
     pub nb_sample: Option<usize>,
     /// `base_pose`: starting value of the base-frame parameters `[x y z r p y]`, used
@@ -192,6 +195,7 @@ impl CalibrationConfig {
             tool_frame: c.tool_frame.clone(),
             markers: c.markers.clone(),
             free_flyer: c.free_flyer,
+            mimic_independent: project.mimic_independent()?,
             nb_sample: c.nb_sample,
             base_pose: c.base_pose.unwrap_or([0.0; 6]),
             tip_pose: c.tip_pose.unwrap_or([0.0; 6]),

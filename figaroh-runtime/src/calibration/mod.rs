@@ -46,7 +46,7 @@ use results::{CalibrationResult, ErrorStats, ParamResult};
 
 /// Loads the URDF of `cfg`.
 pub fn load_model(cfg: &CalibrationConfig) -> Result<Model, Error> {
-    crate::commands::load_model(&cfg.urdf, cfg.free_flyer, true)
+    crate::commands::load_model(&cfg.urdf, cfg.free_flyer, cfg.mimic_independent)
 }
 
 /// Command-line overrides of the project file.

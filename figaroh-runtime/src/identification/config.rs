@@ -201,16 +201,7 @@ impl IdentificationConfig {
         let processing = s.read_processing(&robot_values, cutoff)?;
         let solver = solver.or(id.solver).unwrap_or_default();
         s.check_solver(solver, payload)?;
-        let mimic_independent = match robot.mimic.as_deref() {
-            None | Some("reject") => false,
-            Some("independent") => true,
-            Some(other) => {
-                return Err(project.error_at(
-                    &["robot", "mimic"],
-                    format!("`{other}`, expected `reject` or `independent`"),
-                ))
-            }
-        };
+        let mimic_independent = project.mimic_independent()?;
         Ok(IdentificationConfig {
             path: path.to_path_buf(),
             urdf: project.resolve(&robot.urdf),
