@@ -535,3 +535,82 @@ fn self_colliding_candidates_are_rejected_by_the_collision_model() {
         d.chosen.k
     );
 }
+
+/// `figaroh calibrate` on a simulated record of the designed postures (issue 12): the
+/// UR10 project's chosen postures, measured on a robot with known geometric errors
+/// (1e-2 on every identifiable parameter, 1e-4 m / 1e-4 rad noise), written as a
+/// calibration CSV, calibrated by the command: the errors are recovered.
+#[test]
+fn figaroh_calibrate_runs_on_a_simulated_record_of_the_designed_postures() {
+    use figaroh_runtime::calibration::Overrides;
+    use figaroh_runtime::commands::calibrate::calibrate_command;
+    let d = ur10();
+    let mut rng = Rng::new(5);
+    let mut truth = d.theta0.clone();
+    for &i in &d.selected {
+        truth[i] += 1e-2 * rng.normal();
+    }
+    let chosen: Vec<Posture> = d
+        .chosen
+        .indices
+        .iter()
+        .map(|&i| d.postures[d.feasible_position(i).unwrap()].clone())
+        .collect();
+    let ev = d.cm.evaluate(&truth, &chosen, false);
+    let joints: Vec<&str> = d.cm.model.joints.iter().map(|j| j.name.as_str()).collect();
+    let mut csv = format!("x1,y1,z1,phix1,phiy1,phiz1,{}\n", joints.join(","));
+    for (p, poses) in chosen.iter().zip(&ev.poses) {
+        let x = xyz_rpy_of(&poses[0]);
+        let meas: Vec<String> = x
+            .iter()
+            .map(|v| format!("{:.17e}", v + 1e-4 * rng.normal()))
+            .collect();
+        let q: Vec<String> = p.q.iter().map(|v| format!("{v:.17e}")).collect();
+        csv += &format!("{},{}\n", meas.join(","), q.join(","));
+    }
+    let dir = tmp("designed-record");
+    std::fs::write(dir.join("designed.csv"), csv).unwrap();
+    // The shipped project with absolute paths, its data file replaced by the record.
+    let shipped = models_dir()
+        .join("ur10/calibration.csv")
+        .display()
+        .to_string();
+    let project = shipped_project_text("ur10", "optimal_postures.yaml")
+        .replace(&shipped, &dir.join("designed.csv").display().to_string());
+    assert!(project.contains("designed.csv"));
+    std::fs::write(dir.join("project.yaml"), project).unwrap();
+    let o = Overrides {
+        holdout_every: Some(0),
+        solver: None,
+    };
+    let r = calibrate_command(&dir.join("project.yaml"), None, &dir.join("out"), false, &o)
+        .unwrap()
+        .result;
+    assert_eq!(r.train.len(), d.chosen.k);
+    let err = (d
+        .selected
+        .iter()
+        .map(|&i| (r.fit.theta[i] - truth[i]).powi(2))
+        .sum::<f64>()
+        / d.selected.len() as f64)
+        .sqrt();
+    let start = (d
+        .selected
+        .iter()
+        .map(|&i| (d.theta0[i] - truth[i]).powi(2))
+        .sum::<f64>()
+        / d.selected.len() as f64)
+        .sqrt();
+    println!(
+        "UR10, {} designed postures through figaroh calibrate: parameter error RMS {err:.2e} \
+         (start {start:.2e}), position RMSE {:.3} mm",
+        d.chosen.k,
+        1e3 * r.after_train.position_rmse
+    );
+    assert!(err < 0.05 * start, "error {err} of {start}");
+    assert!(
+        r.after_train.position_rmse < 3e-4,
+        "{}",
+        r.after_train.position_rmse
+    );
+}
