@@ -1,7 +1,7 @@
 //! Writing results without losing anything a user already has.
 
 use crate::Error;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Before a command runs: an error naming the first of the files `names` in `dir` that
 /// already exists, unless `force` (so that a refused run writes nothing at all).
@@ -27,4 +27,154 @@ pub fn write_new(path: &Path, contents: &[u8], force: bool) -> Result<(), Error>
         }
     }
     std::fs::write(path, contents).map_err(|e| Error::io(path, "cannot write", &e))
+}
+
+/// The outputs of one run, written into a hidden folder inside the results folder and
+/// moved into place only when the run has written all of them ([`Staging::commit`]): a
+/// run that fails while writing (a full disk, a plot that cannot be drawn) leaves
+/// nothing new behind and changes nothing that was there. Dropped without a commit, the
+/// staging folder is removed, and the results folder too when this run created it and
+/// it is empty. (A process killed mid-run can leave the hidden `.figaroh-partial-*`
+/// folder, never a half-written result.)
+#[derive(Debug)]
+pub struct Staging {
+    dir: PathBuf,
+    tmp: PathBuf,
+    created_dir: bool,
+    committed: bool,
+}
+
+impl Staging {
+    /// Creates the results folder `dir` if needed and a staging folder in it.
+    pub fn new(dir: &Path) -> Result<Self, Error> {
+        let created_dir = !dir.exists();
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "cannot create the folder", &e))?;
+        let tmp = dir.join(format!(".figaroh-partial-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&tmp);
+        if let Err(e) = std::fs::create_dir(&tmp) {
+            if created_dir {
+                let _ = std::fs::remove_dir(dir);
+            }
+            return Err(Error::io(&tmp, "cannot create the folder", &e));
+        }
+        Ok(Staging {
+            dir: dir.to_path_buf(),
+            tmp,
+            created_dir,
+            committed: false,
+        })
+    }
+
+    /// Where the run writes its files.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Moves the staged `files` (paths inside [`Staging::path`]) into the results
+    /// folder, refusing to replace a file unless `force`, and returns their final paths.
+    /// Every target is checked before the first one is moved.
+    pub fn commit(mut self, files: &[PathBuf], force: bool) -> Result<Vec<PathBuf>, Error> {
+        let finals: Vec<PathBuf> = files
+            .iter()
+            .map(|f| {
+                let rel = f.strip_prefix(&self.tmp).unwrap_or(f);
+                self.dir.join(rel)
+            })
+            .collect();
+        if !force {
+            if let Some(p) = finals.iter().find(|p| p.exists()) {
+                return Err(Error::exists(p));
+            }
+        }
+        for (from, to) in files.iter().zip(&finals) {
+            std::fs::rename(from, to)
+                .map_err(|e| Error::io(to, "cannot move the result into place", &e))?;
+        }
+        self.committed = true;
+        let _ = std::fs::remove_dir_all(&self.tmp);
+        Ok(finals)
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.tmp);
+            if self.created_dir {
+                // Only if empty: nothing of the user's is removed.
+                let _ = std::fs::remove_dir(&self.dir);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fresh(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("figaroh-output-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    /// A run that stops after writing some of its files (an error, a panic unwinding)
+    /// leaves nothing: not the files, not the folder it created.
+    #[test]
+    fn an_uncommitted_run_leaves_nothing() {
+        let dir = fresh("drop");
+        {
+            let s = Staging::new(&dir).unwrap();
+            std::fs::write(s.path().join("a.txt"), "half").unwrap();
+        }
+        assert!(!dir.exists());
+        // In a folder that was there: the folder and the user's files stay.
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("mine.txt"), "keep").unwrap();
+        {
+            let s = Staging::new(&dir).unwrap();
+            std::fs::write(s.path().join("a.txt"), "half").unwrap();
+        }
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left, vec![std::ffi::OsString::from("mine.txt")]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The commit checks every target before moving any: one existing file refuses the
+    /// whole set (unless `force`), and nothing is moved.
+    #[test]
+    fn a_commit_moves_all_or_nothing() {
+        let dir = fresh("commit");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("b.txt"), "old").unwrap();
+        let s = Staging::new(&dir).unwrap();
+        let files: Vec<PathBuf> = ["a.txt", "b.txt"]
+            .iter()
+            .map(|n| s.path().join(n))
+            .collect();
+        for f in &files {
+            std::fs::write(f, "new").unwrap();
+        }
+        let e = s.commit(&files, false).unwrap_err();
+        assert!(matches!(e.kind(), crate::ErrorKind::Exists), "{e}");
+        assert!(!dir.join("a.txt").exists());
+        assert_eq!(std::fs::read_to_string(dir.join("b.txt")).unwrap(), "old");
+        let s = Staging::new(&dir).unwrap();
+        let files: Vec<PathBuf> = ["a.txt", "b.txt"]
+            .iter()
+            .map(|n| s.path().join(n))
+            .collect();
+        for f in &files {
+            std::fs::write(f, "new").unwrap();
+        }
+        let done = s.commit(&files, true).unwrap();
+        assert_eq!(done, vec![dir.join("a.txt"), dir.join("b.txt")]);
+        assert_eq!(std::fs::read_to_string(dir.join("b.txt")).unwrap(), "new");
+        let left = std::fs::read_dir(&dir).unwrap().count();
+        assert_eq!(left, 2, "the staging folder is gone");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -6,7 +6,7 @@ use crate::calibration::config::{CalibrationConfig, SolverKind};
 use crate::calibration::results::CalibrationResult;
 use crate::calibration::solve::FitStatus;
 use crate::calibration::{calibrate, plots, Overrides};
-use crate::output::{refuse_existing, write_new};
+use crate::output::{refuse_existing, write_new, Staging};
 use crate::progress::Progress;
 use crate::Error;
 use serde_json::Value;
@@ -78,20 +78,24 @@ pub fn calibrate_command_with(
     refuse_failed(&cfg, &result)?;
     let urdf_text = result.calibrated_urdf()?;
     let check = result.check_calibrated_urdf(&urdf_text)?;
+    // Everything is written into a staging folder, then moved into place.
+    let stage = Staging::new(out_dir)?;
+    let tmp = stage.path().to_path_buf();
     let mut files = Vec::new();
-    let params_path = out_dir.join(&names[0]);
-    write_new(&params_path, result.parameters_yaml().as_bytes(), force)?;
+    let params_path = tmp.join(&names[0]);
+    write_new(&params_path, result.parameters_yaml().as_bytes(), true)?;
     files.push(params_path);
-    let urdf_path = out_dir.join(&names[1]);
-    write_new(&urdf_path, urdf_text.as_bytes(), force)?;
+    let urdf_path = tmp.join(&names[1]);
+    write_new(&urdf_path, urdf_text.as_bytes(), true)?;
     files.push(urdf_path);
-    files.extend(plots::write_plots(&result, out_dir)?);
+    files.extend(plots::write_plots(&result, &tmp)?);
     let summary = result.summary(t0.elapsed().as_secs_f64(), Some(check));
-    let summary_path = out_dir.join(&names[2]);
+    let summary_path = tmp.join(&names[2]);
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
-    write_new(&summary_path, text.as_bytes(), force)?;
+    write_new(&summary_path, text.as_bytes(), true)?;
     files.push(summary_path);
+    let files = stage.commit(&files, force)?;
     Ok(CalibrateOutcome {
         result,
         summary,

@@ -9,7 +9,7 @@ use crate::excitation::config::ExcitationConfig;
 use crate::excitation::design::Criteria;
 use crate::excitation::export::{design_error, read_design};
 use crate::excitation::{design_postures, plots, CandidateFilter, PostureDesign};
-use crate::output::{refuse_existing, write_new};
+use crate::output::{refuse_existing, write_new, Staging};
 use crate::progress::Progress;
 use crate::Error;
 use serde_json::Value;
@@ -109,22 +109,26 @@ pub fn excite_command_with(
         )?),
         None => None,
     };
+    // Everything is written into a staging folder, then moved into place.
+    let stage = Staging::new(out_dir)?;
+    let tmp = stage.path().to_path_buf();
     let mut files = Vec::new();
     for (name, text) in [
         (&names[0], design.postures_yaml()),
         (&names[1], design.postures_csv()),
     ] {
-        let p = out_dir.join(name);
-        write_new(&p, text.as_bytes(), force)?;
+        let p = tmp.join(name);
+        write_new(&p, text.as_bytes(), true)?;
         files.push(p);
     }
-    files.extend(plots::write_plots(&design, out_dir)?);
+    files.extend(plots::write_plots(&design, &tmp)?);
     let summary = design.summary(evaluated.as_ref(), t0.elapsed().as_secs_f64());
-    let p = out_dir.join(&names[2]);
+    let p = tmp.join(&names[2]);
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
-    write_new(&p, text.as_bytes(), force)?;
+    write_new(&p, text.as_bytes(), true)?;
     files.push(p);
+    let files = stage.commit(&files, force)?;
     Ok(ExciteOutcome {
         design,
         evaluated,

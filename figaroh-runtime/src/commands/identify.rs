@@ -5,7 +5,7 @@
 use crate::identification::config::SolverKind;
 use crate::identification::export;
 use crate::identification::{identify, IdentificationConfig, IdentificationResult, Progress};
-use crate::output::write_new;
+use crate::output::{write_new, Staging};
 use crate::Error;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -68,20 +68,24 @@ pub fn identify_command_with(
     crate::output::refuse_existing(&dir, &names, force)?;
     let result = identify(&cfg, threads, progress)?;
     progress.step("writing the results", None);
-    let outputs = export::render(&result, &dir)?;
+    // Everything is written into a staging folder, then moved into place.
+    let stage = Staging::new(&dir)?;
+    let tmp = stage.path().to_path_buf();
+    let outputs = export::render(&result, &tmp)?;
     let mut files = Vec::new();
     for (name, bytes) in &outputs.files {
-        let p = dir.join(name);
-        write_new(&p, bytes, force)?;
+        let p = tmp.join(name);
+        write_new(&p, bytes, true)?;
         files.push(p);
     }
-    files.extend(outputs.plots.iter().map(|f| dir.join(f)));
+    files.extend(outputs.plots.iter().map(|f| tmp.join(f)));
     let summary = export::summary(&result, t0.elapsed().as_secs_f64(), &outputs);
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
-    let p = dir.join("summary.json");
-    write_new(&p, text.as_bytes(), force)?;
+    let p = tmp.join("summary.json");
+    write_new(&p, text.as_bytes(), true)?;
     files.push(p);
+    let files = stage.commit(&files, force)?;
     let report = export::report_text(&result, &outputs);
     Ok(IdentifyOutcome {
         result,
