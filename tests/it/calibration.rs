@@ -881,3 +881,45 @@ fn calibrate_rejects_mimic_joints_unless_the_project_accepts_them() {
     );
     assert!(!out.exists());
 }
+
+/// Postures that do not differ (issue 18: every row of the UR10 record made the same
+/// posture "converged" with RMSE 3e-16 and 6 parameters): a warning says how many of the
+/// parameters the robot's postures identify were identified; the shipped record has none.
+#[test]
+fn identical_postures_are_said_to_identify_too_little() {
+    let dir = tmp("identical");
+    let src = repo().join("models/ur10");
+    for f in ["calibration.yaml", "ur10_robot.urdf"] {
+        std::fs::copy(src.join(f), dir.join(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(src.join("calibration.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let same: Vec<&str> = std::iter::once(lines[0])
+        .chain(std::iter::repeat_n(lines[1], lines.len() - 1))
+        .collect();
+    std::fs::write(dir.join("calibration.csv"), same.join("\n") + "\n").unwrap();
+    let o = Overrides::default();
+    let r = calibrate_command(
+        &dir.join("calibration.yaml"),
+        None,
+        &dir.join("out"),
+        false,
+        &o,
+    )
+    .unwrap();
+    let w = r.summary["warnings"].as_array().unwrap();
+    assert!(
+        w.iter()
+            .any(|w| w.as_str().unwrap().contains("do not differ enough")),
+        "{w:?}"
+    );
+    let shipped = calibrate_command(
+        &src.join("calibration.yaml"),
+        None,
+        &dir.join("shipped"),
+        false,
+        &o,
+    )
+    .unwrap();
+    assert_eq!(shipped.summary["warnings"], serde_json::json!([]));
+}

@@ -104,6 +104,12 @@ pub fn calibrate(
     let w = ev0.jacobian.as_ref().expect("jacobian");
     let base = identify::identifiable(w, cfg.identifiable_tolerance);
     let selected = base.independent.clone();
+    let structural = match cfg.measurement {
+        MeasurementKind::Pose => {
+            structural_rank(&cm, &theta0, train.len(), cfg.identifiable_tolerance)
+        }
+        MeasurementKind::Plane => 0,
+    };
     let rows = train.len() * cm.rows_per_posture();
     if rows <= selected.len() {
         return Err(Error::in_file(
@@ -114,6 +120,18 @@ pub fn calibrate(
                 train.len(),
                 selected.len()
             ),
+        ));
+    }
+
+    // Poses only: contact points on a plane lose a direction by the contact itself.
+    let mut warnings = Vec::new();
+    if cfg.measurement == MeasurementKind::Pose && selected.len() < structural {
+        warnings.push(format!(
+            "the {} postures identify only {} of the {structural} parameters that as many \
+             differing postures of this robot identify: they do not differ enough (identical \
+             or nearly, or joints that never move); the others stay at their nominal values",
+            train.len(),
+            selected.len()
         ));
     }
 
@@ -197,10 +215,28 @@ pub fn calibrate(
         fit,
         params,
         absorbed,
+        warnings,
         before_train: ErrorStats::of(&before_train),
         after_train: ErrorStats::of(&after_train),
         before_heldout: before_held.as_ref().map(ErrorStats::of),
         after_heldout: after_held.as_ref().map(ErrorStats::of),
         identity_before,
     })
+}
+
+/// How many parameters `n` postures of the robot identify when they differ: the rank of
+/// the calibration Jacobian at `theta` over `n` seeded random configurations (every
+/// joint within its limits), at the same tolerance as the record's.
+fn structural_rank(cm: &CalibModel, theta: &[f64], n: usize, tolerance: f64) -> usize {
+    let mut rng = figaroh_codegen::sampling::Rng::new(0x5eed);
+    let postures: Vec<Posture> = (0..n)
+        .map(|i| Posture {
+            line: i as u32 + 1,
+            q: figaroh_codegen::sampling::random_configuration(&cm.model, &mut rng),
+            measured: vec![[0.0; 6]; cm.masks.len()],
+        })
+        .collect();
+    let ev = cm.evaluate(theta, &postures, true);
+    let w = ev.jacobian.as_ref().expect("jacobian");
+    identify::identifiable(w, tolerance).independent.len()
 }

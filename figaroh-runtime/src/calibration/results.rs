@@ -119,6 +119,8 @@ pub struct CalibrationResult {
     pub params: Vec<ParamResult>,
     /// Parameters absorbed by the identified ones (fixed at their nominal value).
     pub absorbed: Vec<String>,
+    /// Warnings for the user (terminal, `summary.json`).
+    pub warnings: Vec<String>,
     /// Errors on the calibration postures, nominal joints (frames fitted alone).
     pub before_train: ErrorStats,
     /// Errors on the calibration postures, calibrated.
@@ -156,6 +158,7 @@ impl CalibrationResult {
             "evaluations": self.fit.evaluations,
             "n_postures": self.train.len(),
             "n_params": self.params.len(),
+            "warnings": self.warnings,
             "measurement": format!("{:?}", self.config.measurement).to_lowercase(),
             "position_rmse_before_m": num(self.before_train.position_rmse),
             "position_rmse_after_m": num(self.after_train.position_rmse),
@@ -258,6 +261,9 @@ impl CalibrationResult {
             self.fit.status,
             self.fit.iterations
         );
+        for w in &self.warnings {
+            let _ = writeln!(t, "warning: {w}");
+        }
         let _ = writeln!(
             t,
             "position RMSE [mm]: before {:.3}, after {:.3}",
