@@ -251,7 +251,7 @@ impl Progress for BarProgress {
                 self.0.set_length(n);
                 self.0.set_position(0);
                 self.0.set_style(
-                    indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} samples")
+                    indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len}")
                         .expect("template")
                         .progress_chars("=> "),
                 );

@@ -188,7 +188,7 @@ pub fn identify_using(
     lap("data loading and processing", &mut timings);
 
     let total = traj.n + second.as_ref().map_or(0, |v| v.n);
-    progress.step("regressor and decimation", Some(total as u64));
+    progress.step("regressor and decimation (samples)", Some(total as u64));
     let dead_band = thresholds(cfg, &model)?;
     if dead_band.is_none() && cfg.model.friction && !model.static_only {
         warnings.push(
