@@ -59,3 +59,22 @@ fn tx40_joints_are_all_well_fitted() {
         r.warnings
     );
 }
+
+/// FIGAROH's TIAGo config says ts 0.0002 (5000 Hz) for a 100 Hz record, and the fit
+/// silently degrades (RMSE 1.30 instead of 0.73); the record's time column now refuses
+/// it, with both rates.
+#[test]
+fn a_sampling_period_that_the_time_column_contradicts_is_an_error() {
+    let text = figaroh_tests::shipped_project_text("tiago", "identification.yaml");
+    assert!(text.contains("ts : 0.01\n"));
+    let dir = std::env::temp_dir().join(format!("figaroh-ts-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("identification.yaml");
+    std::fs::write(&p, text.replace("ts : 0.01\n", "ts : 0.0002\n")).unwrap();
+    let cfg = IdentificationConfig::load(&p).unwrap();
+    let e = identify(&cfg, 2, &()).expect_err("accepted").to_string();
+    assert!(
+        e.contains("5000") && e.contains("100.04") && e.contains("time column `t`"),
+        "{e}"
+    );
+}

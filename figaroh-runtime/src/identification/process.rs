@@ -81,6 +81,58 @@ impl Trajectory {
     }
 }
 
+/// The sampling period `ts` against the record's time column, when the positions file
+/// has one (a header `t`, `time` or `timestamp`, read as seconds): the median period of
+/// the rows used must be within 5% of `ts`, else an error with both rates (FIGAROH's
+/// TIAGo example says 5000 Hz for a 100 Hz record, and the fit silently degrades).
+fn check_time_column(
+    cfg: &IdentificationConfig,
+    pos_path: &std::path::Path,
+    rows: Option<[usize; 2]>,
+) -> Result<(), Error> {
+    let Ok(text) = std::fs::read_to_string(pos_path) else {
+        return Ok(()); // read_columns has said why
+    };
+    let header = text
+        .lines()
+        .next()
+        .unwrap_or("")
+        .trim_start_matches('\u{feff}');
+    let Some(name) = header
+        .split(',')
+        .map(|h| h.trim().trim_matches('"'))
+        .find(|h| ["t", "time", "timestamp"].contains(&h.to_ascii_lowercase().as_str()))
+    else {
+        return Ok(());
+    };
+    let t = read_columns(pos_path, &[name.to_string()])?.remove(0);
+    let (a, b) = match rows {
+        Some([a, b]) => (a, b.min(t.len())),
+        None => (0, t.len()),
+    };
+    let mut dt: Vec<f64> = t[a..b].windows(2).map(|w| w[1] - w[0]).collect();
+    if dt.is_empty() {
+        return Ok(());
+    }
+    dt.sort_by(f64::total_cmp);
+    let median = dt[dt.len() / 2];
+    if !(median > 0.0 && (median / cfg.ts - 1.0).abs() <= 0.05) {
+        return Err(Error::in_file(
+            &cfg.path,
+            format!(
+                "identification.processing_params.ts is {} s ({:.6} Hz) but the record's time \
+                 column `{name}` ({}) has a median period of {median} s ({:.6} Hz): set ts to \
+                 the record's period (the filter and the derivatives depend on it)",
+                cfg.ts,
+                1.0 / cfg.ts,
+                pos_path.display(),
+                1.0 / median
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Reads and processes one record (`spec`) of the project `cfg`.
 pub fn load_trajectory(
     cfg: &IdentificationConfig,
@@ -99,6 +151,7 @@ pub fn load_trajectory(
         None => None,
     };
     let len = q[0].len();
+    check_time_column(cfg, &pos_path, spec.rows)?;
     // With `rows`, every file gives the same rows [a, b) (files of other lengths are
     // fine when each has them); without, the files must be aligned.
     if let Some([a, b]) = spec.rows {
