@@ -4,6 +4,7 @@ mod calibration;
 mod calibration_pinocchio;
 mod calibration_regressor;
 mod derivatives;
+mod figaroh_configs;
 mod figaroh_projects;
 mod generated_models;
 mod identification_errors;

@@ -13,14 +13,21 @@
 //! calibration: { ... }           # FIGAROH's section plus our keys (calibration.rs)
 //! codegen: { frames: [...] }     # the compiler's keys (codegen.rs)
 //! ```
+//!
+//! FIGAROH 1.0's unified format (`_metadata`, `tasks`, `extends` at the top level) is
+//! read too: [`unified`] resolves its `extends` chain and turns it into this schema
+//! first, so a command cannot tell the two apart; [`Project::document`] is what was
+//! understood and [`Project::warnings`] what was ignored (`figaroh config` prints both).
 
 pub mod calibration;
 pub mod codegen;
 pub mod identification;
 pub mod physical;
+pub mod unified;
 
 use crate::Error;
 use serde::Deserialize;
+use serde_yaml::Value;
 use std::path::{Path, PathBuf};
 
 pub use calibration::CalibrationSection;
@@ -29,7 +36,7 @@ pub use identification::{IdentificationSection, ProblemParams};
 pub use physical::PhysicalConfig;
 
 /// The whole file, as written.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProjectFile {
     /// `robot:` (ours).
@@ -63,6 +70,16 @@ pub struct Project {
     pub text: String,
     /// Its sections.
     pub file: ProjectFile,
+    /// The document in our schema (the file itself, or a unified file converted).
+    pub document: Value,
+    /// What reading it left aside (a unified file's ignored keys, tasks not converted).
+    pub warnings: Vec<String>,
+    /// A unified file's converted keys: where each came from.
+    pub origins: Vec<unified::Origin>,
+    /// The files read: this one, then its `extends` chain.
+    pub files: Vec<PathBuf>,
+    /// Whether the file is in FIGAROH's unified format (converted).
+    pub unified: bool,
 }
 
 impl Project {
@@ -74,11 +91,50 @@ impl Project {
 
     /// Parses `text` as if read from `path`.
     pub fn parse(path: &Path, text: String) -> Result<Self, Error> {
-        let file: ProjectFile = serde_yaml::from_str(&text).map_err(|e| Error::yaml(path, &e))?;
-        Ok(Project {
+        let document: Value = serde_yaml::from_str(&text).map_err(|e| Error::yaml(path, &e))?;
+        if !unified::is_unified(&document) {
+            // Parsed from the text, so that an error names its line.
+            let file: ProjectFile =
+                serde_yaml::from_str(&text).map_err(|e| Error::yaml(path, &e))?;
+            return Ok(Project {
+                path: path.to_path_buf(),
+                text,
+                file,
+                document,
+                warnings: Vec::new(),
+                origins: Vec::new(),
+                files: vec![path.to_path_buf()],
+                unified: false,
+            });
+        }
+        let c = unified::convert(path, &text, document)?;
+        let mut project = Project {
             path: path.to_path_buf(),
             text,
-            file,
+            file: ProjectFile::default(),
+            document: c.doc,
+            warnings: c.warnings,
+            origins: c.origins,
+            files: c.layers.into_iter().map(|l| l.path).collect(),
+            unified: true,
+        };
+        project.file = project.read_converted()?;
+        Ok(project)
+    }
+
+    /// The sections of a converted document; an error names the unified key (its file
+    /// and line) that gave the wrong value, found through the document's text.
+    fn read_converted(&self) -> Result<ProjectFile, Error> {
+        let text =
+            serde_yaml::to_string(&self.document).map_err(|e| Error::yaml(&self.path, &e))?;
+        serde_yaml::from_str(&text).map_err(|e| {
+            let keys = e
+                .location()
+                .map(|l| key_path_at(&text, l.line()))
+                .unwrap_or_default();
+            let msg = Error::yaml(&self.path, &e).kind().to_string();
+            let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
+            self.error_at(&keys, msg)
         })
     }
 
@@ -106,13 +162,63 @@ impl Project {
 
     /// An [`ErrorKind::Invalid`](crate::ErrorKind::Invalid) error about the key
     /// `keys`, at its line when found.
+    /// In a converted unified file, the key is named as written there (its file of
+    /// the `extends` chain, its line) beside ours.
     pub fn error_at(&self, keys: &[&str], message: impl Into<String>) -> Error {
-        let e = Error::in_file(&self.path, message).with_element(keys.join("."));
-        match self.locate(keys) {
+        let ours = keys.join(".");
+        let (file, line, element) = match self.origin_of(keys) {
+            Some(o) => (
+                o.file.as_path(),
+                o.line,
+                format!("{} (our {ours})", o.unified),
+            ),
+            None => (self.path.as_path(), self.locate(keys), ours),
+        };
+        let e = Error::in_file(file, message).with_element(element);
+        match line {
             Some(l) => e.with_line(l),
             None => e,
         }
     }
+
+    /// The unified key that gave our key `keys` (or the nearest one: a key under it,
+    /// or the section above it).
+    fn origin_of(&self, keys: &[&str]) -> Option<&unified::Origin> {
+        let is_prefix =
+            |a: &[String], b: &[&str]| a.len() <= b.len() && a.iter().zip(b).all(|(x, y)| x == y);
+        self.origins
+            .iter()
+            .filter(|o| is_prefix(&o.ours, keys))
+            .max_by_key(|o| o.ours.len())
+            .or_else(|| {
+                self.origins.iter().find(|o| {
+                    keys.len() < o.ours.len() && keys.iter().zip(&o.ours).all(|(x, y)| x == y)
+                })
+            })
+    }
+}
+
+/// The key path of the 1-based `line` of `text`, a YAML document in block style (as
+/// serde_yaml writes it): each key is the nearest line above with less indentation.
+fn key_path_at(text: &str, line: usize) -> Vec<String> {
+    let mut stack: Vec<(usize, String)> = Vec::new();
+    for l in text.lines().take(line) {
+        let body = l.trim_start();
+        let mut indent = l.len() - body.len();
+        let mut t = body;
+        while let Some(rest) = t.strip_prefix("- ") {
+            indent += 2;
+            t = rest;
+        }
+        let Some((key, _)) = t.split_once(':') else {
+            continue;
+        };
+        while stack.last().is_some_and(|(i, _)| *i >= indent) {
+            stack.pop();
+        }
+        stack.push((indent, key.trim().trim_matches('\'').to_string()));
+    }
+    stack.into_iter().map(|(_, k)| k).collect()
 }
 
 /// See [`Project::locate`].

@@ -89,6 +89,14 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Show what a project file is understood as (FIGAROH's unified format converted to ours).
+    Config {
+        /// The project file (YAML).
+        project: PathBuf,
+        /// Also print the resolved document in our schema.
+        #[arg(long)]
+        print: bool,
+    },
 }
 
 fn run(cli: Cli) -> Result<(), Error> {
@@ -161,6 +169,12 @@ fn run(cli: Cli) -> Result<(), Error> {
                     .map(|f| f.display().to_string())
                     .collect::<Vec<_>>()
                     .join(", ")
+            );
+        }
+        Command::Config { project, print } => {
+            print!(
+                "{}",
+                figaroh_runtime::commands::config::config_report(&project, print)?
             );
         }
     }

@@ -1,6 +1,7 @@
 //! The subcommands of `figaroh`, as library functions (the binary only parses flags).
 
 pub mod calibrate;
+pub mod config;
 pub mod identify;
 pub mod inspect;
 pub mod regressor;

@@ -1,0 +1,228 @@
+//! FIGAROH's configuration files (issue 14): every unified and legacy file copied into
+//! `fixtures/figaroh_configs` loads, or fails with the documented one-line error
+//! (docs/figaroh.md); `extends` chains resolve relative to each file; a cycle and
+//! unknown keys are errors; a unified TIAGo project identifies as the legacy one.
+
+use figaroh_codegen::project::Project;
+use figaroh_runtime::identification::{identify, IdentificationConfig};
+use figaroh_tests::{fixture_dir, models_dir};
+use std::path::{Path, PathBuf};
+
+/// A fresh scratch folder of this test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("figaroh-configs-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn configs() -> PathBuf {
+    fixture_dir().join("figaroh_configs")
+}
+
+/// What reading a FIGAROH file gives: `Ok(sections)` (which of identification and
+/// calibration are there), or `Err(part of the one-line error)`.
+type Expect = Result<(bool, bool), &'static str>;
+
+const FILES: &[(&str, Expect)] = &[
+    ("tiago/config/tiago_unified_config.yaml", Ok((true, true))),
+    (
+        "tiago/config/tiago_config_hey5_unified.yaml",
+        Err("tasks.calibration.eye_hand.enabled: `true`: eye-hand calibration"),
+    ),
+    (
+        "tiago/config/tiago_config_hey5.yaml",
+        Err("unknown field `base_to_ref_frame`"),
+    ),
+    ("ur10/config/ur10_config_new_unified.yaml", Ok((true, true))),
+    (
+        "ur10/config/ur10_config_unified_migrated.yaml",
+        Ok((true, true)),
+    ),
+    ("ur10/config/ur10_config.yaml", Ok((true, true))),
+    ("ur10/config/ur10_config_new.yaml", Ok((true, true))),
+    (
+        "staubli_tx40/config/TX40_config_unified.yaml",
+        Ok((true, false)),
+    ),
+    (
+        "staubli_tx40/config/staubli_tx40_unified_config.yaml",
+        Err("extends: cannot read `../templates/manipulator_robot.yaml`"),
+    ),
+    (
+        "staubli_tx40/config/TX40_config.yaml",
+        Err("calibration.calib_level: unknown variant ``"),
+    ),
+    ("talos/config/talos_config_unified.yaml", Ok((true, true))),
+    ("talos/config/talos_config.yaml", Ok((true, true))),
+    ("templates/base_robot_config.yaml", Ok((false, false))),
+];
+
+#[test]
+fn every_figaroh_config_loads_or_gives_its_documented_error() {
+    for (file, expect) in FILES {
+        let path = configs().join(file);
+        match (Project::read(&path), expect) {
+            (Ok(p), Ok((id, calib))) => {
+                let got = (
+                    p.file.identification.is_some(),
+                    p.file.calibration.is_some(),
+                );
+                assert_eq!(got, (*id, *calib), "{file}: sections");
+                assert_eq!(
+                    p.unified,
+                    file.contains("unified") || file.starts_with("templates"),
+                    "{file}"
+                );
+                if p.unified {
+                    // One warning lists every ignored key.
+                    let lists: Vec<&String> = p
+                        .warnings
+                        .iter()
+                        .filter(|w| w.starts_with("ignored keys"))
+                        .collect();
+                    assert_eq!(lists.len(), 1, "{file}: {:?}", p.warnings);
+                }
+            }
+            (Err(e), Err(part)) => {
+                let s = e.to_string();
+                assert!(s.contains(part) && !s.contains('\n'), "{file}: {s}");
+                assert!(
+                    s.contains(&*path.file_name().unwrap().to_string_lossy()) && e.line().is_some(),
+                    "{file}: {s}"
+                );
+            }
+            (Ok(_), Err(part)) => panic!("{file}: loaded, expected an error with {part}"),
+            (Err(e), Ok(_)) => panic!("{file}: {e}"),
+        }
+    }
+    // Every FIGAROH file of the folder is in the table.
+    let mut n = 0;
+    for robot in ["tiago", "ur10", "staubli_tx40", "talos"] {
+        n += std::fs::read_dir(configs().join(robot).join("config"))
+            .unwrap()
+            .count();
+    }
+    assert_eq!(n + 1, FILES.len());
+}
+
+#[test]
+fn unified_values_reach_our_sections() {
+    let p =
+        Project::read(&configs().join("ur10/config/ur10_config_unified_migrated.yaml")).unwrap();
+    let id = p.file.identification.as_ref().unwrap();
+    // signal_processing.sampling_frequency 100 Hz -> ts; model_components -> flags;
+    // the template's static_regressor (extends) kept.
+    assert_eq!(id.processing_params[0].ts, 0.01);
+    assert_eq!(id.processing_params[0].cut_off_frequency_butterworth, 2.0);
+    let pp = &id.problem_params[0];
+    assert!(!pp.has_friction && !pp.has_actuator_inertia && pp.is_static_regressor);
+    let c = p.file.calibration.as_ref().unwrap();
+    assert_eq!(c.tool_frame, "wrist_3_link");
+    assert_eq!(c.markers[0].measure, [true; 6]);
+    assert_eq!(c.outlier_eps, Some(0.02));
+    assert_eq!(c.data_file, "data/calibration.csv");
+    // The TIAGo file's template-free values, and the marker's reference joint.
+    let t = Project::read(&configs().join("tiago/config/tiago_unified_config.yaml")).unwrap();
+    let pp = &t.file.identification.as_ref().unwrap().problem_params[0];
+    assert_eq!(pp.active_joints.as_ref().map(Vec::len), Some(8));
+    assert!(pp.has_coupled_wrist && pp.is_external_wrench);
+    let c = t.file.calibration.as_ref().unwrap();
+    assert_eq!(c.markers[0].ref_joint.as_deref(), Some("arm_7_joint"));
+    assert_eq!(
+        c.tip_pose,
+        Some([0.2163, 0.03484, 0.004, 0.0, -1.57, -1.57])
+    );
+}
+
+#[test]
+fn extends_is_relative_to_the_file_that_names_it() {
+    let p = Project::read(&configs().join("nested/child.yaml")).unwrap();
+    let id = p.file.identification.as_ref().unwrap();
+    // parents/base.yaml's 3 Hz, not the decoy's 99 Hz; the child's 50 Hz; mid's friction
+    // over base's, base's joint offset kept (maps merged key by key).
+    assert_eq!(id.processing_params[0].cut_off_frequency_butterworth, 3.0);
+    assert_eq!(id.processing_params[0].ts, 0.02);
+    let pp = &id.problem_params[0];
+    assert!(pp.has_friction && pp.has_joint_offset);
+    assert_eq!(p.files.len(), 3);
+    assert!(p.files[2].ends_with("parents/base.yaml"), "{:?}", p.files);
+    // A wrong value is named at its file and line in the chain.
+    let dir = scratch("chain");
+    let child = dir.join("c.yaml");
+    std::fs::create_dir(dir.join("p")).unwrap();
+    std::fs::write(dir.join("p/base.yaml"), "tasks:\n  identification:\n    enabled: true\n    problem:\n      model_components:\n        friction: maybe\n").unwrap();
+    std::fs::write(&child, "extends: p/base.yaml\n").unwrap();
+    let e = Project::read(&child).unwrap_err();
+    let s = e.to_string();
+    assert!(
+        s.contains("base.yaml:6:") && s.contains("model_components.friction"),
+        "{s}"
+    );
+}
+
+#[test]
+fn an_extends_cycle_is_an_error_naming_the_chain() {
+    let e = Project::read(&configs().join("cycle/a.yaml")).unwrap_err();
+    // At the `extends` that closes the cycle, the chain in order.
+    assert!(
+        e.file().is_some_and(|f| f.ends_with("c.yaml")) && e.line() == Some(1),
+        "{e}"
+    );
+    let s = e.to_string();
+    let chain = &s[s.find("`extends` cycle: ").expect("cycle")..];
+    let at: Vec<usize> = ["a.yaml ->", "b.yaml ->", "c.yaml ->"]
+        .iter()
+        .map(|n| chain.find(n).unwrap_or(usize::MAX))
+        .collect();
+    assert!(
+        at.windows(2).all(|w| w[0] < w[1]) && chain.trim_end().ends_with("a.yaml"),
+        "{s}"
+    );
+}
+
+#[test]
+fn unknown_keys_are_reported_at_once_with_their_lines() {
+    let path = scratch("unknown").join("p.yaml");
+    let text = "_metadata: {schema_version: '2.0'}\nrobot:\n  propertys: {}\ntasks:\n  identification:\n    signal_procesing: {}\n  calibration:\n    kinematics:\n      tool_fram: x\nextra: 1\n";
+    std::fs::write(&path, text).unwrap();
+    let s = Project::read(&path).unwrap_err().to_string();
+    for (key, line) in [
+        ("robot.propertys", 3),
+        ("tasks.identification.signal_procesing", 6),
+        ("tasks.calibration.kinematics.tool_fram", 9),
+        ("extra", 10),
+    ] {
+        assert!(s.contains(&format!("`{key}` (line {line})")), "{key}: {s}");
+    }
+    assert!(
+        s.starts_with(&format!("{}:3:", path.display())) && s.contains("4 unknown"),
+        "{s}"
+    );
+}
+
+fn models(rel: &str) -> PathBuf {
+    models_dir().join(rel)
+}
+
+#[test]
+fn unified_tiago_project_identifies_as_the_legacy_one() {
+    let unified = configs().join("tiago_identification/tiago_identification_unified.yaml");
+    let run = |p: &Path| {
+        let cfg = IdentificationConfig::load(p).unwrap();
+        identify(&cfg, 2, &()).unwrap()
+    };
+    let a = run(&unified);
+    let b = run(&models("tiago/identification.yaml"));
+    assert_eq!(a.model.n_base(), 73);
+    assert_eq!(b.model.n_base(), 73);
+    let (ra, rb) = (a.fit().rmse, b.fit().rmse);
+    assert!(
+        (ra - rb).abs() <= 1e-9,
+        "RMSE {ra} (unified) vs {rb} (legacy)"
+    );
+    // The unified file's one ignored key set is FIGAROH's metadata and custom keys.
+    let p = Project::read(&unified).unwrap();
+    assert_eq!(p.warnings.len(), 1, "{:?}", p.warnings);
+    assert!(p.warnings[0].contains("_metadata") && p.warnings[0].contains("custom"));
+}
