@@ -221,8 +221,12 @@ fn unified_tiago_project_identifies_as_the_legacy_one() {
         (ra - rb).abs() <= 1e-9,
         "RMSE {ra} (unified) vs {rb} (legacy)"
     );
-    // The unified file's one ignored key set is FIGAROH's metadata and custom keys.
+    // The unified file's one warning (FIGAROH's metadata and custom keys, ignored) is
+    // the run's first; the legacy run has none of it.
     let p = Project::read(&unified).unwrap();
     assert_eq!(p.warnings.len(), 1, "{:?}", p.warnings);
     assert!(p.warnings[0].contains("_metadata") && p.warnings[0].contains("custom"));
+    assert_eq!(a.warnings.first(), p.warnings.first());
+    assert!(!b.warnings.iter().any(|w| w.starts_with("ignored keys")));
+    assert_eq!(a.warnings.len(), b.warnings.len() + 1, "{:?}", a.warnings);
 }

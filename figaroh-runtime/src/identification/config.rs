@@ -36,6 +36,9 @@ pub struct IdentificationConfig {
     /// `robot.mimic: independent`: `<mimic>` joints are independent joints (as
     /// Pinocchio); default: an error.
     pub mimic_independent: bool,
+    /// What reading the project file left aside (a unified file's ignored keys,
+    /// [`Project::warnings`]): the run's first warnings.
+    pub project_warnings: Vec<String>,
     /// The model's regressor: which columns.
     pub model: ModelFlags,
     /// FIGAROH's `robot_params`, per joint where FIGAROH gives lists.
@@ -215,6 +218,7 @@ impl IdentificationConfig {
             path: path.to_path_buf(),
             urdf: project.resolve(&robot.urdf),
             mimic_independent,
+            project_warnings: project.warnings.clone(),
             model,
             robot: robot_values,
             ts,

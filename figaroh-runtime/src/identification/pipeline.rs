@@ -166,7 +166,7 @@ pub fn identify_using(
         timings.push((name.to_string(), clock.elapsed().as_secs_f64()));
         clock = Instant::now();
     };
-    let mut warnings = Vec::new();
+    let mut warnings = cfg.project_warnings.clone();
 
     progress.step("model and base parameters", None);
     let model = load_model(&cfg.urdf, false, cfg.mimic_independent)?;
