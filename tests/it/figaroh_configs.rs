@@ -230,3 +230,38 @@ fn unified_tiago_project_identifies_as_the_legacy_one() {
     assert!(!b.warnings.iter().any(|w| w.starts_with("ignored keys")));
     assert_eq!(a.warnings.len(), b.warnings.len() + 1, "{:?}", a.warnings);
 }
+
+#[test]
+fn figaroh_config_prints_our_schema_which_reads_back_the_same() {
+    use figaroh_runtime::commands::config::config_report;
+    let path = configs().join("ur10/config/ur10_config_unified_migrated.yaml");
+    let report = config_report(&path, true).unwrap();
+    assert!(report.contains("# warning: ignored keys"), "{report}");
+    assert!(
+        report.contains("# extends: ") && report.contains("base_robot_config.yaml"),
+        "{report}"
+    );
+    assert!(report.contains("# identification: not ready: "), "{report}");
+    // The printed document is a project of ours (legacy layout), read as such.
+    let back = Project::parse(&path, report.clone()).unwrap();
+    assert!(!back.unified && back.warnings.is_empty());
+    let (a, b) = (Project::read(&path).unwrap().file, back.file);
+    let (ia, ib) = (a.identification.unwrap(), b.identification.unwrap());
+    assert_eq!(ia.processing_params[0].ts, ib.processing_params[0].ts);
+    assert_eq!(
+        ia.problem_params[0].has_friction,
+        ib.problem_params[0].has_friction
+    );
+    assert_eq!(
+        a.calibration.unwrap().tool_frame,
+        b.calibration.unwrap().tool_frame
+    );
+    // Without --print: the report only.
+    let short = config_report(&path, false).unwrap();
+    assert!(short.lines().all(|l| l.starts_with('#')), "{short}");
+    // The unified TIAGo project is ready to identify.
+    let t = configs().join("tiago_identification/tiago_identification_unified.yaml");
+    assert!(config_report(&t, false)
+        .unwrap()
+        .contains("# identification: ready"));
+}

@@ -146,6 +146,32 @@ fn mutated_project_files_never_panic() {
 }
 
 #[test]
+fn mutated_unified_project_files_never_panic() {
+    let dir = std::env::temp_dir().join(format!("figaroh-nopanic-unified-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("unified.yaml");
+    let file = p.display().to_string();
+    let configs = figaroh_tests::fixture_dir().join("figaroh_configs");
+    let mut loaded = 0;
+    for name in [
+        "tiago/config/tiago_unified_config.yaml",
+        "tiago_identification/tiago_identification_unified.yaml",
+    ] {
+        let text = std::fs::read_to_string(configs.join(name)).unwrap();
+        for (what, m) in mutations(&text, 150, 14) {
+            std::fs::write(&p, &m).unwrap();
+            loaded += check(&what, &file, || {
+                figaroh_runtime::commands::config::config_report(&p, true)
+                    .map_err(|e| e.to_string())
+            }) as usize;
+        }
+    }
+    // Many mutations land in comments or values that stay valid.
+    assert!(loaded > 0);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn mutated_calibration_records_never_panic() {
     let dir = std::env::temp_dir().join(format!("figaroh-nopanic-csv-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
