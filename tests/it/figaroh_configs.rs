@@ -265,3 +265,31 @@ fn figaroh_config_prints_our_schema_which_reads_back_the_same() {
         .unwrap()
         .contains("# identification: ready"));
 }
+
+#[test]
+fn unified_ur10_project_calibrates_as_the_legacy_one() {
+    use figaroh_runtime::calibration::Overrides;
+    use figaroh_runtime::commands::calibrate::calibrate_command;
+    let out = scratch("calibrate");
+    let run = |p: &Path, dir: &str| {
+        calibrate_command(p, None, &out.join(dir), true, &Overrides::default())
+            .unwrap()
+            .summary
+    };
+    let a = run(
+        &configs().join("ur10_calibration/ur10_calibration_unified.yaml"),
+        "unified",
+    );
+    let b = run(&models("ur10/calibration.yaml"), "legacy");
+    for key in ["position_rmse_after_m", "n_params", "n_postures"] {
+        let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
+        assert!(
+            (x - y).abs() <= 1e-12 * y.abs().max(1.0),
+            "{key}: {x} vs {y}"
+        );
+    }
+    // The unified file's warnings go with the results; the legacy file has none.
+    let w = a["warnings"].as_array().expect("warnings");
+    assert!(w[0].as_str().unwrap().starts_with("ignored keys"), "{w:?}");
+    assert!(b.get("warnings").is_none());
+}

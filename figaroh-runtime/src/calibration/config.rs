@@ -64,6 +64,9 @@ pub struct CalibrationConfig {
     pub validation_data_file: Option<PathBuf>,
     /// Relative tolerance of the identifiability QR (unit-norm columns).
     pub identifiable_tolerance: f64,
+    /// What reading the project file left aside (a unified file's ignored keys):
+    /// reported with the results.
+    pub project_warnings: Vec<String>,
 }
 
 fn none_str(s: Option<String>) -> Option<String> {
@@ -183,6 +186,7 @@ impl CalibrationConfig {
             validation_data_file: none_str(c.validation_data_file.clone())
                 .map(|f| project.resolve(&f)),
             identifiable_tolerance: pos("identifiable_tolerance", c.identifiable_tolerance, 1e-4)?,
+            project_warnings: project.warnings.clone(),
         })
     }
 

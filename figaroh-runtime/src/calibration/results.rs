@@ -166,6 +166,9 @@ impl CalibrationResult {
             "wall_time_s": wall_time_s,
         });
         let o = s.as_object_mut().unwrap();
+        if !self.config.project_warnings.is_empty() {
+            o.insert("warnings".into(), json!(self.config.project_warnings));
+        }
         if orient {
             o.insert(
                 "orientation_rmse_before_rad".into(),
@@ -279,6 +282,9 @@ impl CalibrationResult {
                 mm(b.position_rmse),
                 mm(a.position_rmse)
             );
+        }
+        for w in &self.config.project_warnings {
+            let _ = writeln!(t, "warning: {w}");
         }
         if !self.fit.excluded.is_empty() {
             let lines: Vec<u32> = self
