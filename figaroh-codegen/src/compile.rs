@@ -145,10 +145,17 @@ impl Config {
         let mut tip = None;
         let mut derivatives = false;
         let mut project_text = String::new();
+        let mut project_files = Vec::new();
         if let Some(p) = &self.project {
             let project = Project::read(p)?;
             let view = ProjectView::of(&project);
-            project_text = project.text;
+            // A unified file's `extends` parents count: the resolved document is hashed.
+            project_text = if project.unified {
+                serde_yaml::to_string(&project.document).unwrap_or(project.text)
+            } else {
+                project.text
+            };
+            project_files = project.files;
             extras = view.extras;
             frames = view.frames;
             tip = view.tip;
@@ -188,7 +195,7 @@ impl Config {
             tip: tip.as_deref(),
             derivatives,
         };
-        generate_module(
+        let mut g = generate_module(
             &model,
             &file_name,
             &module_name,
@@ -196,7 +203,9 @@ impl Config {
             self.max_ops,
             hash,
             &name,
-        )
+        )?;
+        g.project_files = project_files;
+        Ok(g)
     }
 }
 
@@ -262,6 +271,9 @@ pub struct Generated {
     pub layout: ParamLayout,
     /// The dynamic base parameters.
     pub base: BaseParams,
+    /// The project files read: the one given, then its `extends` chain (for a build
+    /// to track).
+    pub project_files: Vec<PathBuf>,
 }
 
 impl Generated {
@@ -402,6 +414,7 @@ fn generate_module(
         model: model.clone(),
         layout: p.layout,
         base: p.base,
+        project_files: Vec::new(),
     })
 }
 

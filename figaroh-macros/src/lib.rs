@@ -120,9 +120,7 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
     }
     let mut tracked = vec![urdf.display().to_string()];
     if let Some(c) = &input.config {
-        let p = resolve(c)?;
-        tracked.push(p.display().to_string());
-        cfg = cfg.project_yaml(p);
+        cfg = cfg.project_yaml(resolve(c)?);
     }
     if let Some(n) = &input.name {
         cfg = cfg.module_name(n.to_string());
@@ -130,6 +128,13 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
     let generated = cfg
         .generate()
         .map_err(|e| syn::Error::new(input.urdf.span(), format!("robot_model!: {e}")))?;
+    // The project file and its `extends` chain (FIGAROH's unified format).
+    tracked.extend(
+        generated
+            .project_files
+            .iter()
+            .map(|p| p.display().to_string()),
+    );
     let module = generated.to_module_tokens();
     Ok(quote! {
         #module

@@ -293,3 +293,38 @@ fn unified_ur10_project_calibrates_as_the_legacy_one() {
     assert!(w[0].as_str().unwrap().starts_with("ignored keys"), "{w:?}");
     assert!(b.get("warnings").is_none());
 }
+
+#[test]
+fn the_compiler_reads_a_unified_project_and_names_its_chain() {
+    // nested/child.yaml: friction on (parents/mid.yaml over parents/base.yaml), joint
+    // offsets on (parents/base.yaml): the regressor gets both kinds of columns.
+    let urdf = fixture_dir().join("urdf/double_pendulum.urdf");
+    let plain = figaroh_codegen::Config::new()
+        .urdf(&urdf)
+        .generate()
+        .unwrap();
+    let g = figaroh_codegen::Config::new()
+        .urdf(&urdf)
+        .project_yaml(configs().join("nested/child.yaml"))
+        .generate()
+        .unwrap();
+    assert_eq!(g.project_files.len(), 3, "{:?}", g.project_files);
+    let names = g
+        .layout
+        .names(&g.model, figaroh_codegen::params::NameStyle::Figaroh);
+    assert!(
+        names.iter().any(|n| n.starts_with("fv")) && names.iter().any(|n| n.starts_with("off")),
+        "{names:?}"
+    );
+    let plain_names = plain
+        .layout
+        .names(&plain.model, figaroh_codegen::params::NameStyle::Figaroh);
+    assert!(
+        names.len() > plain_names.len(),
+        "{names:?} vs {plain_names:?}"
+    );
+    assert_ne!(
+        g.header, plain.header,
+        "the resolved project is in the hash"
+    );
+}
