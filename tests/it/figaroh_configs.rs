@@ -32,7 +32,7 @@ const FILES: &[(&str, Expect)] = &[
     ),
     (
         "tiago/config/tiago_config_hey5.yaml",
-        Err("unknown field `base_to_ref_frame`"),
+        Err("2 unknown key(s): `calibration.base_to_ref_frame` (line 9), `calibration.ref_frame` (line 10)"),
     ),
     ("ur10/config/ur10_config_new_unified.yaml", Ok((true, true))),
     (
@@ -199,6 +199,17 @@ fn unknown_keys_are_reported_at_once_with_their_lines() {
         s.starts_with(&format!("{}:3:", path.display())) && s.contains("4 unknown"),
         "{s}"
     );
+    // Our own sections beside the unified keys: theirs at once too, at their lines.
+    let text = "tasks:\n  identification:\n    enabled: true\n    signal_processing: {sampling_frequency: 10, cutoff_frequency: 1}\nidentification:\n  dta: 1\n  outpt: x\n";
+    std::fs::write(&path, text).unwrap();
+    let s = Project::read(&path).unwrap_err().to_string();
+    assert!(
+        s.contains(
+            "2 unknown key(s): `identification.dta` (line 6), `identification.outpt` (line 7)"
+        ),
+        "{s}"
+    );
+    assert!(s.contains("expected one of"), "{s}");
 }
 
 fn models(rel: &str) -> PathBuf {

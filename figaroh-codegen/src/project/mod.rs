@@ -94,8 +94,18 @@ impl Project {
         let document: Value = serde_yaml::from_str(&text).map_err(|e| Error::yaml(path, &e))?;
         if !unified::is_unified(&document) {
             // Parsed from the text, so that an error names its line.
-            let file: ProjectFile =
-                serde_yaml::from_str(&text).map_err(|e| Error::yaml(path, &e))?;
+            let file = read_sections(&text).map_err(|(e, unknown)| {
+                // One unknown key (or none): serde's error, which lists the expected keys.
+                let first_is_unknown = e.to_string().contains("unknown field");
+                if unknown.is_empty() || (unknown.len() == 1 && first_is_unknown) {
+                    return Error::yaml(path, &e);
+                }
+                let named: Vec<String> = unknown
+                    .iter()
+                    .map(|(keys, line, _)| format!("`{}` (line {line})", keys.join(".")))
+                    .collect();
+                unknown_keys_error(path, Some(unknown[0].1 as u32), &named, &unknown[0].2)
+            })?;
             return Ok(Project {
                 path: path.to_path_buf(),
                 text,
@@ -127,14 +137,34 @@ impl Project {
     fn read_converted(&self) -> Result<ProjectFile, Error> {
         let text =
             serde_yaml::to_string(&self.document).map_err(|e| Error::yaml(&self.path, &e))?;
-        serde_yaml::from_str(&text).map_err(|e| {
-            let keys = e
-                .location()
-                .map(|l| key_path_at(&text, l.line()))
-                .unwrap_or_default();
-            let msg = Error::yaml(&self.path, &e).kind().to_string();
-            let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
-            self.error_at(&keys, msg)
+        read_sections(&text).map_err(|(e, unknown)| {
+            if unknown.is_empty() {
+                let keys = e
+                    .location()
+                    .map(|l| key_path_at(&text, l.line()))
+                    .unwrap_or_default();
+                let msg = Error::yaml(&self.path, &e).kind().to_string();
+                let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
+                return self.error_at(&keys, msg);
+            }
+            // Only our own sections can hold them (the converter writes known keys):
+            // their lines are in the file given.
+            let lines: Vec<Option<u32>> = unknown
+                .iter()
+                .map(|(keys, _, _)| {
+                    let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
+                    self.locate(&keys)
+                })
+                .collect();
+            let named: Vec<String> = unknown
+                .iter()
+                .zip(&lines)
+                .map(|((keys, _, _), line)| match line {
+                    Some(l) => format!("`{}` (line {l})", keys.join(".")),
+                    None => format!("`{}`", keys.join(".")),
+                })
+                .collect();
+            unknown_keys_error(&self.path, lines[0], &named, &unknown[0].2)
         })
     }
 
@@ -195,6 +225,109 @@ impl Project {
                     keys.len() < o.ours.len() && keys.iter().zip(&o.ours).all(|(x, y)| x == y)
                 })
             })
+    }
+}
+
+/// One error naming every unknown key (`named`: each with its line), then serde's
+/// message about the first (`detail`: the keys expected there).
+fn unknown_keys_error(path: &Path, line: Option<u32>, named: &[String], detail: &str) -> Error {
+    let e = Error::in_file(
+        path,
+        format!(
+            "{} unknown key(s): {}; the first: {detail}",
+            named.len(),
+            named.join(", ")
+        ),
+    );
+    match line {
+        Some(l) => e.with_line(l),
+        None => e,
+    }
+}
+
+/// An unknown key: its path, its 1-based line and serde's message (which lists the
+/// expected keys).
+type UnknownKey = (Vec<String>, usize, String);
+
+/// The sections of `text`. On an error, every unknown key is found (its line, and the
+/// block under it, blanked and the text read again), so that one error can list them
+/// all: the first error and the unknown keys (key path, 1-based line).
+#[allow(clippy::result_large_err)]
+fn read_sections(text: &str) -> Result<ProjectFile, (serde_yaml::Error, Vec<UnknownKey>)> {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut unknown = Vec::new();
+    let mut first = None;
+    // Each round removes one key: bounded by the number of lines.
+    for _ in 0..=lines.len() {
+        let t = lines.join("\n");
+        let e = match serde_yaml::from_str::<ProjectFile>(&t) {
+            Ok(f) if first.is_none() => return Ok(f),
+            Ok(_) => break,
+            Err(e) => e,
+        };
+        let msg = e.to_string();
+        let line = e
+            .location()
+            .map(|l| l.line())
+            .filter(|&l| l >= 1 && l <= lines.len());
+        let Some(line) = line else {
+            first.get_or_insert(e);
+            break;
+        };
+        if !msg.contains("unknown field `") {
+            // Another error (kept if it is the first): skip its top-level section, so
+            // that the unknown keys of the next ones are found too.
+            first.get_or_insert(e);
+            match (0..line)
+                .rev()
+                .find(|&i| !lines[i].is_empty() && !lines[i].starts_with([' ', '#', '-']))
+            {
+                Some(top) => blank_key(&mut lines, top),
+                None => break,
+            }
+            continue;
+        }
+        // The field from serde's message; in a flow map (`a: {b: 1}`) the line's key
+        // path ends at the map, so the field is appended.
+        let mut keys = key_path_at(&t, line);
+        if let Some(field) = msg.split('`').nth(1) {
+            if keys.last().map(String::as_str) != Some(field) {
+                keys.push(field.to_string());
+            }
+        }
+        let detail = match msg.rfind(" at line ") {
+            Some(i) => msg[..i].to_string(),
+            None => msg.clone(),
+        };
+        unknown.push((keys, line, detail));
+        blank_key(&mut lines, line - 1);
+        first.get_or_insert(e);
+    }
+    Err((first.expect("an error was seen"), unknown))
+}
+
+/// Removes the key at `lines[i]` and the block under it (a list item keeps its `-`).
+fn blank_key(lines: &mut [String], i: usize) {
+    let l = &lines[i];
+    let body = l.trim_start();
+    let indent = l.len() - body.len();
+    let mut column = indent;
+    let mut t = body;
+    while let Some(rest) = t.strip_prefix("- ") {
+        column += 2;
+        t = rest;
+    }
+    lines[i] = if column > indent {
+        format!("{}-", " ".repeat(indent))
+    } else {
+        String::new()
+    };
+    for l in lines.iter_mut().skip(i + 1) {
+        let body = l.trim_start();
+        if !body.is_empty() && !body.starts_with('#') && l.len() - body.len() <= column {
+            break;
+        }
+        l.clear();
     }
 }
 
@@ -262,5 +395,19 @@ mod tests {
         let e = Project::parse(Path::new("p.yaml"), "codegen: {framez: [a]}\n".into()).unwrap_err();
         assert_eq!(e.line(), Some(1), "{e}");
         assert!(e.to_string().contains("framez"), "{e}");
+        // Every unknown key at once, with its line, a list item's too.
+        let text = "robot: {urdf: r.urdf}\ncalibration:\n  calib_levl: x\n  markers:\n    - ref_jont: a\n      measure: [true, true, true, false, false, false]\n  sub:\n    deep: 1\ncodegen:\n  framez: [a]\n";
+        let e = Project::parse(Path::new("p.yaml"), text.into()).unwrap_err();
+        let s = e.to_string();
+        assert!(s.contains("4 unknown key(s)"), "{s}");
+        for k in [
+            "`calibration.calib_levl` (line 3)",
+            "`calibration.markers.ref_jont` (line 5)",
+            "`calibration.sub` (line 7)",
+            "`codegen.framez` (line 10)",
+        ] {
+            assert!(s.contains(k), "{k}: {s}");
+        }
+        assert_eq!(e.line(), Some(3));
     }
 }
