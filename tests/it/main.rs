@@ -6,6 +6,7 @@ mod calibration_regressor;
 mod collision;
 mod derivatives;
 mod excitation;
+mod figaroh_configs;
 mod figaroh_projects;
 mod generated_models;
 mod identification_errors;

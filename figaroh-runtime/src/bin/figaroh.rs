@@ -100,6 +100,14 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Show what a project file is understood as (FIGAROH's unified format converted to ours).
+    Config {
+        /// The project file (YAML).
+        project: PathBuf,
+        /// Also print the resolved document in our schema.
+        #[arg(long)]
+        print: bool,
+    },
     /// Excitation design: the experiments that make the parameters observable.
     Excite {
         #[command(subcommand)]
@@ -225,6 +233,12 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 );
                 return Ok(ExitCode::from(EXIT_WARNING));
             }
+        }
+        Command::Config { project, print } => {
+            out!(
+                "{}",
+                figaroh_runtime::commands::config::config_report(&project, print)?
+            );
         }
     }
     Ok(ExitCode::SUCCESS)

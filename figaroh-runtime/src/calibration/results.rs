@@ -158,7 +158,6 @@ impl CalibrationResult {
             "evaluations": self.fit.evaluations,
             "n_postures": self.train.len(),
             "n_params": self.params.len(),
-            "warnings": self.warnings,
             "measurement": format!("{:?}", self.config.measurement).to_lowercase(),
             "position_rmse_before_m": num(self.before_train.position_rmse),
             "position_rmse_after_m": num(self.after_train.position_rmse),
@@ -169,6 +168,14 @@ impl CalibrationResult {
             "wall_time_s": wall_time_s,
         });
         let o = s.as_object_mut().unwrap();
+        // The project's (FIGAROH keys ignored, ...), then the run's.
+        let warnings: Vec<&String> = self
+            .config
+            .project_warnings
+            .iter()
+            .chain(&self.warnings)
+            .collect();
+        o.insert("warnings".into(), json!(warnings));
         if orient {
             o.insert(
                 "orientation_rmse_before_rad".into(),
@@ -285,6 +292,9 @@ impl CalibrationResult {
                 mm(b.position_rmse),
                 mm(a.position_rmse)
             );
+        }
+        for w in &self.config.project_warnings {
+            let _ = writeln!(t, "warning: {w}");
         }
         if !self.fit.excluded.is_empty() {
             let lines: Vec<u32> = self
