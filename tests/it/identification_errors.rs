@@ -230,3 +230,22 @@ fn results_are_not_replaced_without_force() {
         "mine"
     );
 }
+
+/// A reduction ratio of 1e-320 (subnormal) was reported as "q.csv: column 1: sample 0 is
+/// NaN" (issue 18): the ratio itself is named now, with its key and line.
+#[test]
+fn a_reduction_ratio_that_cannot_divide_is_named() {
+    let dir = setup("ratio", 600);
+    edit(
+        &dir.join("project.yaml"),
+        "      fs : None\n",
+        "      fs : None\n      reduction_ratio : [1, 1e-320, 1, 1, 1, 1]\n",
+    );
+    let e = error_of(&dir);
+    assert!(
+        e.contains("project.yaml:9:")
+            && e.contains("reduction_ratio")
+            && e.contains("value 2 is 1e-320"),
+        "{e}"
+    );
+}

@@ -371,6 +371,23 @@ impl Section<'_> {
             ratio_essential: scalar("ratio_essential", &rp.ratio_essential)?,
             dq_lim_def: list("dq_lim_def", &rp.dq_lim_def)?,
         };
+        // A ratio divides the motor-side record: zero, subnormal (1e-320), infinite or NaN
+        // would turn it into infinities that the reader then blames on the CSV.
+        if let Some((k, r)) = robot_values
+            .reduction_ratio
+            .iter()
+            .flatten()
+            .enumerate()
+            .find(|(_, r)| !r.is_normal())
+        {
+            return Err(self.at(
+                &key_rp("reduction_ratio"),
+                format!(
+                    "value {} is {r:e}: expected a finite, non-zero ratio",
+                    k + 1
+                ),
+            ));
+        }
         if let Some(r) = robot_values.ratio_essential {
             if !(r.is_finite() && r > 1.0) {
                 return Err(self.at(
