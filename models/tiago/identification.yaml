@@ -1,6 +1,6 @@
-# Origin: ../shared/reference/tiago_identification_tried.yaml of the figaroh-rs
-# workplace (written while trying `figaroh identify` as a FIGAROH user would; on main
-# 09f1d61: 73 base parameters, stacked OLS RMSE 0.7329 N·m, FIGAROH 1.0.2: 73, 0.7331),
+# Origin: written while trying `figaroh identify` as a FIGAROH user would (on main
+# 09f1d61: 73 base parameters, stacked OLS RMSE 0.7329 N·m, FIGAROH 1.0.2: 73, 0.7331;
+# FIGAROH's figures in tests/fixtures/figaroh_reference/README.md),
 # shipped by issue 11 with `robot.mimic: independent` instead of an edited URDF copy.
 # Every CHANGED line is an edit FIGAROH's own section needed (the FIGAROH-projects issue).
 # figaroh identify project: TIAGo (torso + 7-joint arm), reproducing FIGAROH 1.0.2's

@@ -8,7 +8,7 @@ fn models() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
 }
 
-/// FIGAROH 1.0.2 on the same record and settings (`../shared/reference`): 73 base
+/// FIGAROH 1.0.2 on the same record and settings (`tests/fixtures/figaroh_reference/README.md`): 73 base
 /// parameters, OLS RMSE 0.7331 over the stacked joints.
 const FIGAROH_TIAGO_RMSE: f64 = 0.7331;
 
