@@ -216,7 +216,7 @@ pub fn identify_using(
     }
     lap("base fit", &mut timings);
     let r2_per_joint = r_squared(&sets.eqs, &chosen.rmse_per_joint);
-    warnings.extend(poorly_fitted(&model, &sets.eqs, &r2_per_joint));
+    warnings.extend(poorly_fitted(&model, &r2_per_joint));
     let ess_opts = run.essential_options()?;
     let essential = match &ess_opts {
         Some(opts) => Some(
@@ -250,7 +250,7 @@ pub fn identify_using(
             val,
             train_fits.as_ref(),
             chosen,
-            essential.as_ref().zip(ess_opts.as_ref()),
+            essential.as_ref(),
         )?,
     };
     lap("statistics", &mut timings);
@@ -302,16 +302,13 @@ fn r_squared(e: &Equations, rmse_per_joint: &[f64]) -> Vec<f64> {
 }
 
 /// Warnings for the joints whose fit explains less than half of their torque's
-/// variation (R² < 0.5; below 0 it is worse than a constant), with the share of exact
-/// zeros in their torque when that is what the record holds.
-fn poorly_fitted(model: &IdentModel, e: &Equations, r2: &[f64]) -> Vec<String> {
+/// variation (R² < 0.5; below 0 it is worse than a constant).
+fn poorly_fitted(model: &IdentModel, r2: &[f64]) -> Vec<String> {
     r2.iter()
         .enumerate()
         .filter(|(_, r)| r.is_nan() || **r < 0.5)
         .map(|(j, r)| {
             let name = &model.model.joints[model.active[j]].name;
-            let t = e.tau.rows_range(e.range(j));
-            let zeros = t.iter().filter(|x| **x == 0.0).count() as f64 / t.len().max(1) as f64;
             let what = if r.is_nan() {
                 "its torque is constant in the record".to_string()
             } else if *r < 0.0 {
@@ -319,15 +316,7 @@ fn poorly_fitted(model: &IdentModel, e: &Equations, r2: &[f64]) -> Vec<String> {
             } else {
                 format!("R² {r:.2}: the fit explains less than half of its torque's variation")
             };
-            let cause = if zeros > 0.5 {
-                format!(
-                    " ({:.0}% of its torque samples are exactly 0: was its torque recorded?)",
-                    100.0 * zeros
-                )
-            } else {
-                String::new()
-            };
-            format!("joint {name}: {what}{cause}; its parameters are poorly determined")
+            format!("joint {name}: {what}; its parameters are poorly determined")
         })
         .collect()
 }
@@ -540,14 +529,14 @@ impl Run<'_> {
         val: &Equations,
         train_fits: Option<&TrainFits>,
         chosen: &Fit,
-        essential: Option<(&Essential, &EssentialOptions)>,
+        essential: Option<&Essential>,
     ) -> Result<(Option<Validation>, Option<Validation>), Error> {
         let cfg = self.cfg;
         let (base_fit, ess_fit) = match (train, train_fits) {
             (Some(t), Some((p, o, w))) => {
                 let b = cfg.solver.pick(o, w).clone();
                 let e = match essential {
-                    Some((e, _)) => {
+                    Some(e) => {
                         let (w, cov) = if cfg.solver.weighted() {
                             let o = p
                                 .fit(
@@ -576,7 +565,7 @@ impl Run<'_> {
                 (b, e)
             }
             _ => {
-                let e = essential.map(|(e, _)| {
+                let e = essential.map(|e| {
                     let wls = e.wls.as_ref().unwrap_or(&e.ols);
                     cfg.solver.pick(&e.ols, wls).clone()
                 });

@@ -9,7 +9,7 @@
 use super::config::Differentiation;
 use super::config::{AngleUnit, DataSpec, EffortKind, IdentificationConfig, Side};
 use super::model::IdentModel;
-use crate::csv::read_columns;
+use crate::csv::{parse_columns, read_columns};
 use crate::signal::{
     butterworth_lowpass, filtfilt_into, five_point_columns, gradient_columns, medfilt,
 };
@@ -88,11 +88,9 @@ impl Trajectory {
 fn check_time_column(
     cfg: &IdentificationConfig,
     pos_path: &std::path::Path,
+    text: &str,
     rows: Option<[usize; 2]>,
 ) -> Result<(), Error> {
-    let Ok(text) = std::fs::read_to_string(pos_path) else {
-        return Ok(()); // read_columns has said why
-    };
     let header = text
         .lines()
         .next()
@@ -105,7 +103,7 @@ fn check_time_column(
     else {
         return Ok(());
     };
-    let t = read_columns(pos_path, &[name.to_string()])?.remove(0);
+    let t = parse_columns(pos_path, text, &[name.to_string()])?.remove(0);
     let (a, b) = match rows {
         Some([a, b]) => (a, b.min(t.len())),
         None => (0, t.len()),
@@ -141,7 +139,10 @@ pub fn load_trajectory(
 ) -> Result<Trajectory, Error> {
     let pos_path = cfg.resolve(&spec.positions.file);
     let eff_path = cfg.resolve(&spec.efforts.file);
-    let mut q = read_columns(&pos_path, &spec.positions.columns)?;
+    // The positions file is read once: its columns and, if it has one, its time column.
+    let pos_text = std::fs::read_to_string(&pos_path)
+        .map_err(|e| Error::in_file(&pos_path, format!("cannot read: {e}")))?;
+    let mut q = parse_columns(&pos_path, &pos_text, &spec.positions.columns)?;
     let mut e = read_columns(&eff_path, &spec.efforts.columns)?;
     let mut v = match &spec.velocities {
         Some(vs) => Some((
@@ -151,7 +152,7 @@ pub fn load_trajectory(
         None => None,
     };
     let len = q[0].len();
-    check_time_column(cfg, &pos_path, spec.rows)?;
+    check_time_column(cfg, &pos_path, &pos_text, spec.rows)?;
     // With `rows`, every file gives the same rows [a, b) (files of other lengths are
     // fine when each has them); without, the files must be aligned.
     if let Some([a, b]) = spec.rows {
