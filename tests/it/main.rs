@@ -6,6 +6,7 @@ mod calibration_regressor;
 mod collision;
 mod derivatives;
 mod excitation;
+mod excite_motion;
 mod figaroh_configs;
 mod figaroh_projects;
 mod generated_models;

@@ -61,6 +61,64 @@ pub struct CollisionSpec {
     pub excluded_pairs: Option<Vec<[String; 2]>>,
     /// Do not test the pairs in collision at the neutral configuration.
     pub exclude_colliding_at_neutral: Option<bool>,
+    /// Test only these pairs of link names (default: every pair not excluded).
+    pub pairs: Option<Vec<[String; 2]>>,
+}
+
+/// `excitation.motion`: `figaroh excite motion` (optimal exciting motions for an
+/// identification project); every key is optional. `docs/excitation.md` gives the
+/// defaults and what each does.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionSpec {
+    /// Sample period of the designed motion [s] (default: the identification's `ts`).
+    pub ts: Option<f64>,
+    /// Number of spline segments (default: step 1 adds postures until its criterion
+    /// stops improving, one segment between consecutive ones).
+    pub segments: Option<usize>,
+    /// Waypoints per segment, both ends included (default 3).
+    pub waypoints: Option<usize>,
+    /// Time between consecutive waypoints [s] (default 1.5).
+    pub spacing: Option<f64>,
+    /// Limits softened by this fraction (default 0.1).
+    pub soften: Option<f64>,
+    /// Per-joint overrides of the URDF's limits.
+    pub limits: Option<BTreeMap<String, JointLimitSpec>>,
+    /// Whether joint torques are limited (default true).
+    pub torque: Option<bool>,
+    /// Whether joint velocities are limited (default true).
+    pub velocity: Option<bool>,
+    /// Step 1: design static postures first, the segments through them (default true).
+    pub postures: Option<bool>,
+    /// Most postures step 1 adds when `segments` is not given (default 10).
+    pub max_postures: Option<usize>,
+    /// Regularisation of the D-criterion `log det(W^T W + delta I)` (default 1e-6).
+    pub delta: Option<f64>,
+    /// Smallest distance between tested collision pairs [m] (default: collision margin).
+    pub min_distance: Option<f64>,
+    /// The frame the workspace box bounds (default: the last frame of the chain).
+    pub frame: Option<String>,
+    /// Starting points per segment or posture (default 4).
+    pub starts: Option<usize>,
+    /// Seed of the starting points (default 1).
+    pub seed: Option<u64>,
+    /// Iterations of the NLP solver per start (default 100).
+    pub max_iterations: Option<usize>,
+    /// The posture the first segment starts from, per joint (default: step 1's first
+    /// posture, else the middle of every range).
+    pub start: Option<BTreeMap<String, f64>>,
+}
+
+/// `excitation.motion.limits.<joint>`: every key optional (default: the URDF's).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointLimitSpec {
+    /// `[lower, upper]` [rad or m].
+    pub position: Option<[f64; 2]>,
+    /// Largest speed [rad/s or m/s].
+    pub velocity: Option<f64>,
+    /// Largest torque [N m or N].
+    pub torque: Option<f64>,
 }
 
 /// `excitation:`; every key is optional.
@@ -77,4 +135,5 @@ pub struct ExcitationSection {
     pub tolerance: Option<f64>,
     pub max_iterations: Option<usize>,
     pub collision: Option<CollisionSpec>,
+    pub motion: Option<MotionSpec>,
 }

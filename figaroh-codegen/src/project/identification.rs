@@ -123,6 +123,28 @@ pub struct DataSpec {
     pub rows: Option<[usize; 2]>,
 }
 
+impl DataSpec {
+    /// A record that names no file and no column (designing an experiment needs none).
+    pub fn none() -> Self {
+        DataSpec {
+            positions: PositionsSpec {
+                file: String::new(),
+                columns: Vec::new(),
+                unit: AngleUnit::Rad,
+                side: Side::Joint,
+                offsets: None,
+            },
+            velocities: None,
+            efforts: EffortsSpec {
+                file: String::new(),
+                columns: Vec::new(),
+                kind: EffortKind::JointTorque,
+            },
+            rows: None,
+        }
+    }
+}
+
 /// Positions in a CSV file.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

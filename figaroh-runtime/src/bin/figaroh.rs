@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use figaroh_runtime::calibration::Overrides;
 use figaroh_runtime::commands::calibrate::{calibrate_command_with, parse_solver};
-use figaroh_runtime::commands::excite::excite_command_with;
+use figaroh_runtime::commands::excite::{excite_command_with, excite_motion_command};
 use figaroh_runtime::commands::identify::identify_command_with;
 use figaroh_runtime::commands::{inspect::inspect_report, load_model, regressor::regressor_report};
 use figaroh_runtime::progress::Progress;
@@ -131,6 +131,17 @@ enum Excite {
         #[arg(long, value_name = "DESIGN.yaml")]
         evaluate: Option<PathBuf>,
     },
+    /// Optimal exciting motions for an identification project (its `identification:` and `excitation.motion`).
+    Motion {
+        /// The project file (YAML): `robot: {urdf}`, `identification:`, `excitation: {motion: ...}`.
+        project: PathBuf,
+        /// Output folder for trajectory.csv, waypoints.yaml, summary.json and the plots.
+        #[arg(short, long, default_value = "motion_results")]
+        output: PathBuf,
+        /// Replace output files that exist.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 /// Exit status of a run that wrote its results with a warning (a design whose
@@ -230,6 +241,39 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     "warning: the optimal weights are not certified (gap {:.3e} after the iteration cap \
                      excitation.max_iterations); the design is written, summary.json says \"not certified\"",
                     out.design.optimum.gap
+                );
+                return Ok(ExitCode::from(EXIT_WARNING));
+            }
+        }
+        Command::Excite {
+            what:
+                Excite::Motion {
+                    project,
+                    output,
+                    force,
+                },
+        } => {
+            let bar = BarProgress::new();
+            let out = excite_motion_command(&project, &output, force, &bar);
+            bar.finish();
+            let out = out?;
+            out!("{}", out.design.text_report());
+            match &out.random {
+                Some(r) => outln!(
+                    "random motion of the same shape under the same limits: log det {:.2}, condition number {:.1}",
+                    r.log_det,
+                    r.condition_number
+                ),
+                None => outln!("no feasible random motion of the same shape in 500 draws per segment"),
+            }
+            outln!("wrote {} files into {}", out.files.len(), output.display());
+            for w in &out.design.warnings {
+                eprintln!("warning: {w}");
+            }
+            if !out.design.feasible() {
+                eprintln!(
+                    "warning: the design is not feasible (summary.json: \"feasible\": false); \
+                     its files are written for inspection, not to be played on the robot"
                 );
                 return Ok(ExitCode::from(EXIT_WARNING));
             }

@@ -107,6 +107,9 @@ pub struct CollisionOptions {
     /// default"): the kinematic capsules of bodies whose joints share an origin (a hip,
     /// a wrist, fingers, a suspension) overlap whatever the posture. Default false.
     pub exclude_colliding_at_neutral: bool,
+    /// Test only these pairs of link names (a kinematic capsule stands for every link
+    /// of its body); empty: every pair not excluded. Default empty.
+    pub only_pairs: Vec<(String, String)>,
 }
 
 impl Default for CollisionOptions {
@@ -117,6 +120,7 @@ impl Default for CollisionOptions {
             srdf: None,
             excluded_pairs: Vec::new(),
             exclude_colliding_at_neutral: false,
+            only_pairs: Vec::new(),
         }
     }
 }
@@ -231,7 +235,19 @@ impl CollisionModel {
         geometry.add_primitives(model, text, file)?;
         geometry.add_kinematic(model, options.default_radius);
         let excluded = excluded_pairs(model, options)?;
-        let tested = tested_pairs(model, &geometry.groups, &excluded);
+        let mut tested = tested_pairs(model, &geometry.groups, &excluded);
+        if !options.only_pairs.is_empty() {
+            let only = named_pairs(model, &options.only_pairs, "only_pairs")?;
+            let groups = &geometry.groups;
+            tested.retain(|&(i, k)| {
+                groups[i].links.iter().any(|a| {
+                    groups[k]
+                        .links
+                        .iter()
+                        .any(|b| only.contains(&(a.clone(), b.clone())))
+                })
+            });
+        }
         let names = tested
             .iter()
             .map(|&(i, k)| {
@@ -627,24 +643,36 @@ fn kinematic_segments(model: &Model, body: Option<usize>) -> Vec<(P3, P3)> {
 
 /// The pairs of link names not tested (both orders): [`CollisionOptions::excluded_pairs`]
 /// and the SRDF's, each link checked against the model.
+/// `pairs` in both orders; errors name `what` (the option) and a link the model does
+/// not have.
+fn named_pairs(
+    model: &Model,
+    pairs: &[(String, String)],
+    what: &str,
+) -> Result<HashSet<(String, String)>, Error> {
+    let mut set = HashSet::new();
+    for (a, b) in pairs {
+        if let Some(l) = [a, b].into_iter().find(|l| link_frame(model, l).is_none()) {
+            return Err(Error::msg(format!(
+                "CollisionOptions::{what}: ('{a}', '{b}'): the model '{}' has no link '{l}'",
+                model.name
+            )));
+        }
+        set.insert((a.clone(), b.clone()));
+        set.insert((b.clone(), a.clone()));
+    }
+    Ok(set)
+}
+
 fn excluded_pairs(
     model: &Model,
     options: &CollisionOptions,
 ) -> Result<HashSet<(String, String)>, Error> {
-    let mut excluded = HashSet::new();
+    let mut excluded = named_pairs(model, &options.excluded_pairs, "excluded_pairs")?;
     let mut exclude = |a: &str, b: &str| {
         excluded.insert((a.to_string(), b.to_string()));
         excluded.insert((b.to_string(), a.to_string()));
     };
-    for (a, b) in &options.excluded_pairs {
-        if let Some(l) = [a, b].into_iter().find(|l| link_frame(model, l).is_none()) {
-            return Err(Error::msg(format!(
-                "CollisionOptions::excluded_pairs: ('{a}', '{b}'): the model '{}' has no link '{l}'",
-                model.name
-            )));
-        }
-        exclude(a, b);
-    }
     if let Some(src) = &options.srdf {
         let (name, text) = match src {
             SrdfSource::File(p) => (

@@ -109,30 +109,106 @@ pub fn excite_command_with(
         )?),
         None => None,
     };
-    // Everything is written into a staging folder, then moved into place.
-    let stage = Staging::new(out_dir)?;
-    let tmp = stage.path().to_path_buf();
-    let mut files = Vec::new();
-    for (name, text) in [
-        (&names[0], design.postures_yaml()),
-        (&names[1], design.postures_csv()),
-    ] {
-        let p = tmp.join(name);
-        write_new(&p, text.as_bytes(), true)?;
-        files.push(p);
-    }
-    files.extend(plots::write_plots(&design, &tmp)?);
     let summary = design.summary(evaluated.as_ref(), t0.elapsed().as_secs_f64());
-    let p = tmp.join(&names[2]);
-    let text =
-        serde_json::to_string_pretty(&summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
-    write_new(&p, text.as_bytes(), true)?;
-    files.push(p);
-    let files = stage.commit(&files, force)?;
+    let texts = [design.postures_yaml(), design.postures_csv()];
+    let files = write_staged(out_dir, &names, &texts, &summary, force, &|dir| {
+        plots::write_plots(&design, dir)
+    })?;
     Ok(ExciteOutcome {
         design,
         evaluated,
         summary,
         files,
     })
+}
+
+/// What `figaroh excite motion` did.
+pub struct MotionOutcome {
+    /// The design.
+    pub design: crate::excitation::motion::MotionDesign,
+    /// The random baseline (`None`: no feasible draw).
+    pub random: Option<crate::excitation::motion::RandomMotion>,
+    /// `summary.json`'s content.
+    pub summary: Value,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Every file `figaroh excite motion` writes, in order.
+pub fn motion_output_files() -> Vec<String> {
+    let mut v = vec![
+        "trajectory.csv".to_string(),
+        "waypoints.yaml".to_string(),
+        "summary.json".to_string(),
+    ];
+    for f in crate::excitation::motion::plots::plot_stems() {
+        v.extend(["png", "svg"].map(|ext| format!("{f}.{ext}")));
+    }
+    v
+}
+
+/// Designs the exciting motion of the identification project `project`
+/// (`excitation.motion`) and writes its outputs into `out_dir` (all or nothing). An
+/// infeasible design is written too, and says so (`MotionOutcome::design.feasible()`).
+pub fn excite_motion_command(
+    project: &Path,
+    out_dir: &Path,
+    force: bool,
+    progress: &dyn Progress,
+) -> Result<MotionOutcome, Error> {
+    use crate::excitation::motion::{config::MotionConfig, design_motion, plots, random_motion};
+    let cfg = MotionConfig::load(project)?;
+    let names = motion_output_files();
+    refuse_existing(out_dir, &names, force)?;
+    let design = design_motion(&cfg, progress)?;
+    // The baseline: a random motion of the same shape under the same limits.
+    let random = random_motion(&cfg, design.segments.len(), cfg.seed, 500)?;
+    let mut summary = design.summary();
+    summary["random_baseline"] = match &random {
+        Some(r) => serde_json::json!({
+            "what": "a feasible random spline motion of the same shape under the same limits \
+                     (waypoints uniform within reach, drawn until every constraint holds)",
+            "seed": cfg.seed,
+            "log_det": r.log_det,
+            "condition_number": r.condition_number,
+        }),
+        None => serde_json::json!({"what": "no feasible random motion in 500 draws per segment"}),
+    };
+    let texts = [design.trajectory_csv(), design.waypoints_yaml()];
+    let files = write_staged(out_dir, &names, &texts, &summary, force, &|dir| {
+        plots::write_plots(&design, dir)
+    })?;
+    Ok(MotionOutcome {
+        design,
+        random,
+        summary,
+        files,
+    })
+}
+
+/// Writes `texts` (as `names[0..]`), the plots, and `summary` (as the next name) into a
+/// staging folder, then moves them into `out_dir` together: a run that fails leaves no
+/// half-written results.
+fn write_staged(
+    out_dir: &Path,
+    names: &[String],
+    texts: &[String],
+    summary: &Value,
+    force: bool,
+    plots: &dyn Fn(&Path) -> Result<Vec<PathBuf>, Error>,
+) -> Result<Vec<PathBuf>, Error> {
+    let stage = Staging::new(out_dir)?;
+    let tmp = stage.path().to_path_buf();
+    let mut files = Vec::new();
+    for (name, text) in names.iter().zip(texts) {
+        let p = tmp.join(name);
+        write_new(&p, text.as_bytes(), true)?;
+        files.push(p);
+    }
+    files.extend(plots(&tmp)?);
+    let p = tmp.join(&names[texts.len()]);
+    let text = serde_json::to_string_pretty(summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
+    write_new(&p, text.as_bytes(), true)?;
+    files.push(p);
+    stage.commit(&files, force)
 }

@@ -155,41 +155,7 @@ impl ExcitationConfig {
                 format!("expected a finite value, got {}", v.1),
             ));
         }
-        let collision = match &e.collision {
-            None => None,
-            Some(c) => {
-                let d = crate::collision::CollisionOptions::default();
-                let radius = c.radius.unwrap_or(d.default_radius);
-                if !(radius.is_finite() && radius > 0.0) {
-                    return Err(at(
-                        &["collision", "radius"],
-                        format!("expected a radius > 0 [m], got {radius}"),
-                    ));
-                }
-                let margin = c.margin.unwrap_or(d.margin);
-                if !margin.is_finite() {
-                    return Err(at(
-                        &["collision", "margin"],
-                        format!("expected a distance [m], got {margin}"),
-                    ));
-                }
-                Some(crate::collision::CollisionOptions {
-                    default_radius: radius,
-                    margin,
-                    srdf: c
-                        .srdf
-                        .as_ref()
-                        .map(|f| crate::collision::SrdfSource::File(project.resolve(f))),
-                    excluded_pairs: c
-                        .excluded_pairs
-                        .iter()
-                        .flatten()
-                        .map(|[a, b]| (a.clone(), b.clone()))
-                        .collect(),
-                    exclude_colliding_at_neutral: c.exclude_colliding_at_neutral.unwrap_or(false),
-                })
-            }
-        };
+        let collision = collision_options(project, &e)?;
         Ok(ExcitationConfig {
             collision,
             calibration,
@@ -207,4 +173,58 @@ impl ExcitationConfig {
     pub fn path(&self) -> &Path {
         &self.calibration.path
     }
+}
+
+/// The collision model's options of `excitation.collision` (`None`: not given), for
+/// `figaroh excite postures` and `figaroh excite motion`.
+pub(crate) fn collision_options(
+    project: &Project,
+    e: &figaroh_codegen::project::ExcitationSection,
+) -> Result<Option<crate::collision::CollisionOptions>, Error> {
+    let at = |keys: &[&str], m: String| {
+        let mut k = vec!["excitation"];
+        k.extend_from_slice(keys);
+        project.error_at(&k, m)
+    };
+    Ok(match &e.collision {
+        None => None,
+        Some(c) => {
+            let d = crate::collision::CollisionOptions::default();
+            let radius = c.radius.unwrap_or(d.default_radius);
+            if !(radius.is_finite() && radius > 0.0) {
+                return Err(at(
+                    &["collision", "radius"],
+                    format!("expected a radius > 0 [m], got {radius}"),
+                ));
+            }
+            let margin = c.margin.unwrap_or(d.margin);
+            if !margin.is_finite() {
+                return Err(at(
+                    &["collision", "margin"],
+                    format!("expected a distance [m], got {margin}"),
+                ));
+            }
+            Some(crate::collision::CollisionOptions {
+                default_radius: radius,
+                margin,
+                srdf: c
+                    .srdf
+                    .as_ref()
+                    .map(|f| crate::collision::SrdfSource::File(project.resolve(f))),
+                excluded_pairs: c
+                    .excluded_pairs
+                    .iter()
+                    .flatten()
+                    .map(|[a, b]| (a.clone(), b.clone()))
+                    .collect(),
+                exclude_colliding_at_neutral: c.exclude_colliding_at_neutral.unwrap_or(false),
+                only_pairs: c
+                    .pairs
+                    .iter()
+                    .flatten()
+                    .map(|[a, b]| (a.clone(), b.clone()))
+                    .collect(),
+            })
+        }
+    })
 }

@@ -23,6 +23,7 @@ pub mod candidates;
 pub mod config;
 pub mod design;
 pub mod export;
+pub mod motion;
 #[cfg(feature = "plots")]
 pub mod plots;
 /// Plots are not built (the `plots` feature is off): none is listed or written.

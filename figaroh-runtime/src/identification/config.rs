@@ -181,6 +181,18 @@ impl IdentificationConfig {
     /// resolved against the project file's folder), with `identification.solver`
     /// replaced by `solver` if given.
     pub fn from_project(project: &Project, solver: Option<SolverKind>) -> Result<Self, Error> {
+        Self::read(project, solver, false)
+    }
+
+    /// The identification model of `project` for designing its experiment (`figaroh
+    /// excite motion`): as [`IdentificationConfig::from_project`], but the record
+    /// (`identification.data`) may be absent; then `data` names no file and no column,
+    /// and nothing of the design reads it.
+    pub fn for_design(project: &Project) -> Result<Self, Error> {
+        Self::read(project, None, true)
+    }
+
+    fn read(project: &Project, solver: Option<SolverKind>, design: bool) -> Result<Self, Error> {
         let path = project.path.as_path();
         let file = &project.file;
         let robot = file.robot.as_ref().ok_or_else(|| {
@@ -197,8 +209,16 @@ impl IdentificationConfig {
         let cutoff = s.read_sampling()?;
         let robot_values = s.read_robot_values()?;
         let payload = s.read_payload()?;
-        let data = s.read_data()?;
-        let validation = s.read_validation()?;
+        let data = if design && id.data.is_none() {
+            DataSpec::none()
+        } else {
+            s.read_data()?
+        };
+        let validation = if design {
+            Validation::None
+        } else {
+            s.read_validation()?
+        };
         let (transmission, drive_gains) = s.read_transmission(&robot_values.reduction_ratio)?;
         s.check_transmission(transmission.as_deref(), &data)?;
         let processing = s.read_processing(&robot_values, cutoff)?;

@@ -40,6 +40,7 @@ mod essential;
 mod fit;
 mod qr;
 mod rows;
+pub mod sqp;
 mod tls;
 
 pub use essential::{
