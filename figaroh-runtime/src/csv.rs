@@ -8,7 +8,7 @@ use std::path::Path;
 
 /// Columns read from a CSV file.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Table {
+pub(crate) struct Table {
     /// One `Vec` per requested name, one value per data line.
     pub columns: Vec<Vec<f64>>,
     /// The 1-based line number of every data line.
@@ -17,26 +17,30 @@ pub struct Table {
 
 /// Reads the columns `names` of the CSV file `path`: one `Vec` per name (in the order
 /// of `names`), one value per data line. Blank lines are skipped.
-pub fn read_columns(path: &Path, names: &[String]) -> Result<Vec<Vec<f64>>, Error> {
+pub(crate) fn read_columns(path: &Path, names: &[String]) -> Result<Vec<Vec<f64>>, Error> {
     Ok(read_table(path, names)?.columns)
 }
 
 /// [`read_columns`], with the line number of every data line.
-pub fn read_table(path: &Path, names: &[String]) -> Result<Table, Error> {
+pub(crate) fn read_table(path: &Path, names: &[String]) -> Result<Table, Error> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::in_file(path, format!("cannot read: {e}")))?;
     parse_table(path, &text, names)
 }
 
 /// [`read_columns`] on the contents `text` of `path`.
-pub fn parse_columns(path: &Path, text: &str, names: &[String]) -> Result<Vec<Vec<f64>>, Error> {
+pub(crate) fn parse_columns(
+    path: &Path,
+    text: &str,
+    names: &[String],
+) -> Result<Vec<Vec<f64>>, Error> {
     Ok(parse_table(path, text, names)?.columns)
 }
 
 /// [`read_table`] on the contents `text` of `path`. The `csv` crate splits the
 /// records (quoted fields, a UTF-8 byte-order mark, CRLF line ends, blank lines) and
 /// gives each record's line, so errors keep naming the file, the line and the column.
-pub fn parse_table(path: &Path, text: &str, names: &[String]) -> Result<Table, Error> {
+pub(crate) fn parse_table(path: &Path, text: &str, names: &[String]) -> Result<Table, Error> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)

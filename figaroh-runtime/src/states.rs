@@ -31,7 +31,7 @@ struct RawState {
 
 /// One state, in the model's order.
 #[derive(Clone, Debug, PartialEq)]
-pub struct State {
+pub(crate) struct State {
     /// Configuration (`model.nq`).
     pub q: Vec<f64>,
     /// Velocity (`model.nv`).
@@ -41,14 +41,14 @@ pub struct State {
 }
 
 /// Reads the states of `path` for `model`, mapping joints by name.
-pub fn read_states(path: &Path, model: &Model) -> Result<Vec<State>, Error> {
+pub(crate) fn read_states(path: &Path, model: &Model) -> Result<Vec<State>, Error> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::in_file(path, format!("cannot read: {e}")))?;
     parse_states(&text, path, model)
 }
 
 /// [`read_states`] on text already read; `path` names it in errors.
-pub fn parse_states(text: &str, path: &Path, model: &Model) -> Result<Vec<State>, Error> {
+pub(crate) fn parse_states(text: &str, path: &Path, model: &Model) -> Result<Vec<State>, Error> {
     let raw: RawFile = serde_json::from_str(text).map_err(|e| {
         Error::at_line(
             path,

@@ -7,11 +7,10 @@ use figaroh_codegen::algo::{forward_kinematics, frame_placement, Workspace};
 use figaroh_codegen::model::{LoadOptions, MimicPolicy, Model};
 use figaroh_codegen::sampling::{random_configuration, Rng};
 use figaroh_codegen::spatial::{rpy_to_matrix, Mat3, Se3, Vec3};
-use figaroh_runtime::calibration::config::CalibrationConfig;
-use figaroh_runtime::calibration::data::Posture;
-use figaroh_runtime::calibration::lie::{exp3, matrix_to_rpy};
-use figaroh_runtime::calibration::model::{CalibModel, Group};
-use figaroh_runtime::calibration::{identify, load_model, Overrides};
+use figaroh_runtime::calibration::{
+    exp3, identifiable, load_model, matrix_to_rpy, CalibModel, CalibrationConfig, Group, Overrides,
+    Posture,
+};
 use figaroh_runtime::commands::calibrate::calibrate_command;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -163,7 +162,7 @@ fn identifiable_parameter_counts_match_numpy() {
         let s = cm.group_start(Group::Tip(0)).unwrap();
         theta[s..s + 3].copy_from_slice(&tip);
         let ev = cm.evaluate(&theta, &ps, true);
-        let b = identify::identifiable(ev.jacobian.as_ref().unwrap(), 1e-8);
+        let b = identifiable(ev.jacobian.as_ref().unwrap(), 1e-8);
         assert_eq!(b.rank, want, "{} {level} {measure}", r.urdf);
         assert_eq!(b.rank_pivoted, want, "{} {level} {measure}", r.urdf);
         // At most 4 per revolute joint, 2 per prismatic.
@@ -658,7 +657,7 @@ fn ils_and_lm_reach_the_same_fit() {
     .summary;
     let o = Overrides {
         holdout_every: Some(0),
-        solver: Some(figaroh_runtime::calibration::config::SolverKind::Ils),
+        solver: Some(figaroh_runtime::calibration::SolverKind::Ils),
     };
     let ils = calibrate_command(&project, None, &dir.join("ils"), true, &o)
         .unwrap()
@@ -827,8 +826,8 @@ fn a_value_too_large_to_compute_with_fails_cleanly_with_both_solvers() {
         lines[line] = lines[line].replacen(from, to, 1);
         std::fs::write(&path, lines.join("\n") + "\n").unwrap();
         for solver in [
-            figaroh_runtime::calibration::config::SolverKind::Lm,
-            figaroh_runtime::calibration::config::SolverKind::Ils,
+            figaroh_runtime::calibration::SolverKind::Lm,
+            figaroh_runtime::calibration::SolverKind::Ils,
         ] {
             let out = dir.join(format!("out-{solver:?}"));
             let o = Overrides {

@@ -1,7 +1,7 @@
 //! The self-collision model on the shipped robots (`figaroh_runtime::collision`).
 
 use figaroh_codegen::{LoadOptions, MimicPolicy, Model};
-use figaroh_runtime::collision::distance::segment_segment;
+use figaroh_runtime::collision::segment_segment;
 use figaroh_runtime::collision::{CollisionModel, CollisionOptions, GeometrySource, SrdfSource};
 use figaroh_tests::models_dir;
 use proptest::prelude::*;

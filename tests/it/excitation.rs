@@ -4,14 +4,11 @@
 //! calibrate better than random ones.
 
 use figaroh_codegen::sampling::Rng;
-use figaroh_runtime::calibration::config::SolverKind;
-use figaroh_runtime::calibration::data::Posture;
-use figaroh_runtime::calibration::lie::xyz_rpy_of;
-use figaroh_runtime::calibration::solve::fit;
+use figaroh_runtime::calibration::{fit, xyz_rpy_of, Posture, SolverKind};
 use figaroh_runtime::commands::excite::excite_command;
-use figaroh_runtime::excitation::config::ExcitationConfig;
-use figaroh_runtime::excitation::subset::{exchange, subset_log_det};
-use figaroh_runtime::excitation::{design_postures, CandidateFilter, PostureDesign};
+use figaroh_runtime::excitation::{
+    design_postures, exchange, subset_log_det, CandidateFilter, ExcitationConfig, PostureDesign,
+};
 use figaroh_runtime::ErrorKind;
 use figaroh_tests::{models_dir, shipped_project_text};
 use nalgebra::DMatrix;
@@ -330,7 +327,7 @@ fn outputs_evaluate_refuse_to_overwrite_and_read_back() {
         assert!(out.join(&f).exists(), "{f} not written");
     }
     // postures.yaml reads back as candidates: the chosen postures, in order.
-    let back = figaroh_runtime::excitation::candidates::read_candidates(
+    let back = figaroh_runtime::excitation::read_candidates(
         &out.join("postures.yaml"),
         &o.design.cm.model,
         &o.design.config.calibration.urdf,

@@ -5,11 +5,10 @@
 
 use figaroh_codegen::model::{LoadOptions, MimicPolicy, Model};
 use figaroh_codegen::sampling::Rng;
-use figaroh_runtime::calibration::config::CalibrationConfig;
-use figaroh_runtime::calibration::Overrides;
+use figaroh_runtime::calibration::{CalibrationConfig, Overrides};
 use figaroh_runtime::collision::{CollisionModel, CollisionOptions};
 use figaroh_runtime::commands::calibrate::calibrate_command;
-use figaroh_runtime::identification::config::IdentificationConfig;
+use figaroh_runtime::identification::IdentificationConfig;
 use figaroh_tests::{models_dir, shipped_project_text};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -217,8 +216,8 @@ fn mutated_calibration_records_never_panic() {
 
 #[test]
 fn mutated_excitation_inputs_never_panic() {
-    use figaroh_runtime::excitation::candidates::read_candidates;
-    use figaroh_runtime::excitation::config::ExcitationConfig;
+    use figaroh_runtime::excitation::read_candidates;
+    use figaroh_runtime::excitation::ExcitationConfig;
     let dir = std::env::temp_dir().join(format!("figaroh-nopanic-ex-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("project.yaml");

@@ -7,7 +7,7 @@
 use figaroh_codegen::params::{Column, StdParam};
 use figaroh_codegen::{LoadOptions, Model};
 use figaroh_runtime::commands::identify::identify_command_with;
-use figaroh_runtime::identification::config::SolverKind;
+use figaroh_runtime::identification::SolverKind;
 use figaroh_tests::shipped_project_text;
 use nalgebra::DVector;
 use std::path::PathBuf;

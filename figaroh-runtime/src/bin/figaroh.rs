@@ -78,7 +78,7 @@ enum Command {
         force: bool,
         /// `ols`, `wls`, `tls` or `physical`, replacing the project's `identification.solver`.
         #[arg(long, value_parser = figaroh_runtime::commands::identify::parse_solver)]
-        solver: Option<figaroh_runtime::identification::config::SolverKind>,
+        solver: Option<figaroh_runtime::identification::SolverKind>,
     },
     /// Geometric calibration from a project file (FIGAROH's `calibration:` section).
     Calibrate {
@@ -95,7 +95,7 @@ enum Command {
         holdout_every: Option<usize>,
         /// `lm` or `ils`, replacing the project's `solver`.
         #[arg(long, value_parser = parse_solver)]
-        solver: Option<figaroh_runtime::calibration::config::SolverKind>,
+        solver: Option<figaroh_runtime::calibration::SolverKind>,
         /// Replace output files that exist.
         #[arg(long)]
         force: bool,

@@ -21,13 +21,13 @@ pub struct Posture {
 }
 
 /// The measured components of a marker, as their CSV columns are named (`x1`, `phiz2`).
-pub const COMPONENTS: [&str; 6] = ["x", "y", "z", "phix", "phiy", "phiz"];
+pub(crate) const COMPONENTS: [&str; 6] = ["x", "y", "z", "phix", "phiy", "phiz"];
 
 /// Reads `path`: `chain` joints (indices into `model.joints`) and, for each marker,
 /// the components its `mask` measures (`masks` empty: no measurement columns). The
 /// CSV reading (columns by name, errors naming file, line and column) is
 /// [`crate::csv::read_table`]'s.
-pub fn read_postures(
+pub(crate) fn read_postures(
     path: &Path,
     model: &Model,
     chain: &[usize],
@@ -73,7 +73,7 @@ pub fn read_postures(
 
 /// Writes joint `joint`'s coordinate `x` ([rad] or [m]) into the configuration `q`
 /// (length `model.nq`): a continuous joint's angle as `[cos, sin]`.
-pub fn set_coordinate(model: &Model, joint: usize, x: f64, q: &mut [f64]) {
+pub(crate) fn set_coordinate(model: &Model, joint: usize, x: f64, q: &mut [f64]) {
     let joint = &model.joints[joint];
     match joint.kind {
         JointKind::RevoluteUnbounded(_) => {

@@ -14,7 +14,7 @@ use figaroh_codegen::{LoadOptions, MimicPolicy, Model};
 use serde_json::{json, Value};
 
 /// Name of marker `k`'s frame (0-based `k`) in the calibrated URDF.
-pub fn marker_link(k: usize) -> String {
+pub(crate) fn marker_link(k: usize) -> String {
     format!("calibration_marker_{}", k + 1)
 }
 

@@ -36,7 +36,7 @@ fn project_rotation(m: &Matrix3<f64>) -> Matrix3<f64> {
 
 /// Writes starting values into `theta` (all parameters): base and tip frames, plane.
 /// Returns a one-line description of what was used.
-pub fn initial_guess(
+pub(crate) fn initial_guess(
     cm: &mut CalibModel,
     postures: &[Posture],
     base_pose: [f64; 6],

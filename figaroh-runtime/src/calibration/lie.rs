@@ -5,7 +5,7 @@
 use figaroh_codegen::spatial::{rpy_to_matrix, Mat3, Se3, Vec3};
 
 /// `[w]x`.
-pub fn skew(w: [f64; 3]) -> [[f64; 3]; 3] {
+pub(crate) fn skew(w: [f64; 3]) -> [[f64; 3]; 3] {
     [[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]
 }
 
@@ -39,7 +39,7 @@ pub fn exp3(w: [f64; 3]) -> [[f64; 3]; 3] {
 }
 
 /// Rotation matrix -> rotation vector (angle in `[0, pi]`).
-pub fn log3(r: &[[f64; 3]; 3]) -> [f64; 3] {
+pub(crate) fn log3(r: &[[f64; 3]; 3]) -> [f64; 3] {
     let tr = r[0][0] + r[1][1] + r[2][2];
     let v = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]];
     // atan2 keeps the angle accurate near 0 and pi (acos does not).
@@ -76,7 +76,7 @@ pub fn log3(r: &[[f64; 3]; 3]) -> [f64; 3] {
 }
 
 /// Right Jacobian of SO(3): `exp3(w + dw) = exp3(w) exp3(Jr(w) dw)` to first order.
-pub fn right_jacobian(w: [f64; 3]) -> [[f64; 3]; 3] {
+pub(crate) fn right_jacobian(w: [f64; 3]) -> [[f64; 3]; 3] {
     let th2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
     let th = th2.sqrt();
     let (a, b) = if th < 1e-5 {
@@ -89,7 +89,7 @@ pub fn right_jacobian(w: [f64; 3]) -> [[f64; 3]; 3] {
 }
 
 /// Inverse of the right Jacobian: `log3(R exp3(dw)) = log3(R) + Jr^-1(log3 R) dw`.
-pub fn right_jacobian_inv(w: [f64; 3]) -> [[f64; 3]; 3] {
+pub(crate) fn right_jacobian_inv(w: [f64; 3]) -> [[f64; 3]; 3] {
     let th2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
     let th = th2.sqrt();
     let c = if th < 1e-5 {
@@ -118,14 +118,14 @@ pub fn matrix_to_rpy(r: &[[f64; 3]; 3]) -> [f64; 3] {
 
 /// `SE3(rpy(x[3..6]), x[0..3])`: a pose as `[x y z roll pitch yaw]` (FIGAROH's
 /// `cartesian_to_SE3`).
-pub fn pose_from_xyz_rpy(x: &[f64; 6]) -> Se3<f64> {
+pub(crate) fn pose_from_xyz_rpy(x: &[f64; 6]) -> Se3<f64> {
     Se3 {
         rot: Mat3(rpy_to_matrix([x[3], x[4], x[5]])),
         trans: Vec3([x[0], x[1], x[2]]),
     }
 }
 
-/// The inverse of [`pose_from_xyz_rpy`].
+/// The inverse of `pose_from_xyz_rpy`.
 pub fn xyz_rpy_of(m: &Se3<f64>) -> [f64; 6] {
     let rpy = matrix_to_rpy(&m.rot.0);
     [
@@ -141,7 +141,7 @@ pub fn xyz_rpy_of(m: &Se3<f64>) -> [f64; 6] {
 /// For a pose `SE3(rpy(x[3..6]), x[0..3])`, the local twists `[v; w]` (in the pose's own
 /// frame) produced by a unit change of each of the 6 numbers: column `c` of the
 /// returned 6x6 matrix (row-major) is `log6(M(x)^-1 M(x + e_c))` to first order.
-pub fn xyz_rpy_local_jacobian(x: &[f64; 6]) -> [[f64; 6]; 6] {
+pub(crate) fn xyz_rpy_local_jacobian(x: &[f64; 6]) -> [[f64; 6]; 6] {
     let r = rpy_to_matrix([x[3], x[4], x[5]]);
     let mut j = [[0.0; 6]; 6];
     // translation: v = R^T dt
@@ -164,7 +164,7 @@ pub fn xyz_rpy_local_jacobian(x: &[f64; 6]) -> [[f64; 6]; 6] {
 }
 
 /// `m * [v; w]` for a 6x6 row-major matrix and a 6-vector.
-pub fn mul6(m: &[[f64; 6]; 6], x: &[f64; 6]) -> [f64; 6] {
+pub(crate) fn mul6(m: &[[f64; 6]; 6], x: &[f64; 6]) -> [f64; 6] {
     let mut o = [0.0; 6];
     for i in 0..6 {
         o[i] = (0..6).map(|k| m[i][k] * x[k]).sum();
@@ -173,7 +173,7 @@ pub fn mul6(m: &[[f64; 6]; 6], x: &[f64; 6]) -> [f64; 6] {
 }
 
 /// 3x3 matrix times 3-vector.
-pub fn mul3(m: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
+pub(crate) fn mul3(m: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
     Mat3(*m).mul_vec(&Vec3(*x)).0
 }
 

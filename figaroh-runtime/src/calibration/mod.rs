@@ -1,48 +1,55 @@
 //! Geometric calibration: from postures and marker measurements (or plane contacts)
 //! to corrected joint placements, a calibrated URDF and a report.
 //!
-//! Pipeline ([`calibrate`]): [`config`] (the project file) -> [`data`] (postures) ->
+//! Pipeline ([`calibrate`]): `config` (the project file) -> `data` (postures) ->
 //! [`model::CalibModel`] (measured poses as functions of the parameters, analytic
-//! Jacobian) -> [`init`] (closed-form base/tip frames) -> [`identify`] (the
-//! identifiable parameters, greedy QR) -> [`solve`] (LM or ILS, regularisation,
-//! outliers) -> [`results`] (RMSE before/after, per posture, held-out; sigma%) ->
-//! [`export`] (`parameters.yaml`, calibrated URDF re-checked by reloading it) and
-//! [`plots`].
+//! Jacobian) -> `init` (closed-form base/tip frames) -> `identify` (the
+//! identifiable parameters, greedy QR) -> `solve` (LM or ILS, regularisation,
+//! outliers) -> `results` (RMSE before/after, per posture, held-out; sigma%) ->
+//! `export` (`parameters.yaml`, calibrated URDF re-checked by reloading it) and
+//! `plots`.
+//!
+//! The stage modules are private: what a caller uses is re-exported here.
 
-pub mod config;
-pub mod data;
-pub mod export;
-pub mod identify;
-pub mod init;
-pub mod lie;
-pub mod model;
+pub(crate) mod config;
+pub(crate) mod data;
+pub(crate) mod export;
+pub(crate) mod identify;
+pub(crate) mod init;
+pub(crate) mod lie;
+pub(crate) mod model;
 #[cfg(feature = "plots")]
-pub mod plots;
+pub(crate) mod plots;
 /// Plots are not built (the `plots` feature is off): none is listed or written.
 #[cfg(not(feature = "plots"))]
-pub mod plots {
+pub(crate) mod plots {
     use super::config::CalibrationConfig;
     use super::results::CalibrationResult;
     use crate::Error;
     use std::path::{Path, PathBuf};
     /// No plot stems.
-    pub fn plot_stems(_: &CalibrationConfig) -> Vec<&'static str> {
+    pub(crate) fn plot_stems(_: &CalibrationConfig) -> Vec<&'static str> {
         Vec::new()
     }
     /// Writes nothing.
-    pub fn write_plots(_: &CalibrationResult, _: &Path) -> Result<Vec<PathBuf>, Error> {
+    pub(crate) fn write_plots(_: &CalibrationResult, _: &Path) -> Result<Vec<PathBuf>, Error> {
         Ok(Vec::new())
     }
 }
-pub mod results;
-pub mod solve;
+pub(crate) mod results;
+pub(crate) mod solve;
+
+pub use config::{CalibLevel, CalibrationConfig, MarkerConfig, MeasurementKind, SolverKind};
+pub use data::Posture;
+pub use identify::identifiable;
+pub use lie::{exp3, matrix_to_rpy, xyz_rpy_of};
+pub use model::{CalibData, CalibModel, Evaluation, Group, Param};
+pub use results::{CalibrationResult, ErrorStats, ParamResult};
+pub use solve::{fit, FitReport, FitStatus};
 
 use crate::Error;
-use config::{CalibrationConfig, MeasurementKind};
-use data::{read_postures, Posture};
+use data::read_postures;
 use figaroh_codegen::Model;
-use model::{CalibModel, Group};
-use results::{CalibrationResult, ErrorStats, ParamResult};
 
 /// Loads the URDF of `cfg`.
 pub fn load_model(cfg: &CalibrationConfig) -> Result<Model, Error> {
@@ -58,7 +65,7 @@ pub struct Overrides {
     pub solver: Option<config::SolverKind>,
 }
 
-/// Runs the whole calibration of `cfg` (nothing written: see [`export`]).
+/// Runs the whole calibration of `cfg` (nothing written: see `export`).
 pub fn calibrate(
     cfg: &CalibrationConfig,
     progress: &dyn crate::progress::Progress,

@@ -110,7 +110,7 @@ fn join(
 /// The stems of the plots [`write_plots`] draws for `cfg` (each as `.png` and `.svg`):
 /// the position (or, for plane contacts, distance) errors, and the orientation
 /// errors when orientation is measured.
-pub fn plot_stems(cfg: &CalibrationConfig) -> Vec<&'static str> {
+pub(crate) fn plot_stems(cfg: &CalibrationConfig) -> Vec<&'static str> {
     if cfg.measurement == super::config::MeasurementKind::Plane {
         vec!["plane_distances"]
     } else if cfg.measures_orientation() {
@@ -121,7 +121,7 @@ pub fn plot_stems(cfg: &CalibrationConfig) -> Vec<&'static str> {
 }
 
 /// Writes the residual plots into `dir`; returns the files written.
-pub fn write_plots(r: &CalibrationResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+pub(crate) fn write_plots(r: &CalibrationResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     crate::plot_font::register();
     let held = if r.heldout.is_empty() {
         ""

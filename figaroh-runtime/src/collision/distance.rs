@@ -15,11 +15,11 @@
 //! collision. All functions are symmetric in their arguments (up to rounding).
 
 /// A point or vector (m).
-pub type P3 = [f64; 3];
+pub(crate) type P3 = [f64; 3];
 
 /// How far above its minimum a capsule-box search may stop (m); the result is lowered
 /// by as much, so that it stays a lower bound.
-pub const TOLERANCE: f64 = 1e-9;
+pub(crate) const TOLERANCE: f64 = 1e-9;
 
 /// A solid in world coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -135,7 +135,7 @@ pub fn segment_segment(p1: P3, q1: P3, p2: P3, q2: P3) -> (f64, f64, f64) {
 
 /// Signed distance from `p` to a box (negative inside: minus the distance to the
 /// nearest face).
-pub fn point_box(p: P3, center: P3, rot: &[[f64; 3]; 3], half: P3) -> f64 {
+pub(crate) fn point_box(p: P3, center: P3, rot: &[[f64; 3]; 3], half: P3) -> f64 {
     let d = sub(p, center);
     // Coordinates in the box frame: rot^T d.
     let local: P3 = std::array::from_fn(|k| rot[0][k] * d[0] + rot[1][k] * d[1] + rot[2][k] * d[2]);
@@ -183,7 +183,7 @@ fn segment_box(a: P3, b: P3, center: P3, rot: &[[f64; 3]; 3], half: P3) -> f64 {
 /// The capsule enclosing a box: along its longest axis, from face to face, of radius
 /// the half diagonal of the other two sides (it contains the box; it reaches beyond
 /// the two end faces by that radius).
-pub fn box_capsule(center: P3, rot: &[[f64; 3]; 3], half: P3) -> (P3, P3, f64) {
+pub(crate) fn box_capsule(center: P3, rot: &[[f64; 3]; 3], half: P3) -> (P3, P3, f64) {
     let k = (0..3).fold(0, |m, i| if half[i] > half[m] { i } else { m });
     let (i, j) = ((k + 1) % 3, (k + 2) % 3);
     let axis: P3 = std::array::from_fn(|r| rot[r][k] * half[k]);
@@ -194,7 +194,7 @@ pub fn box_capsule(center: P3, rot: &[[f64; 3]; 3], half: P3) -> (P3, P3, f64) {
 
 /// A lower bound of the signed distance between two solids (see the module docs: exact
 /// but for box-box pairs); negative when they overlap.
-pub fn distance(x: &Solid, y: &Solid) -> f64 {
+pub(crate) fn distance(x: &Solid, y: &Solid) -> f64 {
     use Solid::{Box, Capsule};
     match (x, y) {
         (
@@ -262,7 +262,7 @@ fn separating_gap(c1: P3, r1: &[[f64; 3]; 3], h1: P3, c2: P3, r2: &[[f64; 3]; 3]
 /// Whether the two solids are at least `bound` apart by a cheap test: the distance
 /// of a capsule's segment to a box's bounding ball (a box pair is never decided here).
 /// `false` means "maybe closer": [`distance`] decides.
-pub fn surely_apart(x: &Solid, y: &Solid, bound: f64) -> bool {
+pub(crate) fn surely_apart(x: &Solid, y: &Solid, bound: f64) -> bool {
     let (a, b, radius, center, half) = match (x, y) {
         (Solid::Capsule { a, b, radius }, Solid::Box { center, half, .. })
         | (Solid::Box { center, half, .. }, Solid::Capsule { a, b, radius }) => {
@@ -275,7 +275,7 @@ pub fn surely_apart(x: &Solid, y: &Solid, bound: f64) -> bool {
 }
 
 /// A ball enclosing the solid: centre and radius.
-pub fn bounding_ball(x: &Solid) -> (P3, f64) {
+pub(crate) fn bounding_ball(x: &Solid) -> (P3, f64) {
     match x {
         Solid::Capsule { a, b, radius } => (lerp(*a, *b, 0.5), 0.5 * norm(sub(*b, *a)) + radius),
         Solid::Box { center, half, .. } => (*center, norm(*half)),

@@ -15,7 +15,7 @@
 //! | `<sphere>` | a ball (exact) |
 //! | `<capsule>` (not URDF; some files carry it) | a capsule (exact) |
 //! | `<cylinder>` | the capsule of its axis and radius: it contains the cylinder, reaching beyond each cap by up to the radius |
-//! | `<box>` | a box (exact, but box-box distances are bounded, see [`distance`]) |
+//! | `<box>` | a box (exact, but box-box distances are bounded, see `distance`) |
 //! | a body none of whose links has a primitive (meshes only, or no `<collision>`) | the body's kinematic extent: capsules of radius [`CollisionOptions::default_radius`] (default 0.05 m) from its joint origin to its nominal centre of mass (when it has mass), and from there to each origin of its child joints and of its frames; a ball of that radius at the origin if all are there |
 //!
 //! A body with primitives on some of its links and only meshes on others is covered by
@@ -33,7 +33,7 @@
 //!
 //! # Distances, and why not parry3d
 //!
-//! The distances are hand-written ([`distance`]): exact for balls and capsules
+//! The distances are hand-written (`distance`): exact for balls and capsules
 //! (segment-segment distance), exact for capsule-box (to 1e-9 m), a lower bound for
 //! box-box. Every value is a lower bound of the true distance between the solids, and
 //! the solids contain the URDF's primitives, so [`CollisionModel::collides`] can only
@@ -61,10 +61,10 @@
 //! about 25 us per posture, of which the forward kinematics of its 58 moving joints
 //! and the placement of the solids take about a quarter.
 
-pub mod distance;
-pub mod srdf;
+pub(crate) mod distance;
+pub(crate) mod srdf;
 
-pub use distance::Solid;
+pub use distance::{segment_segment, Solid};
 
 use crate::Error;
 use distance::{bounding_ball, P3};

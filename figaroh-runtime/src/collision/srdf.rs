@@ -6,7 +6,7 @@ use figaroh_codegen::model::urdf::xml_document;
 
 /// A pair of link names whose collisions are not tested, with the line it is on.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct DisabledPair {
+pub(crate) struct DisabledPair {
     /// `link1`.
     pub link1: String,
     /// `link2`.
@@ -18,7 +18,7 @@ pub struct DisabledPair {
 /// The `<disable_collisions>` children of the SRDF's `<robot>`; `file` names it in
 /// errors (not XML, a root other than `<robot>`, a `link1` or `link2` missing, each
 /// with its line).
-pub fn disabled_pairs(text: &str, file: &str) -> Result<Vec<DisabledPair>, Error> {
+pub(crate) fn disabled_pairs(text: &str, file: &str) -> Result<Vec<DisabledPair>, Error> {
     let doc = xml_document(text, file, "robot", " (an SRDF)")?;
     let line = |n: roxmltree::Node<'_, '_>| doc.text_pos_at(n.range().start).row;
     let root = doc.root_element();

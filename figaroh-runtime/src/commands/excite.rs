@@ -4,10 +4,10 @@
 //! `summary.json` and the criterion-over-k plot.
 
 use crate::collision::CollisionModel;
-use crate::excitation::candidates::Feasibility;
 use crate::excitation::config::ExcitationConfig;
 use crate::excitation::design::Criteria;
 use crate::excitation::export::{design_error, read_design};
+use crate::excitation::Feasibility;
 use crate::excitation::{design_postures, plots, CandidateFilter, PostureDesign};
 use crate::output::{refuse_existing, write_new, Staging};
 use crate::progress::Progress;

@@ -257,7 +257,7 @@ fn parse_csv(
 
 /// `n` random postures of the `chain` joints, within their limits minus `margin`
 /// (see the module docs); `fixed` joints as given, the others at 0.
-pub fn random_candidates(
+pub(crate) fn random_candidates(
     model: &Model,
     chain: &[usize],
     n: usize,

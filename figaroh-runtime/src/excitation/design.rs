@@ -174,7 +174,7 @@ pub(crate) fn log_det(m: &DMatrix<f64>) -> Option<(f64, Cholesky<f64, Dyn>)> {
 /// Maximises `log det M(w)` over the simplex (see the module docs) until the gap is
 /// at most `tolerance` or `max_iterations` are spent. `None` when the uniform design
 /// is singular (the candidates do not determine the parameters).
-pub fn d_optimal(
+pub(crate) fn d_optimal(
     info: &Information,
     tolerance: f64,
     max_iterations: usize,

@@ -13,7 +13,7 @@ use std::path::Path;
 /// A design to evaluate (`--evaluate DESIGN.yaml`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct DesignFile {
+pub(crate) struct DesignFile {
     /// Candidate indices (0-based, into the candidates as listed or drawn).
     pub candidate_indices: Vec<usize>,
     /// Their weights (default equal; normalised to sum 1).
@@ -21,7 +21,7 @@ pub struct DesignFile {
 }
 
 /// Reads a design file.
-pub fn read_design(path: &Path) -> Result<(DesignFile, String), Error> {
+pub(crate) fn read_design(path: &Path) -> Result<(DesignFile, String), Error> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "cannot read", &e))?;
     let d = serde_yaml::from_str(&text).map_err(|e| Error::yaml(path, &e))?;
     Ok((d, text))
@@ -29,7 +29,7 @@ pub fn read_design(path: &Path) -> Result<(DesignFile, String), Error> {
 
 /// The error of a design file about `key` (`candidate_indices`, `weights`), at its
 /// line when found.
-pub fn design_error(path: &Path, text: &str, message: String) -> Error {
+pub(crate) fn design_error(path: &Path, text: &str, message: String) -> Error {
     let key = if message.starts_with("weights") {
         "weights"
     } else {

@@ -1,14 +1,14 @@
 //! Excitation design I: optimal exciting postures for geometric calibration
 //! (`figaroh excite postures`; FIGAROH paper sec. II.D).
 //!
-//! Pipeline ([`design_postures`]): [`config`] (the calibration project plus its
-//! `excitation:` section) -> [`candidates`] (from a file or seeded random, filtered
+//! Pipeline ([`design_postures`]): `config` (the calibration project plus its
+//! `excitation:` section) -> `candidates` (from a file or seeded random, filtered
 //! by a [`CandidateFilter`]) -> the calibration Jacobian of every candidate at the
 //! nominal parameters ([`CalibModel::evaluate`]), restricted to the identifiable
-//! parameters ([`identifiable`]) -> [`design::d_optimal`] (weights with a
-//! Kiefer-Wolfowitz certificate) -> [`subset`] (the curve over k, the plateau rule,
-//! the exchange) -> [`export`] (`postures.yaml`, `postures.csv`, `summary.json`) and
-//! [`plots`].
+//! parameters ([`identifiable`]) -> `design::d_optimal` (weights with a
+//! Kiefer-Wolfowitz certificate) -> `subset` (the curve over k, the plateau rule,
+//! the exchange) -> `export` (`postures.yaml`, `postures.csv`, `summary.json`) and
+//! `plots`.
 //!
 //! The nominal parameters are the calibration's starting values: joints at zero,
 //! the base frame at `base_pose`, every marker at `tip_pose` (pose measurements), or
@@ -18,29 +18,31 @@
 //! `excitation.noise_std` `[m, rad]`, else the calibration's `position_std` and
 //! `orientation_std` (defaults 1e-3 m, 2e-3 rad), the weights `figaroh calibrate`
 //! gives the same rows.
+//!
+//! The stage modules are private: what a caller uses is re-exported here.
 
-pub mod candidates;
-pub mod config;
-pub mod design;
-pub mod export;
+pub(crate) mod candidates;
+pub(crate) mod config;
+pub(crate) mod design;
+pub(crate) mod export;
 #[cfg(feature = "plots")]
-pub mod plots;
+pub(crate) mod plots;
 /// Plots are not built (the `plots` feature is off): none is listed or written.
 #[cfg(not(feature = "plots"))]
-pub mod plots {
+pub(crate) mod plots {
     use super::PostureDesign;
     use crate::Error;
     use std::path::{Path, PathBuf};
     /// No plot stems.
-    pub fn plot_stems() -> Vec<&'static str> {
+    pub(crate) fn plot_stems() -> Vec<&'static str> {
         Vec::new()
     }
     /// Writes nothing.
-    pub fn write_plots(_: &PostureDesign, _: &Path) -> Result<Vec<PathBuf>, Error> {
+    pub(crate) fn write_plots(_: &PostureDesign, _: &Path) -> Result<Vec<PathBuf>, Error> {
         Ok(Vec::new())
     }
 }
-pub mod subset;
+pub(crate) mod subset;
 
 use crate::calibration::config::MeasurementKind;
 use crate::calibration::data::Posture;
@@ -50,13 +52,13 @@ use crate::calibration::model::{CalibModel, Group};
 use crate::calibration::{init, load_model};
 use crate::progress::Progress;
 use crate::Error;
-pub use candidates::{CandidateFilter, Candidates};
-use config::{CandidateSource, ExcitationConfig};
-use design::{Criteria, Information, WeightSolution};
+pub use candidates::{read_candidates, CandidateFilter, Candidates, Feasibility};
+pub use config::{CandidateSource, ExcitationConfig};
+pub use design::{Criteria, Information, WeightSolution};
 use figaroh_codegen::algo::{forward_kinematics, frame_placement, Workspace};
 use nalgebra::DMatrix;
 use std::time::Instant;
-use subset::{CurvePoint, Exchanged, KRule};
+pub use subset::{exchange, subset_log_det, CurvePoint, Exchanged, KRule};
 
 /// Weights above this count as the optimum's support (FIGAROH's threshold).
 pub const SUPPORT_WEIGHT: f64 = 1e-5;
@@ -261,7 +263,7 @@ fn apply_filter(cm: &CalibModel, candidates: &Candidates, filter: &CandidateFilt
     out
 }
 
-/// Runs the design of `cfg` (nothing written: see [`export`]); the candidates are
+/// Runs the design of `cfg` (nothing written: see `export`); the candidates are
 /// filtered by `filter`, the regressor stage reports to `progress`.
 pub fn design_postures(
     cfg: &ExcitationConfig,

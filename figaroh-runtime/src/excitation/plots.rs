@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 const STEM: &str = "criterion_vs_postures";
 
 /// The stems of the plots [`write_plots`] draws (each as `.png` and `.svg`).
-pub fn plot_stems() -> Vec<&'static str> {
+pub(crate) fn plot_stems() -> Vec<&'static str> {
     vec![STEM]
 }
 
@@ -100,7 +100,7 @@ fn draw<DB: DrawingBackend>(
 }
 
 /// Writes the plot into `dir`; returns the files written.
-pub fn write_plots(d: &PostureDesign, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+pub(crate) fn write_plots(d: &PostureDesign, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     crate::plot_font::register();
     let png = dir.join(format!("{STEM}.png"));
     let svg = dir.join(format!("{STEM}.svg"));

@@ -37,14 +37,14 @@ pub struct CurvePoint {
 }
 
 /// Candidates ranked by weight (descending; ties by index).
-pub fn ranked(weights: &[f64]) -> Vec<usize> {
+pub(crate) fn ranked(weights: &[f64]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..weights.len()).collect();
     order.sort_by(|&a, &b| weights[b].total_cmp(&weights[a]).then(a.cmp(&b)));
     order
 }
 
 /// The equal-weight information `(1/k) sum_{i in subset} X_i`.
-pub fn equal_matrix(info: &Information, subset: &[usize]) -> DMatrix<f64> {
+pub(crate) fn equal_matrix(info: &Information, subset: &[usize]) -> DMatrix<f64> {
     let w = 1.0 / subset.len() as f64;
     info.matrix(subset.iter().map(|&i| (i, w)))
 }
@@ -59,7 +59,7 @@ pub fn subset_log_det(info: &Information, subset: &[usize]) -> f64 {
 }
 
 /// The curve for k in `k_min..=k_max` over `order`, against the optimum's `log det`.
-pub fn curve(
+pub(crate) fn curve(
     info: &Information,
     order: &[usize],
     k_min: usize,
@@ -93,7 +93,7 @@ pub enum KRule {
 }
 
 /// The plateau rule on `curve` (see the module docs).
-pub fn choose_k(curve: &[CurvePoint], plateau: f64, n: usize) -> (usize, KRule) {
+pub(crate) fn choose_k(curve: &[CurvePoint], plateau: f64, n: usize) -> (usize, KRule) {
     let peak = curve
         .iter()
         .max_by(|a, b| a.log_det.total_cmp(&b.log_det).then(b.k.cmp(&a.k)))
@@ -209,6 +209,6 @@ impl Information {
 }
 
 /// The criteria of the equal-weight subset.
-pub fn subset_criteria(info: &Information, subset: &[usize]) -> Criteria {
+pub(crate) fn subset_criteria(info: &Information, subset: &[usize]) -> Criteria {
     Criteria::of(&equal_matrix(info, subset))
 }

@@ -122,7 +122,7 @@ pub struct Processing {
     /// Median pre-filter kernel (odd; 0 = none, default).
     pub median_kernel: usize,
     /// Samples cut at both ends of every signal after filtering (default: the
-    /// filter's edge transient, [`default_trim`](super::process::default_trim)).
+    /// filter's edge transient, `default_trim`).
     pub trim: usize,
     /// `trim` was given in the project (not derived from the filter).
     pub trim_given: bool,

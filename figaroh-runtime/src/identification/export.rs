@@ -18,12 +18,9 @@ use figaroh_codegen::params::{Column, JointParam};
 use serde_json::{json, Value};
 
 /// What [`render`] produced.
-pub struct Outputs {
+pub(crate) struct Outputs {
     /// `(file name, contents)` to write into the results folder.
     pub files: Vec<(String, Vec<u8>)>,
-    /// The identified URDF is among `files` (not when the physical solve did not end
-    /// `Solved`, unless the project asked).
-    pub urdf_written: bool,
     /// How far (in base standard deviations, at most) the physical bodies are from
     /// the identified base parameters.
     pub physical_deviation: Option<f64>,
@@ -39,7 +36,7 @@ pub struct Outputs {
 
 /// The names of every file `figaroh identify` writes for `cfg` (to check, before
 /// anything runs, that none would be replaced).
-pub fn output_files(cfg: &super::IdentificationConfig) -> Vec<String> {
+pub(crate) fn output_files(cfg: &super::IdentificationConfig) -> Vec<String> {
     let mut v = vec![
         "parameters.yaml".to_string(),
         urdf_name(cfg),
@@ -68,7 +65,7 @@ fn num(x: f64) -> Value {
 }
 
 /// Status of a fit, in snake case.
-pub fn status_name(s: Status) -> &'static str {
+pub(crate) fn status_name(s: Status) -> &'static str {
     match s {
         Status::Solved => "solved",
         Status::RankDeficient => "rank_deficient",
@@ -79,7 +76,7 @@ pub fn status_name(s: Status) -> &'static str {
 
 /// Which standard parameters the base parameters determine by themselves: those
 /// whose own base expression has no other term.
-pub fn recoverable(r: &IdentificationResult) -> Vec<bool> {
+pub(crate) fn recoverable(r: &IdentificationResult) -> Vec<bool> {
     let b = &r.model.base;
     let mut rec = vec![false; r.model.layout.len()];
     for i in 0..b.rank {
@@ -92,7 +89,7 @@ pub fn recoverable(r: &IdentificationResult) -> Vec<bool> {
 
 /// Renders `parameters.yaml`, the identified URDF and the plots (written into the
 /// results folder `dir`).
-pub fn render(r: &IdentificationResult, dir: &std::path::Path) -> Result<Outputs, Error> {
+pub(crate) fn render(r: &IdentificationResult, dir: &std::path::Path) -> Result<Outputs, Error> {
     let fit = r.fit();
     let phi_b: Vec<f64> = fit.phi.iter().copied().collect();
     let std_b: Vec<f64> = fit.std.iter().copied().collect();
@@ -165,7 +162,6 @@ pub fn render(r: &IdentificationResult, dir: &std::path::Path) -> Result<Outputs
     };
     Ok(Outputs {
         files,
-        urdf_written,
         physical_deviation: deviation,
         non_physical,
         warnings: urdf_warnings,
@@ -307,7 +303,7 @@ fn with_header(text: &str, comment: &str) -> String {
 /// sampled formulation, keeps its nominal inertial), the links fixed to it cleared, `fv`/`fs` as
 /// `<dynamics>` ([`crate::physical::urdf_with_bodies`]); and the warnings about links
 /// no body includes that were already non-physical.
-pub fn physical_urdf(
+pub(crate) fn physical_urdf(
     r: &IdentificationResult,
     ps: &crate::physical::PhysicalSolution,
 ) -> Result<(String, Vec<String>), Error> {
@@ -385,7 +381,7 @@ fn tls_json(r: &IdentificationResult) -> Value {
 }
 
 /// Status of a TLS solve, in snake case.
-pub fn tls_status_name(s: crate::solve::TlsStatus) -> &'static str {
+pub(crate) fn tls_status_name(s: crate::solve::TlsStatus) -> &'static str {
     match s {
         crate::solve::TlsStatus::Solved => "solved",
         crate::solve::TlsStatus::NotUnique => "tls_not_unique",
@@ -394,7 +390,7 @@ pub fn tls_status_name(s: crate::solve::TlsStatus) -> &'static str {
 }
 
 /// The overall status: the TLS one when it failed, else the base fit's.
-pub fn overall_status(r: &IdentificationResult) -> &'static str {
+pub(crate) fn overall_status(r: &IdentificationResult) -> &'static str {
     match &r.tls {
         Some(t) if t.status != crate::solve::TlsStatus::Solved => tls_status_name(t.status),
         _ => status_name(r.fit().status),
@@ -402,7 +398,7 @@ pub fn overall_status(r: &IdentificationResult) -> &'static str {
 }
 
 /// `summary.json`.
-pub fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value {
+pub(crate) fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -> Value {
     let fit = r.fit();
     let m = &r.model;
     let joints: Vec<&str> = m
@@ -483,7 +479,7 @@ fn trim_source(r: &IdentificationResult) -> String {
 }
 
 /// The short summary `figaroh identify` prints.
-pub fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
+pub(crate) fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
     use std::fmt::Write;
     let fit = r.fit();
     let m = &r.model;

@@ -708,7 +708,8 @@ fn thresholds(cfg: &IdentificationConfig, model: &IdentModel) -> Result<Option<V
 }
 
 /// `tau - W phi` of a fit (on its columns), for plots.
-pub fn residual(fit: &Fit, e: &Equations) -> DVector<f64> {
+#[cfg(feature = "plots")]
+pub(crate) fn residual(fit: &Fit, e: &Equations) -> DVector<f64> {
     residual_of(&fit.columns, &fit.phi, e)
 }
 

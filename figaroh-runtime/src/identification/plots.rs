@@ -11,7 +11,7 @@ use std::path::Path;
 const STEMS: [&str; 3] = ["torques", "residuals", "sigma"];
 
 /// The plot files `write_plots` writes.
-pub fn plot_files() -> Vec<String> {
+pub(crate) fn plot_files() -> Vec<String> {
     STEMS
         .iter()
         .flat_map(|s| [format!("{s}.png"), format!("{s}.svg")])
@@ -190,7 +190,7 @@ fn draw_sigma<DB: DrawingBackend>(
 }
 
 /// Writes the plots of `r` into `dir`; returns the file names.
-pub fn write_plots(r: &IdentificationResult, dir: &Path) -> Result<Vec<String>, Error> {
+pub(crate) fn write_plots(r: &IdentificationResult, dir: &Path) -> Result<Vec<String>, Error> {
     crate::plot_font::register();
     std::fs::create_dir_all(dir)
         .map_err(|err| Error::in_file(dir, format!("cannot create the folder: {err}")))?;

@@ -19,7 +19,7 @@ use std::path::Path;
 
 /// The fraction of its peak the zero-phase filter's impulse response has fallen below
 /// after the default trim ([`default_trim`]).
-pub const TRIM_FRACTION: f64 = 1e-9;
+pub(crate) const TRIM_FRACTION: f64 = 1e-9;
 
 /// The default `processing.trim`: the samples at each end that the edge transients of
 /// the processing reach, for the filter actually applied (order, cut-off, sample
@@ -35,7 +35,12 @@ pub const TRIM_FRACTION: f64 = 1e-9;
 /// relative (2e-9 absolute), at 1e-9 by under 1e-6. The cost is 0.6% of a 45 000-sample
 /// record. A filter that cannot be designed gives `5 * filter_order` (the design error
 /// is reported when a record is processed).
-pub fn default_trim(filter_order: usize, median_kernel: usize, cutoff_hz: f64, ts: f64) -> usize {
+pub(crate) fn default_trim(
+    filter_order: usize,
+    median_kernel: usize,
+    cutoff_hz: f64,
+    ts: f64,
+) -> usize {
     match butterworth_lowpass(filter_order, cutoff_hz, 1.0 / ts) {
         Ok(sos) => median_kernel / 2 + sos.zero_phase_settling(TRIM_FRACTION),
         Err(_) => 5 * filter_order,
@@ -44,7 +49,7 @@ pub fn default_trim(filter_order: usize, median_kernel: usize, cutoff_hz: f64, t
 
 /// Aligned joint signals, column-major (`n` samples per active joint).
 #[derive(Clone, Debug, Default)]
-pub struct Trajectory {
+pub(crate) struct Trajectory {
     /// Samples per joint.
     pub n: usize,
     /// Joint positions.
@@ -59,12 +64,12 @@ pub struct Trajectory {
 
 impl Trajectory {
     /// Number of joints.
-    pub fn n_joints(&self) -> usize {
+    pub(crate) fn n_joints(&self) -> usize {
         self.q.len().checked_div(self.n).unwrap_or(0)
     }
 
     /// Samples `[a, b)` of every signal.
-    pub fn slice(&self, a: usize, b: usize) -> Trajectory {
+    pub(crate) fn slice(&self, a: usize, b: usize) -> Trajectory {
         let nj = self.n_joints();
         let cut = |x: &[f64]| -> Vec<f64> {
             (0..nj)
@@ -132,7 +137,7 @@ fn check_time_column(
 }
 
 /// Reads and processes one record (`spec`) of the project `cfg`.
-pub fn load_trajectory(
+pub(crate) fn load_trajectory(
     cfg: &IdentificationConfig,
     model: &IdentModel,
     spec: &DataSpec,

@@ -118,7 +118,7 @@ pub struct Equations {
     pub counts: Vec<usize>,
     /// Per joint: the (decimated) sample of each of its rows.
     pub kept: Vec<Vec<usize>>,
-    /// Extra layout columns asked of [`joint_blocks`] (e.g. a payload's), same rows.
+    /// Extra layout columns asked of `joint_blocks` (e.g. a payload's), same rows.
     pub extra: DMatrix<f64>,
 }
 
@@ -132,7 +132,7 @@ impl Equations {
 
 /// Decimated per-joint signals, before any row is removed.
 #[derive(Clone, Debug)]
-pub struct JointBlocks {
+pub(crate) struct JointBlocks {
     /// Samples per joint after decimation.
     pub n: usize,
     /// Per joint: `(base column, values)` for every column that can be non-zero.
@@ -147,7 +147,7 @@ pub struct JointBlocks {
 
 impl JointBlocks {
     /// Decimated samples `[a, b)` only.
-    pub fn slice(&self, a: usize, b: usize) -> JointBlocks {
+    pub(crate) fn slice(&self, a: usize, b: usize) -> JointBlocks {
         JointBlocks {
             n: b - a,
             cols: self
@@ -174,7 +174,7 @@ impl JointBlocks {
 /// that can be non-zero in its row), `n` samples each, filled in place by the
 /// regressor threads (each owns a range of samples of every buffer) and decimated in
 /// place.
-pub fn joint_blocks(
+pub(crate) fn joint_blocks(
     model: &IdentModel,
     traj: &Trajectory,
     stages: &[usize],
@@ -347,7 +347,7 @@ fn regressor_chunk(
 /// Stacks `blocks` into equations; rows of joint `j` where `|dq_j| <= dead_band[j]`
 /// are left out (all rows are kept without a dead band). Errors: a joint left with no
 /// row, unless `allow_empty`.
-pub fn equations(
+pub(crate) fn equations(
     model: &IdentModel,
     blocks: &JointBlocks,
     dead_band: Option<&[f64]>,

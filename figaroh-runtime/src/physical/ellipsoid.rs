@@ -283,7 +283,7 @@ pub fn body_ellipsoids(
 
 /// An ellipsoid of the project: centre, semi-axes and the roll-pitch-yaw of its axes in
 /// the joint frame.
-pub fn from_project(center: [f64; 3], semi_axes: [f64; 3], rpy: [f64; 3]) -> Ellipsoid {
+pub(super) fn from_project(center: [f64; 3], semi_axes: [f64; 3], rpy: [f64; 3]) -> Ellipsoid {
     let r = Mat3(rpy_to_matrix(rpy));
     Ellipsoid {
         center,

@@ -35,7 +35,7 @@ pub fn min_pseudo_inertia_eigenvalue(p: &Params) -> f64 {
 
 /// `J[r][c]` as a linear function of the parameters: `J[r][c] = sum_k COEFF[r][c][k] p[k]`.
 /// `Sigma_xx = (-Ixx + Iyy + Izz) / 2`, `Sigma_xy = -Ixy`, and so on.
-pub const PSEUDO_COEFF: [[[f64; 10]; 4]; 4] = {
+pub(super) const PSEUDO_COEFF: [[[f64; 10]; 4]; 4] = {
     let mut c = [[[0.0; 10]; 4]; 4];
     // Diagonal of Sigma: indices of Ixx, Iyy, Izz are 4, 6, 9.
     let diag = [4, 6, 9];

@@ -29,7 +29,7 @@ mod config;
 mod ellipsoid;
 mod inertia;
 mod problem;
-pub mod psd;
+pub(crate) mod psd;
 mod urdf;
 
 pub use config::{ComBox, PhysicalConfig, PhysicalConfigExt, TotalMass};

@@ -10,19 +10,19 @@
 use nalgebra::DMatrix;
 
 /// Length of the packed vector of an `n x n` matrix.
-pub fn packed_len(n: usize) -> usize {
+pub(crate) fn packed_len(n: usize) -> usize {
     n * (n + 1) / 2
 }
 
 /// Position of entry `(i, j)` (either order) of an `n x n` matrix in its packed vector.
-pub fn packed_index(i: usize, j: usize) -> usize {
+pub(crate) fn packed_index(i: usize, j: usize) -> usize {
     let (i, j) = if i <= j { (i, j) } else { (j, i) };
     j * (j + 1) / 2 + i
 }
 
 /// The factor entry `(i, j)` is multiplied by when packed: 1 on the diagonal,
 /// `sqrt 2` off it.
-pub fn packed_scale(i: usize, j: usize) -> f64 {
+pub(crate) fn packed_scale(i: usize, j: usize) -> f64 {
     if i == j {
         1.0
     } else {
@@ -30,21 +30,8 @@ pub fn packed_scale(i: usize, j: usize) -> f64 {
     }
 }
 
-/// Packs the upper triangle of the square matrix `x` (its lower triangle is not read).
-pub fn pack(x: &DMatrix<f64>) -> Vec<f64> {
-    let n = x.nrows();
-    assert_eq!(x.ncols(), n, "pack: the matrix must be square");
-    let mut v = vec![0.0; packed_len(n)];
-    for j in 0..n {
-        for i in 0..=j {
-            v[packed_index(i, j)] = packed_scale(i, j) * x[(i, j)];
-        }
-    }
-    v
-}
-
 /// The symmetric `n x n` matrix of a packed vector.
-pub fn unpack(v: &[f64], n: usize) -> DMatrix<f64> {
+pub(crate) fn unpack(v: &[f64], n: usize) -> DMatrix<f64> {
     assert_eq!(v.len(), packed_len(n), "unpack: wrong packed length");
     let mut x = DMatrix::zeros(n, n);
     for j in 0..n {
@@ -64,6 +51,19 @@ mod tests {
     use clarabel::solver::{
         DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
     };
+
+    /// Packs the upper triangle of the square matrix `x` (its lower triangle is not read).
+    fn pack(x: &DMatrix<f64>) -> Vec<f64> {
+        let n = x.nrows();
+        assert_eq!(x.ncols(), n, "pack: the matrix must be square");
+        let mut v = vec![0.0; packed_len(n)];
+        for j in 0..n {
+            for i in 0..=j {
+                v[packed_index(i, j)] = packed_scale(i, j) * x[(i, j)];
+            }
+        }
+        v
+    }
 
     fn sym(n: usize, seed: u64) -> DMatrix<f64> {
         let mut rng = figaroh_codegen::sampling::Rng::new(seed);

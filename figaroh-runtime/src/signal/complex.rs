@@ -10,31 +10,31 @@ pub(crate) struct C64 {
 }
 
 impl C64 {
-    pub const fn new(re: f64, im: f64) -> Self {
+    pub(super) const fn new(re: f64, im: f64) -> Self {
         C64 { re, im }
     }
 
-    pub const fn real(re: f64) -> Self {
+    pub(super) const fn real(re: f64) -> Self {
         C64 { re, im: 0.0 }
     }
 
-    pub fn add(self, o: C64) -> C64 {
+    pub(super) fn add(self, o: C64) -> C64 {
         C64::new(self.re + o.re, self.im + o.im)
     }
 
-    pub fn sub(self, o: C64) -> C64 {
+    pub(super) fn sub(self, o: C64) -> C64 {
         C64::new(self.re - o.re, self.im - o.im)
     }
 
-    pub fn neg(self) -> C64 {
+    pub(super) fn neg(self) -> C64 {
         C64::new(-self.re, -self.im)
     }
 
-    pub fn scale(self, s: f64) -> C64 {
+    pub(super) fn scale(self, s: f64) -> C64 {
         C64::new(s * self.re, s * self.im)
     }
 
-    pub fn mul(self, o: C64) -> C64 {
+    pub(super) fn mul(self, o: C64) -> C64 {
         C64::new(
             self.re * o.re - self.im * o.im,
             self.re * o.im + self.im * o.re,
@@ -42,7 +42,7 @@ impl C64 {
     }
 
     /// Smith's algorithm, as numpy's complex division loop.
-    pub fn div(self, o: C64) -> C64 {
+    pub(super) fn div(self, o: C64) -> C64 {
         let (a, b, c, d) = (self.re, self.im, o.re, o.im);
         if c.abs() >= d.abs() {
             if c == 0.0 && d == 0.0 {
@@ -58,21 +58,21 @@ impl C64 {
         }
     }
 
-    pub fn conj(self) -> C64 {
+    pub(super) fn conj(self) -> C64 {
         C64::new(self.re, -self.im)
     }
 
-    pub fn abs(self) -> f64 {
+    pub(super) fn abs(self) -> f64 {
         self.re.hypot(self.im)
     }
 
     /// `exp(i·theta)`.
-    pub fn cis(theta: f64) -> C64 {
+    pub(super) fn cis(theta: f64) -> C64 {
         C64::new(theta.cos(), theta.sin())
     }
 
     /// `sinh(x + i·y) = sinh x cos y + i cosh x sin y`.
-    pub fn sinh(self) -> C64 {
+    pub(super) fn sinh(self) -> C64 {
         C64::new(
             self.re.sinh() * self.im.cos(),
             self.re.cosh() * self.im.sin(),
@@ -80,7 +80,7 @@ impl C64 {
     }
 
     /// numpy's `isreal`: the imaginary part is exactly zero.
-    pub fn is_real(self) -> bool {
+    pub(super) fn is_real(self) -> bool {
         self.im == 0.0
     }
 }

@@ -36,10 +36,14 @@
 //!   `[-W, diag-by-joint(y), -W_payload, -w_mass]`, scaled so that the payload mass
 //!   equals the known mass.
 
+#[forbid(unsafe_code)]
 mod essential;
+#[forbid(unsafe_code)]
 mod fit;
 mod qr;
+#[forbid(unsafe_code)]
 mod rows;
+#[forbid(unsafe_code)]
 mod tls;
 
 pub use essential::{
@@ -163,4 +167,5 @@ pub(crate) fn check_finite(
 }
 
 #[cfg(test)]
+#[forbid(unsafe_code)]
 mod tests;
