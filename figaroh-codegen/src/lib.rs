@@ -6,20 +6,26 @@
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+#![warn(unreachable_pub, unnameable_types)]
 
 pub mod algo;
 pub mod base_params;
 #[cfg(feature = "compiler")]
-pub mod compile;
+mod compile;
 #[cfg(feature = "compiler")]
-pub mod emit;
-pub mod error;
+mod emit;
+mod error;
 #[cfg(feature = "compiler")]
 pub mod ir;
 pub mod model;
 pub mod params;
 pub mod project;
-pub mod rt;
+// `rt.rs` is also copied verbatim into every generated module, where its helpers are
+// `pub` to that module: they keep `pub` here. The `f64` path uses only `sign`; the
+// others serve the interpreter (`ir::eval`) of the compiler.
+#[allow(unreachable_pub)]
+#[cfg_attr(not(feature = "compiler"), allow(dead_code))]
+mod rt;
 #[cfg(test)]
 mod rt_tests;
 pub mod sampling;
@@ -28,6 +34,8 @@ pub mod spatial;
 
 #[cfg(feature = "compiler")]
 pub use compile::{Config, Generated};
+#[cfg(feature = "compiler")]
+pub use emit::OpCounts;
 pub use error::{Error, ErrorKind};
 pub use model::{LoadOptions, MimicPolicy, Model, ModelErrorKind};
 pub use scalar::Scalar;

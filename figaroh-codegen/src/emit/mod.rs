@@ -24,7 +24,7 @@ use quote::{format_ident, quote};
 
 /// An argument of a generated function: `name: &[f64; len]`.
 #[derive(Clone, Debug)]
-pub struct Arg {
+pub(crate) struct Arg {
     /// Parameter name (`q`, `v`, `a`, `params`).
     pub name: &'static str,
     /// Array length.
@@ -35,7 +35,7 @@ pub struct Arg {
 
 /// The output of a generated function: `name: &mut ty` with row-major `values`.
 #[derive(Clone, Debug)]
-pub struct Output<'g> {
+pub(crate) struct Output<'g> {
     /// Parameter name.
     pub name: &'static str,
     /// Array dimensions (outermost first), and the constants naming them.
@@ -46,7 +46,7 @@ pub struct Output<'g> {
 
 /// A traced function to emit.
 #[derive(Clone, Debug)]
-pub struct Function<'g> {
+pub(crate) struct Function<'g> {
     /// Name of the public function.
     pub name: String,
     /// Doc lines.
@@ -274,7 +274,11 @@ impl Emitter<'_> {
 }
 
 /// Emits `f` (a `pub fn` plus its parts). `max_ops` bounds the operations per part.
-pub fn emit_function(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStream, OpCounts) {
+pub(crate) fn emit_function(
+    g: &Graph,
+    f: &Function<'_>,
+    max_ops: usize,
+) -> (TokenStream, OpCounts) {
     let nodes = g.nodes();
     let live = liveness(&nodes, &f.out.values);
     let partner = sin_cos_partners(&nodes, &live);
@@ -652,7 +656,7 @@ fn doc_attrs(f: &Function<'_>) -> TokenStream {
 }
 
 /// The helpers every generated module carries, as `mod rt` (see [`crate::rt`]).
-pub fn runtime_module() -> TokenStream {
+pub(crate) fn runtime_module() -> TokenStream {
     let src: syn::File = syn::parse_str(include_str!("../rt.rs")).expect("rt.rs parses");
     let items = src.items;
     quote! {

@@ -5,7 +5,7 @@ use super::{Graph, Node};
 use crate::rt;
 
 /// Values of every node for the given input values (indexed by input number).
-/// Functions are evaluated by the generated code's own helpers ([`rt`]: `sin_cos`,
+/// Functions are evaluated by the generated code's own helpers (`rt`: `sin_cos`,
 /// `sqrt`, NumPy's `sign`).
 pub fn eval(g: &Graph, inputs: &[f64]) -> Vec<f64> {
     let nodes = g.nodes();

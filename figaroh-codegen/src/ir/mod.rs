@@ -37,6 +37,7 @@ mod text;
 
 pub use grad::vjp;
 pub use interp::eval;
+pub use text::VerifierError;
 
 use crate::scalar::Scalar;
 use std::cell::RefCell;

@@ -2,8 +2,8 @@
 //! it moves (all links fixed to it merged), plus every named frame.
 //!
 //! A [`Model`] is immutable once built. It is read from a URDF by
-//! [`Model::from_urdf_file`] / [`Model::from_urdf_str`] (see [`urdf`] for what is
-//! accepted and how every URDF construct is treated). Algorithms take it by reference
+//! [`Model::from_urdf_file`] / [`Model::from_urdf_str`] (see the `urdf` module's table
+//! for what is accepted and how every URDF construct is treated). Algorithms take it by reference
 //! together with their own workspace, as Pinocchio's `algo(model, data, ...)`.
 //!
 //! Indices: joint `j` of `model.joints` is Pinocchio's joint `j + 1` (Pinocchio's
@@ -14,12 +14,15 @@
 mod error;
 mod inertia;
 mod joint;
-pub mod urdf;
+mod urdf;
 
 pub use error::ModelErrorKind;
 pub use inertia::{Inertia, StdParams};
 pub use joint::{project, Axis, JointKind};
-pub use urdf::{LoadOptions, MimicPolicy};
+pub use urdf::{
+    collision_geometry, xml_document, CollisionGeometry, CollisionPrimitive, LoadOptions,
+    MimicPolicy, Shape,
+};
 
 use crate::spatial::Se3;
 

@@ -16,7 +16,7 @@
 //! ```
 //!
 //! FIGAROH 1.0's unified format (`_metadata`, `tasks`, `extends` at the top level) is
-//! read too: [`unified`] resolves its `extends` chain and turns it into this schema
+//! read too: the `unified` module resolves its `extends` chain and turns it into this schema
 //! first, so a command cannot tell the two apart; [`Project::document`] is what was
 //! understood and [`Project::warnings`] what was ignored (`figaroh config` prints both).
 
@@ -25,7 +25,7 @@ pub mod codegen;
 pub mod excitation;
 pub mod identification;
 pub mod physical;
-pub mod unified;
+mod unified;
 
 use crate::Error;
 use serde::Deserialize;
@@ -37,6 +37,7 @@ pub use codegen::CodegenSection;
 pub use excitation::ExcitationSection;
 pub use identification::{IdentificationSection, ProblemParams};
 pub use physical::PhysicalConfig;
+pub use unified::Origin;
 
 /// The whole file, as written.
 #[derive(Debug, Default, Deserialize)]

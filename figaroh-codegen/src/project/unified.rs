@@ -325,7 +325,7 @@ const LISTS_OF_ONE: [&str; 4] = [
 
 /// One file of an `extends` chain.
 #[derive(Debug, Clone)]
-pub struct Layer {
+pub(super) struct Layer {
     /// Where it was read from.
     pub path: PathBuf,
     /// Its text.
@@ -349,7 +349,7 @@ pub struct Origin {
 
 /// A unified document in our schema.
 #[derive(Debug, Clone)]
-pub struct Converted {
+pub(super) struct Converted {
     /// The document in our schema.
     pub doc: Value,
     /// Warnings (ignored keys, tasks not converted).
@@ -362,7 +362,7 @@ pub struct Converted {
 
 /// Whether `doc` is in FIGAROH's unified format (a top-level `_metadata`, `tasks` or
 /// `extends` key).
-pub fn is_unified(doc: &Value) -> bool {
+pub(super) fn is_unified(doc: &Value) -> bool {
     ["_metadata", "tasks", "extends"]
         .iter()
         .any(|k| doc.get(*k).is_some())
@@ -370,7 +370,7 @@ pub fn is_unified(doc: &Value) -> bool {
 
 /// Converts the unified document `doc` read from `path` (text `text`): resolves its
 /// `extends` chain, then maps its keys to ours.
-pub fn convert(path: &Path, text: &str, doc: Value) -> Result<Converted, Error> {
+pub(super) fn convert(path: &Path, text: &str, doc: Value) -> Result<Converted, Error> {
     let mut layers = Vec::new();
     let mut chain = Vec::new();
     let merged = resolve(path, text.to_string(), doc, &mut chain, &mut layers)?;
@@ -467,7 +467,7 @@ fn resolve(
 }
 
 /// `over` merged over `base`: maps key by key (recursively), anything else replaced.
-pub fn merge(base: Value, over: Value) -> Value {
+pub(super) fn merge(base: Value, over: Value) -> Value {
     match (base, over) {
         (Value::Mapping(mut b), Value::Mapping(o)) => {
             for (k, v) in o {

@@ -5,7 +5,7 @@
 //! # Geometry
 //!
 //! Each link's URDF `<collision>` primitives (read by
-//! `figaroh_codegen::model::urdf::collision_geometry`; meshes are never read), placed
+//! `figaroh_codegen::model::collision_geometry`; meshes are never read), placed
 //! in the frame of the model's body that carries the link (links merged into a body
 //! by fixed joints keep their placement: the model's frames give it; links fixed to
 //! the world form the world's body, at its origin), as [`Solid`]s:
@@ -69,7 +69,7 @@ pub use distance::{segment_segment, Solid};
 use crate::Error;
 use distance::{bounding_ball, P3};
 use figaroh_codegen::algo::{forward_kinematics, Workspace};
-use figaroh_codegen::model::urdf::{collision_geometry, Shape};
+use figaroh_codegen::model::{collision_geometry, Shape};
 use figaroh_codegen::model::{FrameKind, Model};
 use figaroh_codegen::spatial::{Se3, Vec3};
 use std::collections::HashSet;

@@ -2,7 +2,7 @@
 //! description); nothing else of the file is read.
 
 use crate::Error;
-use figaroh_codegen::model::urdf::xml_document;
+use figaroh_codegen::model::xml_document;
 
 /// A pair of link names whose collisions are not tested, with the line it is on.
 #[derive(Clone, Debug, PartialEq, Eq)]

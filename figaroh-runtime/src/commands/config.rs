@@ -1,6 +1,6 @@
 //! `figaroh config PROJECT.yaml [--print]`: what a project file was understood as.
 //! FIGAROH's unified files are converted to our schema first
-//! ([`figaroh_codegen::project::unified`]); the report names the format, the files of
+//! (`figaroh_codegen::project`'s `unified` reader); the report names the format, the files of
 //! the `extends` chain, the warnings, and what `identify` and `calibrate` say of their
 //! section; `--print` adds the document in our schema (YAML, the report as comments).
 

@@ -20,7 +20,7 @@
 //! kinematic extent: the larger of 5 cm and a quarter of the largest extent, since a
 //! link's shell reaches beyond its joint axes).
 
-use figaroh_codegen::model::urdf::{collision_geometry, Shape};
+use figaroh_codegen::model::{collision_geometry, Shape};
 use figaroh_codegen::model::{FrameKind, Model};
 use figaroh_codegen::spatial::{rpy_to_matrix, Mat3, Se3, Vec3};
 use nalgebra::{Matrix3, Matrix4, Vector3};
@@ -162,7 +162,7 @@ impl Ellipsoid {
 /// The collision primitives of a URDF, as points in each link's frame (by link name).
 /// Links without primitives (meshes only, or no `<collision>`) are absent. The URDF was
 /// validated by the model's loader; the primitives are read by
-/// `figaroh_codegen::model::urdf::collision_geometry`, and a malformed one is skipped
+/// `figaroh_codegen::model::collision_geometry`, and a malformed one is skipped
 /// here (the bound is then the kinematic one, or the other primitives').
 pub fn collision_points(urdf: &str) -> std::collections::HashMap<String, Vec<[f64; 3]>> {
     let mut out: std::collections::HashMap<String, Vec<[f64; 3]>> =
