@@ -61,7 +61,7 @@ impl CompiledModel {
 
 /// The first of `candidates`, then of the shipped models ([`shipped`]), that computes
 /// `model`.
-pub fn find(model: &Model, candidates: &[CompiledModel]) -> Option<CompiledModel> {
+pub(crate) fn find(model: &Model, candidates: &[CompiledModel]) -> Option<CompiledModel> {
     candidates
         .iter()
         .chain(shipped())

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 /// Before a command runs: an error naming the first of the files `names` in `dir` that
 /// already exists, unless `force` (so that a refused run writes nothing at all).
-pub fn refuse_existing(dir: &Path, names: &[String], force: bool) -> Result<(), Error> {
+pub(crate) fn refuse_existing(dir: &Path, names: &[String], force: bool) -> Result<(), Error> {
     if force {
         return Ok(());
     }
@@ -37,7 +37,7 @@ pub fn write_new(path: &Path, contents: &[u8], force: bool) -> Result<(), Error>
 /// it is empty. (A process killed mid-run can leave the hidden `.figaroh-partial-*`
 /// folder, never a half-written result.)
 #[derive(Debug)]
-pub struct Staging {
+pub(crate) struct Staging {
     dir: PathBuf,
     tmp: PathBuf,
     created_dir: bool,
@@ -46,7 +46,7 @@ pub struct Staging {
 
 impl Staging {
     /// Creates the results folder `dir` if needed and a staging folder in it.
-    pub fn new(dir: &Path) -> Result<Self, Error> {
+    pub(crate) fn new(dir: &Path) -> Result<Self, Error> {
         let created_dir = !dir.exists();
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "cannot create the folder", &e))?;
         let tmp = dir.join(format!(".figaroh-partial-{}", std::process::id()));
@@ -66,14 +66,14 @@ impl Staging {
     }
 
     /// Where the run writes its files.
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         &self.tmp
     }
 
     /// Moves the staged `files` (paths inside [`Staging::path`]) into the results
     /// folder, refusing to replace a file unless `force`, and returns their final paths.
     /// Every target is checked before the first one is moved.
-    pub fn commit(mut self, files: &[PathBuf], force: bool) -> Result<Vec<PathBuf>, Error> {
+    pub(crate) fn commit(mut self, files: &[PathBuf], force: bool) -> Result<Vec<PathBuf>, Error> {
         let finals: Vec<PathBuf> = files
             .iter()
             .map(|f| {

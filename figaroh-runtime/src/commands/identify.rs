@@ -25,7 +25,7 @@ pub struct IdentifyOutcome {
 
 /// The results folder: `out` if given, else the project's `output`, else
 /// `identification_results` next to the project file.
-pub fn results_dir(cfg: &IdentificationConfig, out: Option<&Path>) -> PathBuf {
+pub(crate) fn results_dir(cfg: &IdentificationConfig, out: Option<&Path>) -> PathBuf {
     match (out, &cfg.output) {
         (Some(o), _) => o.to_path_buf(),
         (None, Some(o)) => o.clone(),
