@@ -42,6 +42,8 @@ pub(crate) mod solve;
 pub use config::{CalibLevel, CalibrationConfig, MarkerConfig, MeasurementKind, SolverKind};
 pub use data::Posture;
 pub use identify::identifiable;
+// The rpy and SO(3) conventions the measurement model reads poses in: public so that a
+// caller (and the tests' simulated measurements) writes poses the same way.
 pub use lie::{exp3, matrix_to_rpy, xyz_rpy_of};
 pub use model::{CalibData, CalibModel, Evaluation, Group, Param};
 pub use results::{CalibrationResult, ErrorStats, ParamResult};

@@ -64,6 +64,8 @@
 pub(crate) mod distance;
 pub(crate) mod srdf;
 
+// `segment_segment` is the exact primitive under every capsule distance: public for the
+// property test of the tests package (tests/it/collision.rs, where proptest is).
 pub use distance::{segment_segment, Solid};
 
 use crate::Error;

@@ -34,8 +34,9 @@ pub(crate) fn results_dir(cfg: &IdentificationConfig, out: Option<&Path>) -> Pat
 }
 
 /// Runs the identification of `project` and writes its outputs into the results
-/// folder (see [`results_dir`]). Nothing is written if any output file exists and
-/// `force` is not set (checked before the identification runs).
+/// folder: `out` if given, else the project's `output`, else `identification_results`
+/// next to the project file. Nothing is written if any output file exists and `force`
+/// is not set (checked before the identification runs).
 pub fn identify_command(
     project: &Path,
     out: Option<&Path>,

@@ -58,6 +58,8 @@ pub use design::{Criteria, Information, WeightSolution};
 use figaroh_codegen::algo::{forward_kinematics, frame_placement, Workspace};
 use nalgebra::DMatrix;
 use std::time::Instant;
+// The criterion of a subset and the exchange that improves one: public so that a
+// caller can score or refine its own postures (the tests check the design with them).
 pub use subset::{exchange, subset_log_det, CurvePoint, Exchanged, KRule};
 
 /// Weights above this count as the optimum's support (FIGAROH's threshold).
