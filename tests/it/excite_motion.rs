@@ -11,8 +11,8 @@ use figaroh_codegen::params::{torques_into, Extras, JointParam, ParamLayout, Reg
 use figaroh_codegen::sampling::Rng;
 use figaroh_codegen::{LoadOptions, MimicPolicy, Model};
 use figaroh_runtime::commands::excite::{excite_motion_command, MotionOutcome};
-use figaroh_runtime::excitation::motion::config::MotionConfig;
-use figaroh_runtime::excitation::motion::spline::SplineBasis;
+use figaroh_runtime::excitation::motion::MotionConfig;
+use figaroh_runtime::excitation::motion::SplineBasis;
 use figaroh_runtime::excitation::motion::{random_motion, TrajectorySample};
 use figaroh_runtime::identification::{identify, IdentificationConfig};
 use figaroh_tests::models_dir;

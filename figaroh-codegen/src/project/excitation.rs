@@ -107,6 +107,9 @@ pub struct MotionSpec {
     /// The posture the first segment starts from, per joint (default: step 1's first
     /// posture, else the middle of every range).
     pub start: Option<BTreeMap<String, f64>>,
+    /// The NLP solver: `sqp` (default, built in) or `ipopt` (a build with the `ipopt`
+    /// feature).
+    pub solver: Option<String>,
 }
 
 /// `excitation.motion.limits.<joint>`: every key optional (default: the URDF's).

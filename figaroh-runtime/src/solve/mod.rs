@@ -36,11 +36,18 @@
 //!   `[-W, diag-by-joint(y), -W_payload, -w_mass]`, scaled so that the payload mass
 //!   equals the known mass.
 
+#[forbid(unsafe_code)]
 mod essential;
+#[forbid(unsafe_code)]
 mod fit;
+#[cfg(feature = "ipopt")]
+pub mod ipopt;
 mod qr;
+#[forbid(unsafe_code)]
 mod rows;
+#[forbid(unsafe_code)]
 pub mod sqp;
+#[forbid(unsafe_code)]
 mod tls;
 
 pub use essential::{
@@ -164,4 +171,5 @@ pub(crate) fn check_finite(
 }
 
 #[cfg(test)]
+#[forbid(unsafe_code)]
 mod tests;

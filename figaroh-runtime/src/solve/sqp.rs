@@ -83,6 +83,9 @@ pub enum SqpStatus {
     Stalled,
     /// A QP could not be solved (clarabel's status is kept).
     QpFailed(SolverStatus),
+    /// Solved by IPOPT instead (feature `ipopt`): its `ApplicationReturnStatus` (0
+    /// solved, 1 solved to an acceptable level, -1 the iteration limit, ...).
+    Ipopt(i32),
 }
 
 impl SqpStatus {
@@ -93,6 +96,9 @@ impl SqpStatus {
             SqpStatus::MaxIterations => "max_iterations",
             SqpStatus::Stalled => "stalled",
             SqpStatus::QpFailed(_) => "qp_failed",
+            SqpStatus::Ipopt(0 | 1) => "ipopt_solved",
+            SqpStatus::Ipopt(-1) => "ipopt_max_iterations",
+            SqpStatus::Ipopt(_) => "ipopt_failed",
         }
     }
 }
@@ -496,13 +502,13 @@ fn bfgs_update(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Hock & Schittkowski problem 71 (IPOPT's tutorial example): min x1 x4 (x1 + x2 +
     /// x3) + x3 s.t. x1 x2 x3 x4 >= 25, sum x_i^2 = 40 (two inequalities here),
     /// 1 <= x <= 5; optimum f* = 17.0140173 at (1, 4.7429994, 3.8211503, 1.3794082).
-    struct Hs71;
+    pub(crate) struct Hs71;
 
     impl Problem for Hs71 {
         fn n(&self) -> usize {

@@ -50,6 +50,19 @@ pub struct MotionConfig {
     pub max_iterations: usize,
     /// The first posture, per joint (`None`: step 1's, else mid-range).
     pub start: Option<BTreeMap<String, f64>>,
+    /// The NLP solver.
+    pub solver: NlpSolver,
+}
+
+/// The NLP solver of `figaroh excite motion` (`excitation.motion.solver`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum NlpSolver {
+    /// The built-in SQP ([`crate::solve::sqp`]).
+    #[default]
+    Sqp,
+    /// IPOPT (feature `ipopt`).
+    Ipopt,
 }
 
 impl MotionConfig {
@@ -193,7 +206,21 @@ impl MotionConfig {
                 format!("expected a finite value, got {v}"),
             ));
         }
+        let solver = match m.solver.as_deref() {
+            None | Some("sqp") => NlpSolver::Sqp,
+            Some("ipopt") if cfg!(feature = "ipopt") => NlpSolver::Ipopt,
+            Some("ipopt") => {
+                return Err(at(
+                    &["solver"],
+                    "ipopt: this build has no IPOPT (build with `--features ipopt`, which links \
+                     the system's libipopt), use sqp"
+                        .into(),
+                ))
+            }
+            Some(o) => return Err(at(&["solver"], format!("expected sqp or ipopt, got '{o}'"))),
+        };
         Ok(MotionConfig {
+            solver,
             identification,
             ts,
             segments: m.segments,

@@ -18,41 +18,41 @@
 //! says so). The criterion is `log det(W^T W + delta I)` of the stacked base regressor
 //! `W` (unweighted, as FIGAROH's), the condition number of `W` is reported beside it.
 
-pub mod config;
-pub mod export;
+pub(crate) mod config;
+pub(crate) mod export;
 #[cfg(feature = "plots")]
-pub mod plots;
+pub(crate) mod plots;
 /// Plots are not built (the `plots` feature is off): none is listed or written.
 #[cfg(not(feature = "plots"))]
-pub mod plots {
+pub(crate) mod plots {
     use super::MotionDesign;
     use crate::Error;
     use std::path::{Path, PathBuf};
     /// No plot stems.
-    pub fn plot_stems() -> Vec<&'static str> {
+    pub(crate) fn plot_stems() -> Vec<&'static str> {
         Vec::new()
     }
     /// Writes nothing.
-    pub fn write_plots(_: &MotionDesign, _: &Path) -> Result<Vec<PathBuf>, Error> {
+    pub(crate) fn write_plots(_: &MotionDesign, _: &Path) -> Result<Vec<PathBuf>, Error> {
         Ok(Vec::new())
     }
 }
-pub mod problem;
-pub mod spline;
+pub(crate) mod problem;
+pub(crate) mod spline;
+
+pub use config::{MotionConfig, NlpSolver};
+pub use problem::{Kind, Limits};
+pub use spline::SplineBasis;
 
 use crate::collision::CollisionModel;
 use crate::identification::model::IdentModel;
 use crate::progress::Progress;
 use crate::solve::sqp::{self, SqpOptions, SqpStatus};
 use crate::Error;
-use config::MotionConfig;
 use figaroh_codegen::model::JointKind;
 use figaroh_codegen::sampling::Rng;
 use nalgebra::DMatrix;
-use problem::{
-    BaseRows, Buffers, Evaluator, Geometry, Kind, Limits, Margins, PostureProblem, SegmentProblem,
-};
-use spline::SplineBasis;
+use problem::{BaseRows, Buffers, Evaluator, Geometry, Margins, PostureProblem, SegmentProblem};
 use std::time::Instant;
 
 /// A static posture of step 1 dropped as not improving the criterion enough: the
@@ -303,13 +303,19 @@ fn best_of<P: sqp::Problem + Send>(
     make: &(dyn Fn() -> P + Sync),
     starts: &[Vec<f64>],
     opts: &SqpOptions,
+    solver: config::NlpSolver,
     progress: &dyn Progress,
 ) -> (sqp::SqpResult, Solve) {
     let t0 = Instant::now();
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(starts.len())
-        .max(1);
+    // (IPOPT's linear solver, MUMPS, is not reentrant: one thread)
+    let threads = if solver == config::NlpSolver::Sqp {
+        std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(starts.len())
+            .max(1)
+    } else {
+        1
+    };
     let next = std::sync::atomic::AtomicUsize::new(0);
     let mut runs: Vec<(usize, sqp::SqpResult, Vec<f64>)> = std::thread::scope(|sc| {
         let handles: Vec<_> = (0..threads)
@@ -323,10 +329,21 @@ fn best_of<P: sqp::Problem + Send>(
                             break;
                         }
                         let mut history = Vec::new();
-                        let r = sqp::solve(&mut problem, &starts[i], opts, &mut |_, f| {
+                        let mut on = |_: usize, f: f64| {
                             history.push(-f);
                             progress.inc(1);
-                        });
+                        };
+                        let r = match solver {
+                            #[cfg(feature = "ipopt")]
+                            config::NlpSolver::Ipopt => crate::solve::ipopt::solve(
+                                &mut problem,
+                                &starts[i],
+                                opts.max_iterations,
+                                opts.feasibility,
+                                &mut on,
+                            ),
+                            _ => sqp::solve(&mut problem, &starts[i], opts, &mut on),
+                        };
                         out.push((i, r, history));
                     }
                     out
@@ -639,7 +656,7 @@ pub fn design_motion(cfg: &MotionConfig, progress: &dyn Progress) -> Result<Moti
                     starts[0] = s.clone();
                 }
             }
-            let (r, solve) = best_of(&make, &starts, &opts, progress);
+            let (r, solve) = best_of(&make, &starts, &opts, cfg.solver, progress);
             let mut p = make();
             let mut margins = KindMargins::of(&p.margins(&r.x));
             // (a posture's position limits are bounds of its variables)
@@ -776,7 +793,7 @@ pub fn design_motion(cfg: &MotionConfig, progress: &dyn Progress) -> Result<Moti
                 x
             })
             .collect();
-        let (r, solve) = best_of(&make, &starts, &opts, progress);
+        let (r, solve) = best_of(&make, &starts, &opts, cfg.solver, progress);
         let w = p.waypoints(&r.x);
         let margins = KindMargins::of(&p.margins(&r.x));
         let states = p.states(&w, first_sample);

@@ -12,7 +12,7 @@ const TRAJ: &str = "joint_trajectories";
 const CRIT: &str = "criterion_per_iteration";
 
 /// The stems of the plots [`write_plots`] draws (each as `.png` and `.svg`).
-pub fn plot_stems() -> Vec<&'static str> {
+pub(crate) fn plot_stems() -> Vec<&'static str> {
     vec![TRAJ, CRIT]
 }
 
@@ -152,7 +152,7 @@ fn draw_criterion<DB: DrawingBackend>(
 }
 
 /// Writes the plots into `dir`; returns the files written.
-pub fn write_plots(d: &MotionDesign, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+pub(crate) fn write_plots(d: &MotionDesign, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     crate::plot_font::register();
     let mut files = Vec::new();
     let (png, svg) = (

@@ -95,7 +95,7 @@ pub struct Limits {
 
 /// The base regressor of a model, as entries.
 #[derive(Clone, Debug)]
-pub struct BaseRows {
+pub(crate) struct BaseRows {
     /// The identification model.
     pub model: IdentModel,
     /// Nominal base values.
@@ -108,7 +108,7 @@ pub struct BaseRows {
 
 impl BaseRows {
     /// The entries of `model`'s base regressor.
-    pub fn new(model: IdentModel) -> Self {
+    pub(crate) fn new(model: IdentModel) -> Self {
         let beta = model.base.base_values(&model.nominal);
         let mut entries = Vec::new();
         let mut pos = Vec::new();
@@ -127,18 +127,18 @@ impl BaseRows {
     }
 
     /// Number of base parameters.
-    pub fn n_base(&self) -> usize {
+    pub(crate) fn n_base(&self) -> usize {
         self.model.n_base()
     }
 
     /// Active joints.
-    pub fn nj(&self) -> usize {
+    pub(crate) fn nj(&self) -> usize {
         self.model.active.len()
     }
 }
 
 /// The geometric constraints: collisions and the tool frame's box.
-pub struct Geometry {
+pub(crate) struct Geometry {
     /// The collision model and the smallest distance allowed [m].
     pub collision: Option<(CollisionModel, f64)>,
     /// The frame and its box `[lo, hi]` [m], in the world frame.
@@ -147,19 +147,19 @@ pub struct Geometry {
 
 impl Geometry {
     /// Constraints per sample.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.collision.as_ref().map_or(0, |(c, _)| c.pairs().len())
             + if self.workspace.is_some() { 6 } else { 0 }
     }
 
     /// Whether there is none.
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.len() == 0
     }
 }
 
 /// Per-evaluation buffers.
-pub struct Buffers {
+pub(crate) struct Buffers {
     rws: RegressorWorkspace<f64>,
     rwd: RegressorWorkspace<Dual>,
     q: Vec<f64>,
@@ -170,7 +170,7 @@ pub struct Buffers {
 
 impl Buffers {
     /// Sized for `rows` and `geometry`.
-    pub fn new(rows: &BaseRows, geometry: &Geometry) -> Self {
+    pub(crate) fn new(rows: &BaseRows, geometry: &Geometry) -> Self {
         let m = &rows.model.model;
         Buffers {
             rws: RegressorWorkspace::new(m),
@@ -207,7 +207,7 @@ fn fill_q<S: Scalar>(model: &IdentModel, theta: &[S], q: &mut [S]) {
 }
 
 /// `Y_s` (active joints x base parameters, dense) at a state.
-pub fn dense_rows(
+pub(crate) fn dense_rows(
     rows: &BaseRows,
     b: &mut Buffers,
     theta: &[f64],
@@ -245,7 +245,7 @@ pub fn dense_rows(
 
 /// The geometric margins [m] at `theta` (collision pairs less the smallest distance,
 /// then the box's six faces) into `raw`.
-pub fn geometric_raw(
+pub(crate) fn geometric_raw(
     rows: &BaseRows,
     geometry: &Geometry,
     b: &mut Buffers,
@@ -328,7 +328,7 @@ fn geometric(
 }
 
 /// The criterion and constraints of a set of samples.
-pub struct Evaluator<'a> {
+pub(crate) struct Evaluator<'a> {
     /// The base regressor.
     pub rows: &'a BaseRows,
     /// Limits.
@@ -345,7 +345,7 @@ pub struct Evaluator<'a> {
 
 /// The kinds of an evaluation's constraints, in order, and their raw margins.
 #[derive(Clone, Debug, Default)]
-pub struct Margins {
+pub(crate) struct Margins {
     /// Per constraint, its kind.
     pub kinds: Vec<Kind>,
     /// Per constraint, its margin in physical units (>= 0 holds).
@@ -354,7 +354,7 @@ pub struct Margins {
 
 impl Margins {
     /// The smallest margin of `kind` (`None`: no such constraint).
-    pub fn min(&self, kind: Kind) -> Option<f64> {
+    pub(crate) fn min(&self, kind: Kind) -> Option<f64> {
         self.kinds
             .iter()
             .zip(&self.raw)
@@ -366,7 +366,7 @@ impl Margins {
 
 impl<'a> Evaluator<'a> {
     /// The evaluator of `rows` under `limits` and `geometry`, stacked on `a0`.
-    pub fn new(
+    pub(crate) fn new(
         rows: &'a BaseRows,
         limits: &'a Limits,
         geometry: &'a Geometry,
@@ -568,7 +568,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The information `sum_s Y_s^T Y_s` of samples (no `delta`, no `A0`).
-    pub fn information(
+    pub(crate) fn information(
         &self,
         b: &mut Buffers,
         states: &[(Vec<f64>, Vec<f64>, Vec<f64>)],
@@ -584,7 +584,7 @@ impl<'a> Evaluator<'a> {
 }
 
 /// Step 1: one static posture (the active joints' values), stacked on `a0`.
-pub struct PostureProblem<'a> {
+pub(crate) struct PostureProblem<'a> {
     /// The evaluator (static base regressor).
     pub eval: Evaluator<'a>,
     /// Buffers.
@@ -617,7 +617,7 @@ impl Problem for PostureProblem<'_> {
 
 impl PostureProblem<'_> {
     /// The margins at `x`.
-    pub fn margins(&mut self, x: &[f64]) -> Margins {
+    pub(crate) fn margins(&mut self, x: &[f64]) -> Margins {
         let nj = x.len();
         let zeros = vec![0.0; nj];
         let s = Sample {
@@ -635,7 +635,7 @@ impl PostureProblem<'_> {
 
 /// Step 2: one spline segment; its waypoints `fixed` (given values) or free (the
 /// variables, waypoint-major: `x[f * nj + j]` for the `f`-th free waypoint).
-pub struct SegmentProblem<'a> {
+pub(crate) struct SegmentProblem<'a> {
     /// The evaluator (dynamic base regressor).
     pub eval: Evaluator<'a>,
     /// Buffers.
@@ -651,7 +651,7 @@ pub struct SegmentProblem<'a> {
 
 impl<'a> SegmentProblem<'a> {
     /// The segment of `basis` with the waypoints `fixed` (`None`: free).
-    pub fn new(
+    pub(crate) fn new(
         eval: Evaluator<'a>,
         basis: &'a SplineBasis,
         fixed: Vec<Option<Vec<f64>>>,
@@ -674,7 +674,7 @@ impl<'a> SegmentProblem<'a> {
     }
 
     /// The waypoints (`knots x nj`) of the variables `x`.
-    pub fn waypoints(&self, x: &[f64]) -> Vec<Vec<f64>> {
+    pub(crate) fn waypoints(&self, x: &[f64]) -> Vec<Vec<f64>> {
         let nj = self.eval.rows.nj();
         let mut f = 0;
         self.fixed
@@ -690,7 +690,11 @@ impl<'a> SegmentProblem<'a> {
     }
 
     /// The sampled states `(theta, v, a)` of the waypoints `w`, from sample `first`.
-    pub fn states(&self, w: &[Vec<f64>], first: usize) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    pub(crate) fn states(
+        &self,
+        w: &[Vec<f64>],
+        first: usize,
+    ) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
         let nj = self.eval.rows.nj();
         let b = self.basis;
         (first..b.len())
@@ -840,7 +844,7 @@ impl<'a> SegmentProblem<'a> {
     }
 
     /// The margins at `x`.
-    pub fn margins(&mut self, x: &[f64]) -> Margins {
+    pub(crate) fn margins(&mut self, x: &[f64]) -> Margins {
         let mut m = Margins::default();
         self.run(x, false, Some(&mut m));
         m

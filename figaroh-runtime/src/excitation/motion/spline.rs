@@ -88,7 +88,7 @@ impl SplineBasis {
 
 /// The moments (second derivatives at the knots) of the spline through `y` with knots
 /// `h` apart and zero slope at both ends (Thomas algorithm on the tridiagonal system).
-pub fn moments(y: &[f64], h: f64) -> Vec<f64> {
+pub(crate) fn moments(y: &[f64], h: f64) -> Vec<f64> {
     let n = y.len();
     // Rows: 2 M0 + M1 = 6/h^2 (y1 - y0); M_{i-1} + 4 M_i + M_{i+1} = 6/h^2 (y_{i+1} - 2 y_i
     // + y_{i-1}); M_{n-2} + 2 M_{n-1} = -6/h^2 (y_{n-1} - y_{n-2}).
@@ -123,7 +123,7 @@ pub fn moments(y: &[f64], h: f64) -> Vec<f64> {
 
 /// Position, velocity and acceleration at `t` of the spline through `y` (knots `h`
 /// apart) with moments `m`; `t` is clamped to the spline's interval.
-pub fn eval_with(y: &[f64], m: &[f64], h: f64, t: f64) -> (f64, f64, f64) {
+pub(crate) fn eval_with(y: &[f64], m: &[f64], h: f64, t: f64) -> (f64, f64, f64) {
     let n = y.len();
     let t = t.clamp(0.0, (n - 1) as f64 * h);
     let i = ((t / h).floor() as usize).min(n - 2);
@@ -142,7 +142,7 @@ pub fn eval_with(y: &[f64], m: &[f64], h: f64, t: f64) -> (f64, f64, f64) {
 /// interval, not only at samples: `(min position, max position, max |velocity|)`.
 /// Position extremes are at the knots or where the velocity (quadratic on each piece)
 /// vanishes; speed extremes at the knots or where the acceleration (linear) vanishes.
-pub fn extremes(y: &[f64], h: f64) -> (f64, f64, f64) {
+pub(crate) fn extremes(y: &[f64], h: f64) -> (f64, f64, f64) {
     let m = moments(y, h);
     let n = y.len();
     let (mut lo, mut hi, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
@@ -194,7 +194,7 @@ pub fn extremes(y: &[f64], h: f64) -> (f64, f64, f64) {
 /// its position may have an extreme (the velocity's roots in the piece; the piece's
 /// middle for a missing root) and where its velocity may (the acceleration's root, else
 /// the middle): `(position times, velocity time)` per piece.
-pub fn extreme_times(y: &[f64], m: &[f64], h: f64) -> Vec<([f64; 2], f64)> {
+pub(crate) fn extreme_times(y: &[f64], m: &[f64], h: f64) -> Vec<([f64; 2], f64)> {
     (0..y.len() - 1)
         .map(|i| {
             let t0 = i as f64 * h;
