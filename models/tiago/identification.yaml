@@ -88,10 +88,11 @@ identification:
                 "- arm_3_joint_effort", "- arm_4_joint_effort", "- arm_5_joint_effort",
                 "- arm_6_joint_effort", "- arm_7_joint_effort"]
       # tau = reduction_ratio * kmotor * effort (FIGAROH's TiagoIdentification).
-      # FIGAROH also adds 9.81 * (torso subtree mass, 18.906 kg) to the torso force: a
-      # constant figaroh-rs cannot add; the torso's offset column off13 (grouped into the
-      # m13 / Ia13 base parameters) absorbs it, so the fit is unchanged.
       kind: motor_current
+      # FIGAROH also adds 9.81 * (torso subtree mass, 18.906 kg) to the torso force. (The
+      # torso's offset column off13, grouped into the m13 / Ia13 base parameters, would
+      # absorb it: the fit is the same either way, the offset's value is FIGAROH's with it.)
+      added: [185.468, 0, 0, 0, 0, 0, 0, 0]
     # FIGAROH: truncate=(921, 6791), before filtering: 5870 samples.
     rows: [921, 6791]
   transmission:

@@ -139,6 +139,7 @@ impl DataSpec {
                 file: String::new(),
                 columns: Vec::new(),
                 kind: EffortKind::JointTorque,
+                added: None,
             },
             rows: None,
         }
@@ -192,6 +193,10 @@ pub struct EffortsSpec {
     /// What the values are (default `joint_torque`).
     #[serde(default)]
     pub kind: EffortKind,
+    /// Known torques [N m, or N for a prismatic joint] added to each joint's torque
+    /// after conversion, one per joint (FIGAROH's TIAGo script adds 9.81 x the mass the
+    /// torso lifts to the torso's force).
+    pub added: Option<Vec<f64>>,
 }
 
 /// Angle unit of positions (and of velocities, per second).
@@ -286,6 +291,10 @@ pub enum Differentiation {
     /// `numpy.gradient`, FIGAROH's: second-order central differences, relative error
     /// about `(w ts)^2 / 6`.
     Gradient,
+    /// `numpy.gradient(x, t)` on the record's own time column (`t`, `time` or
+    /// `timestamp` in the positions file): second-order differences on the real,
+    /// possibly jittery, sample times (FIGAROH's TIAGo example differentiates so).
+    Timestamps,
 }
 
 impl Differentiation {
@@ -294,6 +303,7 @@ impl Differentiation {
         match self {
             Differentiation::FivePoint => "five_point",
             Differentiation::Gradient => "gradient",
+            Differentiation::Timestamps => "timestamps",
         }
     }
 }

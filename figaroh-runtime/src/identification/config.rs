@@ -760,18 +760,22 @@ fn check_data(d: &DataSpec, at: &dyn Fn(&[&str], String) -> Error) -> Result<(),
             ));
         }
     }
-    if let Some(o) = &d.positions.offsets {
+    for (key, list) in [
+        (
+            "positions",
+            d.positions.offsets.as_ref().map(|o| ("offsets", o)),
+        ),
+        ("efforts", d.efforts.added.as_ref().map(|o| ("added", o))),
+    ] {
+        let Some((name, o)) = list else { continue };
         if o.len() != n {
             return Err(at(
-                &["positions", "offsets"],
+                &[key, name],
                 format!("expected {n} values (one per joint), got {}", o.len()),
             ));
         }
         if o.iter().any(|x| !x.is_finite()) {
-            return Err(at(
-                &["positions", "offsets"],
-                "expected finite numbers".into(),
-            ));
+            return Err(at(&[key, name], "expected finite numbers".into()));
         }
     }
     if let Some([a, b]) = d.rows {

@@ -11,7 +11,8 @@ use super::config::{AngleUnit, DataSpec, EffortKind, IdentificationConfig, Side}
 use super::model::IdentModel;
 use crate::csv::{parse_columns, read_columns};
 use crate::signal::{
-    butterworth_lowpass, filtfilt_into, five_point_columns, gradient_columns, medfilt,
+    butterworth_lowpass, filtfilt_into, five_point_columns, gradient_columns, gradient_nonuniform,
+    medfilt,
 };
 use crate::Error;
 use nalgebra::{DMatrix, DVector};
@@ -90,12 +91,13 @@ impl Trajectory {
 /// has one (a header `t`, `time` or `timestamp`, read as seconds): the median period of
 /// the rows used must be within 5% of `ts`, else an error with both rates (FIGAROH's
 /// TIAGo example says 5000 Hz for a 100 Hz record, and the fit silently degrades).
+/// Returns the time column of the rows used, if there is one.
 fn check_time_column(
     cfg: &IdentificationConfig,
     pos_path: &std::path::Path,
     text: &str,
     rows: Option<[usize; 2]>,
-) -> Result<(), Error> {
+) -> Result<Option<Vec<f64>>, Error> {
     let header = text
         .lines()
         .next()
@@ -106,7 +108,7 @@ fn check_time_column(
         .map(|h| h.trim().trim_matches('"'))
         .find(|h| ["t", "time", "timestamp"].contains(&h.to_ascii_lowercase().as_str()))
     else {
-        return Ok(());
+        return Ok(None);
     };
     let t = parse_columns(pos_path, text, &[name.to_string()])?.remove(0);
     let (a, b) = match rows {
@@ -115,7 +117,7 @@ fn check_time_column(
     };
     let mut dt: Vec<f64> = t[a..b].windows(2).map(|w| w[1] - w[0]).collect();
     if dt.is_empty() {
-        return Ok(());
+        return Ok(Some(t[a..b].to_vec()));
     }
     dt.sort_by(f64::total_cmp);
     let median = dt[dt.len() / 2];
@@ -133,7 +135,7 @@ fn check_time_column(
             ),
         ));
     }
-    Ok(())
+    Ok(Some(t[a..b].to_vec()))
 }
 
 /// Reads and processes one record (`spec`) of the project `cfg`.
@@ -157,7 +159,17 @@ pub(crate) fn load_trajectory(
         None => None,
     };
     let len = q[0].len();
-    check_time_column(cfg, &pos_path, &pos_text, spec.rows)?;
+    let times = check_time_column(cfg, &pos_path, &pos_text, spec.rows)?;
+    if cfg.processing.differentiation == Differentiation::Timestamps && times.is_none() {
+        return Err(Error::in_file(
+            &cfg.path,
+            format!(
+                "identification.processing.differentiation is timestamps but {} has no time \
+                 column (a header `t`, `time` or `timestamp`)",
+                pos_path.display()
+            ),
+        ));
+    }
     // With `rows`, every file gives the same rows [a, b) (files of other lengths are
     // fine when each has them); without, the files must be aligned.
     if let Some([a, b]) = spec.rows {
@@ -263,6 +275,11 @@ pub(crate) fn load_trajectory(
             apply(&k.transpose(), &mut e);
         }
     }
+    if let Some(add) = &spec.efforts.added {
+        for (c, a) in e.iter_mut().zip(add) {
+            c.iter_mut().for_each(|x| *x += a);
+        }
+    }
 
     let flat = |cols: Vec<Vec<f64>>| -> Vec<f64> { cols.into_iter().flatten().collect() };
     let mut q = flat(q);
@@ -304,6 +321,13 @@ pub(crate) fn load_trajectory(
         match p.differentiation {
             Differentiation::FivePoint => five_point_columns(x, n, cfg.ts),
             Differentiation::Gradient => gradient_columns(x, n, cfg.ts),
+            Differentiation::Timestamps => {
+                let t = times.as_deref().expect("checked above");
+                x.chunks_exact(n)
+                    .map(|col| gradient_nonuniform(col, t))
+                    .collect::<Result<Vec<_>, _>>()
+                    .map(|cols| cols.concat())
+            }
         }
         .map_err(|e| Error::in_file(&pos_path, e.to_string()))
     };
