@@ -4,8 +4,9 @@
 //! (its `f64` path) or from code it generated.
 
 // `unsafe` is forbidden in every module but `solve::qr`, whose one `unsafe` call enters
-// its AVX2+FMA kernel after checking the CPU has both (`#[target_feature]`); `deny`
-// here so that `qr` can allow that call, `forbid` on every other module below.
+// its AVX2+FMA kernel after checking the CPU has both (`#[target_feature]`), and the
+// optional IPOPT interface (`solve::ipopt`, feature `ipopt`: FFI); `deny` here so that
+// those can allow it, `forbid` on every other module below.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 #![warn(unreachable_pub, unnameable_types)]
@@ -24,6 +25,11 @@ pub(crate) mod csv;
 pub(crate) mod error;
 #[forbid(unsafe_code)]
 pub mod excitation;
+/// The crate-private readers for the fuzz targets (`fuzz/`; only under `cargo fuzz`).
+#[cfg(fuzzing)]
+#[doc(hidden)]
+#[forbid(unsafe_code)]
+pub mod fuzzing;
 #[forbid(unsafe_code)]
 pub mod identification;
 #[forbid(unsafe_code)]
