@@ -289,6 +289,7 @@ fn run(dir: &Path, yaml: &str, holdout: Option<usize>) -> Value {
     let o = Overrides {
         holdout_every: holdout,
         solver: None,
+        mimic_independent: false,
     };
     calibrate_command(&p, None, &dir.join("out"), true, &o)
         .unwrap()
@@ -589,6 +590,7 @@ fn shipped_examples_are_no_worse_than_figaroh() {
         let o = Overrides {
             holdout_every: Some(0),
             solver: None,
+            mimic_independent: false,
         };
         let s = calibrate_command(&project, None, &dir.join(robot), true, &o)
             .unwrap()
@@ -651,6 +653,7 @@ fn ils_and_lm_reach_the_same_fit() {
         &Overrides {
             holdout_every: Some(0),
             solver: None,
+            mimic_independent: false,
         },
     )
     .unwrap()
@@ -658,6 +661,7 @@ fn ils_and_lm_reach_the_same_fit() {
     let o = Overrides {
         holdout_every: Some(0),
         solver: Some(figaroh_runtime::calibration::SolverKind::Ils),
+        mimic_independent: false,
     };
     let ils = calibrate_command(&project, None, &dir.join("ils"), true, &o)
         .unwrap()
@@ -833,6 +837,7 @@ fn a_value_too_large_to_compute_with_fails_cleanly_with_both_solvers() {
             let o = Overrides {
                 holdout_every: None,
                 solver: Some(solver),
+                mimic_independent: false,
             };
             let e = calibrate_command(&dir.join("calibration.yaml"), None, &out, false, &o)
                 .err()

@@ -34,6 +34,7 @@ fn calibrate(k: usize, meta: &Value) -> Value {
     let o = Overrides {
         holdout_every: Some(0),
         solver: None,
+        mimic_independent: false,
     };
     let s = calibrate_command(&p, None, &dir.join("out"), true, &o)
         .unwrap()

@@ -579,6 +579,7 @@ fn figaroh_calibrate_runs_on_a_simulated_record_of_the_designed_postures() {
     let o = Overrides {
         holdout_every: Some(0),
         solver: None,
+        mimic_independent: false,
     };
     let r = calibrate_command(&dir.join("project.yaml"), None, &dir.join("out"), false, &o)
         .unwrap()

@@ -172,3 +172,43 @@ fn a_known_constant_added_to_a_joint_moves_its_torques_only() {
     }
     assert!((with.fit().rmse - without.fit().rmse).abs() < 1e-9);
 }
+
+/// `--mimic-independent` on `identify` and `calibrate` (issue 14): the shipped TIAGo
+/// projects without their `robot.mimic: independent` are refused, the error naming both
+/// ways out; with the flag they run as shipped.
+#[test]
+fn mimic_independent_flag_on_identify_and_calibrate() {
+    use figaroh_runtime::calibration::Overrides;
+    use figaroh_runtime::commands::calibrate::calibrate_command;
+    use figaroh_runtime::commands::identify::identify_command_opts;
+    let dir = std::env::temp_dir().join(format!("figaroh-mimic-flag-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for file in ["identification.yaml", "calibration.yaml"] {
+        let text = figaroh_tests::shipped_project_text("tiago", file);
+        let stripped = text.replace("  mimic: independent\n", "");
+        assert_ne!(stripped, text, "{file}");
+        std::fs::write(dir.join(file), stripped).unwrap();
+    }
+    let id = dir.join("identification.yaml");
+    let e = identify_command_opts(&id, Some(&dir.join("a")), false, None, false, 2, &())
+        .err()
+        .expect("a mimic joint accepted without the flag")
+        .to_string();
+    assert!(e.contains("mimic") && e.contains("independent"), "{e}");
+    let ok = identify_command_opts(&id, Some(&dir.join("b")), false, None, true, 2, &()).unwrap();
+    assert_eq!(ok.result.model.n_base(), 73);
+    let cal = dir.join("calibration.yaml");
+    let mut o = Overrides {
+        holdout_every: None,
+        solver: None,
+        mimic_independent: false,
+    };
+    let e = calibrate_command(&cal, None, &dir.join("c"), false, &o)
+        .err()
+        .expect("a mimic joint accepted without the flag")
+        .to_string();
+    assert!(e.contains("mimic"), "{e}");
+    o.mimic_independent = true;
+    calibrate_command(&cal, None, &dir.join("d"), false, &o).unwrap();
+}

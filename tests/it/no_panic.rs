@@ -200,6 +200,7 @@ fn mutated_calibration_records_never_panic() {
     let o = Overrides {
         holdout_every: None,
         solver: None,
+        mimic_independent: false,
     };
     let (mut ok, mut n) = (0, 0);
     for (what, m) in mutations(&record, 120, 14) {

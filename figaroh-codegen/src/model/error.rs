@@ -119,7 +119,7 @@ impl fmt::Display for ModelErrorKind {
             }
             Mimic { joint, leader } => write!(
                 f,
-                "joint '{joint}' mimics '{leader}': mimic joints are not modelled; to treat it as an independent joint (as Pinocchio does), set `robot.mimic: independent` in the project (identify, calibrate, excite) or pass --mimic-independent (inspect, regressor)"
+                "joint '{joint}' mimics '{leader}': mimic joints are not modelled; to treat it as an independent joint (as Pinocchio does), set `robot.mimic: independent` in the project (identify, calibrate, excite) or pass --mimic-independent (inspect, regressor, identify, calibrate)"
             ),
             ZeroAxis { joint } => write!(f, "joint '{joint}': <axis xyz> has zero length"),
             NegativeMass { link, mass } => {

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use figaroh_runtime::calibration::Overrides;
 use figaroh_runtime::commands::calibrate::{calibrate_command_with, parse_solver};
 use figaroh_runtime::commands::excite::{excite_command_with, excite_motion_command};
-use figaroh_runtime::commands::identify::identify_command_with;
+use figaroh_runtime::commands::identify::identify_command_opts;
 use figaroh_runtime::commands::{inspect::inspect_report, load_model, regressor::regressor_report};
 use figaroh_runtime::progress::Progress;
 use figaroh_runtime::{output::write_new, Error};
@@ -79,6 +79,9 @@ enum Command {
         /// `ols`, `wls`, `tls` or `physical`, replacing the project's `identification.solver`.
         #[arg(long, value_parser = figaroh_runtime::commands::identify::parse_solver)]
         solver: Option<figaroh_runtime::identification::SolverKind>,
+        /// Treat `<mimic>` joints as independent joints (as Pinocchio), whatever the project's `robot.mimic` says.
+        #[arg(long)]
+        mimic_independent: bool,
     },
     /// Geometric calibration from a project file (FIGAROH's `calibration:` section).
     Calibrate {
@@ -96,6 +99,9 @@ enum Command {
         /// `lm` or `ils`, replacing the project's `solver`.
         #[arg(long, value_parser = parse_solver)]
         solver: Option<figaroh_runtime::calibration::SolverKind>,
+        /// Treat `<mimic>` joints as independent joints (as Pinocchio), whatever the project's `robot.mimic` says.
+        #[arg(long)]
+        mimic_independent: bool,
         /// Replace output files that exist.
         #[arg(long)]
         force: bool,
@@ -177,11 +183,19 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             output,
             force,
             solver,
+            mimic_independent,
         } => {
             let bar = BarProgress::new();
             let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let out =
-                identify_command_with(&project, output.as_deref(), force, solver, threads, &bar);
+            let out = identify_command_opts(
+                &project,
+                output.as_deref(),
+                force,
+                solver,
+                mimic_independent,
+                threads,
+                &bar,
+            );
             bar.finish();
             let out = out?;
             out!("{}", out.report);
@@ -201,10 +215,12 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             holdout_every,
             solver,
             force,
+            mimic_independent,
         } => {
             let o = Overrides {
                 holdout_every,
                 solver,
+                mimic_independent,
             };
             let bar = BarProgress::new();
             let out = calibrate_command_with(&project, urdf.as_deref(), &output, force, &o, &bar);

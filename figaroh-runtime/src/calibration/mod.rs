@@ -65,6 +65,9 @@ pub struct Overrides {
     pub holdout_every: Option<usize>,
     /// Replaces `solver`.
     pub solver: Option<config::SolverKind>,
+    /// `--mimic-independent`: `<mimic>` joints are independent joints, whatever the
+    /// project's `robot.mimic` says.
+    pub mimic_independent: bool,
 }
 
 /// Runs the whole calibration of `cfg` (nothing written: see `export`).

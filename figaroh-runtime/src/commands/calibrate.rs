@@ -65,6 +65,7 @@ pub fn calibrate_command_with(
 ) -> Result<CalibrateOutcome, Error> {
     let t0 = Instant::now();
     let mut cfg = CalibrationConfig::load(project, urdf)?;
+    cfg.mimic_independent |= overrides.mimic_independent;
     if let Some(k) = overrides.holdout_every {
         cfg.holdout_every = k;
     }

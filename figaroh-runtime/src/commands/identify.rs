@@ -62,8 +62,24 @@ pub fn identify_command_with(
     threads: usize,
     progress: &dyn Progress,
 ) -> Result<IdentifyOutcome, Error> {
+    identify_command_opts(project, out, force, solver, false, threads, progress)
+}
+
+/// [`identify_command_with`], `mimic_independent` (`--mimic-independent`) making the
+/// URDF's `<mimic>` joints independent whatever the project's `robot.mimic` says.
+#[allow(clippy::too_many_arguments)]
+pub fn identify_command_opts(
+    project: &Path,
+    out: Option<&Path>,
+    force: bool,
+    solver: Option<SolverKind>,
+    mimic_independent: bool,
+    threads: usize,
+    progress: &dyn Progress,
+) -> Result<IdentifyOutcome, Error> {
     let t0 = Instant::now();
-    let cfg = IdentificationConfig::load_with_solver(project, solver)?;
+    let mut cfg = IdentificationConfig::load_with_solver(project, solver)?;
+    cfg.mimic_independent |= mimic_independent;
     let dir = results_dir(&cfg, out);
     let names = export::output_files(&cfg);
     crate::output::refuse_existing(&dir, &names, force)?;
