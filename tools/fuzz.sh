@@ -37,7 +37,8 @@ for t in "${targets[@]}"; do
     [[ -f fuzz/dict/$t.dict ]] && dict=(-dict="dict/$t.dict")
     echo "== fuzz $t (${secs}s)"
     if ! (cd fuzz && cargo +nightly fuzz run "$t" "corpus/$t" -- -max_total_time="$secs" \
-          -max_len=65536 -rss_limit_mb=4096 "${dict[@]}" 2>&1 | tail -n 12); then
+          -max_len=65536 -rss_limit_mb=4096 "${dict[@]}" 2>&1 \
+          | grep -E "DONE|^Done|ERROR|SUMMARY|panicked|deadly|Test unit written|artifact_prefix"); then
         status=1
     fi
 done
