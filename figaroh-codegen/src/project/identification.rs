@@ -144,6 +144,11 @@ impl DataSpec {
             rows: None,
         }
     }
+
+    /// Whether this is [`DataSpec::none`]: a design's, naming no record.
+    pub fn is_none(&self) -> bool {
+        self.positions.file.is_empty() && self.positions.columns.is_empty()
+    }
 }
 
 /// Positions in a CSV file.

@@ -173,9 +173,7 @@ fn active_joints(model: &Model, cfg: &IdentificationConfig) -> Result<Vec<usize>
     };
     let n = active.len();
     let ncols = cfg.data.positions.columns.len();
-    // (a design's record names no column: `DataSpec::none`)
-    let no_record = cfg.data.positions.file.is_empty() && ncols == 0;
-    if ncols != n && !no_record {
+    if ncols != n && !cfg.data.is_none() {
         return Err(Error::in_file(
             file,
             format!(

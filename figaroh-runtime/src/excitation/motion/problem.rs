@@ -166,6 +166,15 @@ pub(crate) struct Buffers {
     qd: Vec<Dual>,
     fk: Workspace<f64>,
     col: Option<CollisionWorkspace>,
+    /// Velocities and accelerations of every joint (inactive ones stay 0).
+    v: Vec<f64>,
+    a: Vec<f64>,
+    vd: Vec<Dual>,
+    ad: Vec<Dual>,
+    /// The active joints' seeded values.
+    thd: Vec<Dual>,
+    /// One sample's regressor entries.
+    entries: Vec<f64>,
 }
 
 impl Buffers {
@@ -179,6 +188,12 @@ impl Buffers {
             qd: m.neutral().into_iter().map(Dual::from_f64).collect(),
             fk: Workspace::new(m),
             col: geometry.collision.as_ref().map(|(c, _)| c.workspace()),
+            v: vec![0.0; m.nv],
+            a: vec![0.0; m.nv],
+            vd: vec![Dual::default(); m.nv],
+            ad: vec![Dual::default(); m.nv],
+            thd: vec![Dual::default(); rows.nj()],
+            entries: vec![0.0; rows.entries.len()],
         }
     }
 }
@@ -216,13 +231,10 @@ pub(crate) fn dense_rows(
 ) -> DMatrix<f64> {
     let m = &rows.model;
     fill_q(m, theta, &mut b.q);
-    let mut vv = vec![0.0; m.model.nv];
-    let mut aa = vec![0.0; m.model.nv];
     for (i, &r) in m.rows.iter().enumerate() {
-        vv[r] = v[i];
-        aa[r] = a[i];
+        b.v[r] = v[i];
+        b.a[r] = a[i];
     }
-    let mut out = vec![0.0; rows.entries.len()];
     // (the f64 path, as the derivatives: a compiled standard regressor would only
     // speed up the value passes)
     regressor_entries_into(
@@ -230,15 +242,15 @@ pub(crate) fn dense_rows(
         &m.layout,
         &mut b.rws,
         &b.q,
-        &vv,
-        &aa,
+        &b.v,
+        &b.a,
         GRAVITY,
         &rows.entries,
-        &mut out,
+        &mut b.entries,
     );
     let mut y = DMatrix::zeros(rows.nj(), rows.n_base());
     for (e, &(i, k)) in rows.pos.iter().enumerate() {
-        y[(i, k)] = out[e];
+        y[(i, k)] = b.entries[e];
     }
     y
 }
@@ -269,23 +281,22 @@ fn base_rows_du(
     out: &mut [Dual],
 ) {
     let m = &rows.model;
-    let theta: Vec<Dual> = (0..rows.nj())
-        .map(|i| Dual::new(s.theta[i], if i == joint { dq } else { 0.0 }))
-        .collect();
-    fill_q(m, &theta, &mut b.qd);
-    let mut vv = vec![Dual::default(); m.model.nv];
-    let mut aa = vec![Dual::default(); m.model.nv];
+    let seed = |i: usize, x: f64, d: f64| Dual::new(x, if i == joint { d } else { 0.0 });
+    for (i, t) in b.thd.iter_mut().enumerate() {
+        *t = seed(i, s.theta[i], dq);
+    }
+    fill_q(m, &b.thd, &mut b.qd);
     for (i, &r) in m.rows.iter().enumerate() {
-        vv[r] = Dual::new(s.v[i], if i == joint { dv } else { 0.0 });
-        aa[r] = Dual::new(s.a[i], if i == joint { da } else { 0.0 });
+        b.vd[r] = seed(i, s.v[i], dv);
+        b.ad[r] = seed(i, s.a[i], da);
     }
     regressor_entries_into(
         &m.model,
         &m.layout,
         &mut b.rwd,
         &b.qd,
-        &vv,
-        &aa,
+        &b.vd,
+        &b.ad,
         GRAVITY,
         &rows.entries,
         out,
@@ -513,9 +524,10 @@ impl<'a> Evaluator<'a> {
             // Criterion and torques: one dual pass per seed.
             if let Some(minv) = &minv {
                 let gs = &ys[si] * minv;
+                let mut dtau = vec![0.0; nj];
                 for &(k, j, cq, cv, ca) in &s.seeds {
                     base_rows_du(self.rows, b, s, j, cq, cv, ca, &mut du);
-                    let mut dtau = vec![0.0; nj];
+                    dtau.iter_mut().for_each(|x| *x = 0.0);
                     let mut acc = 0.0;
                     for (e, &(i, col)) in self.rows.pos.iter().enumerate() {
                         acc += gs[(i, col)] * du[e].du;
@@ -772,19 +784,7 @@ impl<'a> SegmentProblem<'a> {
         let nj = self.eval.rows.nj();
         let h = self.basis.spacing;
         let lim = self.eval.limits;
-        let knots = self.basis.knots;
-        // Basis weights at time t: each knot's unit spline.
-        let weights = |t: f64| -> Vec<(f64, f64)> {
-            (0..knots)
-                .map(|i| {
-                    let mut e = vec![0.0; knots];
-                    e[i] = 1.0;
-                    let m = super::spline::moments(&e, h);
-                    let (q, v, _) = super::spline::eval_with(&e, &m, h, t);
-                    (q, v)
-                })
-                .collect()
-        };
+        let weights = |t: f64| self.basis.weights_at(t);
         let mut push = |g: f64, raw: f64, kind: Kind, grad: Vec<(usize, f64)>| {
             ev.g.push(g + LIMIT_CUSHION);
             mg.raw.push(raw);

@@ -27,6 +27,8 @@ pub struct SplineBasis {
     pub v: Vec<Vec<f64>>,
     /// Same for the acceleration.
     pub a: Vec<Vec<f64>>,
+    /// The moments of each knot's unit spline (1 at that knot, 0 at the others).
+    unit_moments: Vec<Vec<f64>>,
 }
 
 impl SplineBasis {
@@ -47,27 +49,34 @@ impl SplineBasis {
         let duration = (knots - 1) as f64 * spacing;
         let n = (duration / ts).round() as usize;
         let times: Vec<f64> = (0..=n).map(|k| (k as f64 * ts).min(duration)).collect();
+        let unit_moments = (0..knots)
+            .map(|i| moments(&unit(knots, i), spacing))
+            .collect();
         let mut b = SplineBasis {
             knots,
             spacing,
-            q: vec![vec![0.0; knots]; times.len()],
-            v: vec![vec![0.0; knots]; times.len()],
-            a: vec![vec![0.0; knots]; times.len()],
-            times,
+            q: Vec::with_capacity(times.len()),
+            v: Vec::with_capacity(times.len()),
+            a: Vec::with_capacity(times.len()),
+            times: Vec::new(),
+            unit_moments,
         };
-        let mut unit = vec![0.0; knots];
-        for i in 0..knots {
-            unit.iter_mut().for_each(|x| *x = 0.0);
-            unit[i] = 1.0;
-            let m = moments(&unit, spacing);
-            for (s, &t) in b.times.iter().enumerate() {
-                let (q, v, a) = eval_with(&unit, &m, spacing, t);
-                b.q[s][i] = q;
-                b.v[s][i] = v;
-                b.a[s][i] = a;
-            }
+        for &t in &times {
+            let w = b.weights_at(t);
+            b.q.push(w.iter().map(|x| x.0).collect());
+            b.v.push(w.iter().map(|x| x.1).collect());
+            b.a.push(w.iter().map(|x| x.2).collect());
         }
+        b.times = times;
         b
+    }
+
+    /// The weights of the waypoints in the position, velocity and acceleration at any
+    /// time `t` of the spline (clamped to its interval).
+    pub fn weights_at(&self, t: f64) -> Vec<(f64, f64, f64)> {
+        (0..self.knots)
+            .map(|i| eval_with(&unit(self.knots, i), &self.unit_moments[i], self.spacing, t))
+            .collect()
     }
 
     /// Number of samples.
@@ -84,6 +93,13 @@ impl SplineBasis {
     pub fn duration(&self) -> f64 {
         (self.knots - 1) as f64 * self.spacing
     }
+}
+
+/// The unit vector `i` of length `n`.
+fn unit(n: usize, i: usize) -> Vec<f64> {
+    let mut e = vec![0.0; n];
+    e[i] = 1.0;
+    e
 }
 
 /// The moments (second derivatives at the knots) of the spline through `y` with knots
