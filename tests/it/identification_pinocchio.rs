@@ -99,9 +99,10 @@ impl Record {
 
     /// The project of this record (efforts from `efforts`): the TX40 project's FIGAROH
     /// settings at the record's rate, 20 Hz cut-off, no decimation, the dead band of
-    /// `dq_lim_def`, WLS, no held-out part; the coupled wrist is the shipped project's
+    /// `dq_lim_def`, WLS, no held-out part (`held_out`: the last 20%, on which the
+    /// physical prior's weight is chosen); the coupled wrist is the shipped project's
     /// transmission unchanged.
-    fn project(&self, efforts: &Path, dir: &Path) -> PathBuf {
+    fn project(&self, efforts: &Path, dir: &Path, held_out: bool) -> PathBuf {
         let q = dir_file(&format!("{}_q.csv", self.name));
         let ts = self.json["ts"].as_f64().unwrap();
         let text = if self.name == "tx40_coupled" {
@@ -158,6 +159,10 @@ impl Record {
                 efforts.display(),
             )
         };
+        let mut text = text;
+        if held_out {
+            text.push_str("  validation:\n    fraction: 0.2\n");
+        }
         let p = dir.join(format!("{}.yaml", self.name));
         std::fs::write(&p, text).unwrap();
         p
@@ -251,7 +256,7 @@ fn run(project: &Path) -> IdentificationResult {
 /// Noise-free: torque RMSE against the truth; returns each base parameter's error.
 fn noise_free(rec: &Record, n_base: Option<usize>) -> Vec<f64> {
     let d = tmp(&format!("{}-exact", rec.name));
-    let p = rec.project(&dir_file(&format!("{}_tau.csv", rec.name)), &d);
+    let p = rec.project(&dir_file(&format!("{}_tau.csv", rec.name)), &d, false);
     let r = run(&p);
     assert!(
         !r.config.processing.trim_given,
@@ -342,7 +347,7 @@ fn noisy(rec: &Record, bias: &[f64]) {
     let mut zs = Vec::new();
     for seed in SEEDS {
         let e = rec.noisy_efforts(seed, &d);
-        let r = run(&rec.project(&e, &d));
+        let r = run(&rec.project(&e, &d, false));
         let truth = r.model.base.base_values(&rec.truth(&r));
         let fit = r.fit();
         if seed == SEEDS[0] {
@@ -417,14 +422,14 @@ fn pinocchio_tiago_arm() {
 /// identified body is plausible (what MuJoCo accepts, with a margin), the physical
 /// solve is `Solved`, and the bodies are closer to the truth than the nominal ones in
 /// the entropic distance summed over the bodies (each body's distance, mass and
-/// centre-of-mass errors are printed for the note) where `closer` says so.
-fn perturbed(name: &'static str, closer: bool) {
+/// centre-of-mass errors are printed for the note), in both orders of the divergence.
+fn perturbed(name: &'static str) {
     use figaroh_codegen::model::Inertia;
     use figaroh_runtime::physical::{entropic_divergence, pseudo_inertia, PhysicalStatus};
     let rec = Record::load(name);
     let d = tmp(&format!("{name}-perturbed"));
     let e = rec.noisy_efforts(SEEDS[0], &d);
-    let r = run(&rec.project(&e, &d));
+    let r = run(&rec.project(&e, &d, true));
     let ps = &r.physical;
     assert_eq!(
         ps.status,
@@ -448,8 +453,10 @@ fn perturbed(name: &'static str, closer: bool) {
     );
     let bodies = rec.json["bodies"].as_array().unwrap();
     let params = |v: &Value| -> [f64; 10] { std::array::from_fn(|k| v[k].as_f64().unwrap()) };
-    let (mut d_id, mut d_nom) = (0.0, 0.0);
-    eprintln!("{name}: body, entropic distance to the truth (identified / nominal), mass error (kg), centre-of-mass error (mm)");
+    let (mut d_id, mut d_nom, mut r_id, mut r_nom) = (0.0, 0.0, 0.0, 0.0);
+    let w = r.physical_weight.as_ref().expect("entropic_weight: auto");
+    eprintln!("{name}: prior weight {}: {}", w.chosen, w.rule);
+    eprintln!("{name}: body, entropic distances D(body || truth) and D(truth || body) (identified / nominal), mass error (kg), centre-of-mass error (mm)");
     for b in &ps.bodies {
         assert!(
             b.implausible().is_none(),
@@ -465,6 +472,10 @@ fn perturbed(name: &'static str, closer: bool) {
         let jt = pseudo_inertia(&truth);
         let di = entropic_divergence(&pseudo_inertia(&b.params), &jt);
         let dn = entropic_divergence(&pseudo_inertia(&b.nominal), &jt);
+        // The other order, D(truth || .): the one of the Pythagorean inequality of
+        // the prior's Bregman projection (closer for exact base parameters).
+        let ri = entropic_divergence(&jt, &pseudo_inertia(&b.params));
+        let rn = entropic_divergence(&jt, &pseudo_inertia(&b.nominal));
         let (it, ii, i0) = (
             Inertia::from_params(&truth),
             Inertia::from_params(&b.params),
@@ -474,10 +485,12 @@ fn perturbed(name: &'static str, closer: bool) {
             1e3 * ((a[0] - c[0]).powi(2) + (a[1] - c[1]).powi(2) + (a[2] - c[2]).powi(2)).sqrt()
         };
         eprintln!(
-            "  {:<20} D {:>9.4} / {:>9.4}   mass {:>+8.3} / {:>+8.3}   com {:>7.1} / {:>7.1}",
+            "  {:<20} D {:>9.4} / {:>9.4}   D' {:>9.4} / {:>9.4}   mass {:>+8.3} / {:>+8.3}   com {:>7.1} / {:>7.1}",
             b.joint,
             di,
             dn,
+            ri,
+            rn,
             ii.mass - it.mass,
             i0.mass - it.mass,
             dist(ii.com, it.com),
@@ -485,24 +498,27 @@ fn perturbed(name: &'static str, closer: bool) {
         );
         d_id += di;
         d_nom += dn;
+        r_id += ri;
+        r_nom += rn;
     }
-    eprintln!("{name}: summed entropic distance identified {d_id:.4}, nominal {d_nom:.4}");
-    if closer {
-        assert!(d_id < d_nom, "{name}: {d_id} >= {d_nom}");
-    }
+    eprintln!(
+        "{name}: summed entropic distance identified {d_id:.4}, nominal {d_nom:.4}; \
+         D(truth || .) identified {r_id:.4}, nominal {r_nom:.4}"
+    );
+    assert!(d_id < d_nom, "{name}: {d_id} >= {d_nom}");
+    assert!(r_id < r_nom, "{name}: {r_id} >= {r_nom}");
     std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
 fn pinocchio_ur10_perturbed_bodies() {
-    // Not closer (issue 11, open): the base parameters are the truth's (z RMS 1.1), the
-    // bodies plausible, but the entropic prior spreads the base parameters' changes
-    // over the unobserved directions of the UR10's well-shaped nominal bodies (summed
-    // distance to the truth 17.9 identified, 2.6 nominal at weight 0.1; 11.2 at 10).
-    perturbed("ur10_perturbed", false);
+    // Before the ellipsoids held the URDF's own bodies and the weight was chosen on
+    // the held-out part, the UR10's were farther from the truth than the URDF's (17.9
+    // against 2.6): four of its URDF bodies lay outside their kinematic ellipsoids.
+    perturbed("ur10_perturbed");
 }
 
 #[test]
 fn pinocchio_tiago_perturbed_bodies() {
-    perturbed("tiago_perturbed", true);
+    perturbed("tiago_perturbed");
 }

@@ -6,6 +6,7 @@
 //! inertia above 1e-15 (MuJoCo 4.1.0's `mjuu_fullInertia`, `mjCBody::Compile`).
 
 use figaroh_runtime::commands::identify::identify_command;
+use figaroh_runtime::identification::{HELD_OUT_TOLERANCE, WEIGHT_GRID};
 use figaroh_runtime::physical::{PhysicalStatus, PLAUSIBLE_MARGIN};
 use std::path::{Path, PathBuf};
 
@@ -136,6 +137,47 @@ fn check_project(project: &Path, name: &str, skip: &[&str]) {
     assert!(refused.is_empty(), "{name}: {refused:?}");
     let text = std::fs::read_to_string(urdf).unwrap();
     assert!(text.contains("physical solve Solved"), "{}", &text[..200]);
+    // The prior's weight (`auto`): the rule, checked on the weights tried. Accepted:
+    // solved on the training part, every body plausible, held-out RMSE within 2% of
+    // WLS's; the chosen one is the largest accepted whose whole-record solve ended
+    // Solved (the larger accepted ones did not); with none accepted, a warning.
+    let w = o.result.physical_weight.as_ref().expect("auto by default");
+    let wls = w.wls_held_out_rmse.expect("a held-out part");
+    let accepted: Vec<f64> = w
+        .tried
+        .iter()
+        .filter(|t| {
+            t.status == PhysicalStatus::Solved
+                && t.plausible.0 == t.plausible.1
+                && t.held_out_rmse <= (1.0 + HELD_OUT_TOLERANCE) * wls
+        })
+        .map(|t| t.weight)
+        .collect();
+    assert_eq!(w.tried.len(), WEIGHT_GRID.len());
+    if accepted.is_empty() {
+        assert!(w.warning.is_some(), "{name}");
+        assert!(o
+            .result
+            .warnings
+            .iter()
+            .any(|x| x.starts_with("physical prior: no weight")));
+    } else {
+        assert!(
+            w.warning.is_none() && accepted.contains(&w.chosen),
+            "{name}"
+        );
+        let larger = accepted.iter().filter(|&&a| a > w.chosen).count();
+        assert!(
+            larger == 0 || w.rule.contains("on the whole record weight"),
+            "{name}: {}",
+            w.rule
+        );
+    }
+    assert_eq!(
+        o.summary["physical"]["weight_selection"]["chosen"].as_f64(),
+        Some(w.chosen)
+    );
+    eprintln!("{name}: prior weight {}: {}", w.chosen, w.rule);
     // The summary has every body's report.
     let bodies = o.summary["physical"]["bodies"].as_array().unwrap();
     assert_eq!(bodies.len(), ps.bodies.len());
@@ -208,4 +250,39 @@ fn a_record_with_still_joints_names_them_and_writes_nothing() {
         "{e}"
     );
     assert!(!out.exists(), "nothing is written");
+}
+
+/// Every body of the shipped URDFs sits inside its default ellipsoid at most as tightly
+/// as a uniform solid filling it (mean level of its mass <= 3/5): the prior's
+/// reference is never outside the constraint. Four of the UR10's were outside
+/// before the ellipsoids were grown to hold them.
+#[test]
+fn nominal_bodies_lie_inside_their_ellipsoids() {
+    use figaroh_runtime::physical::{body_ellipsoids, collision_points};
+    for rel in [
+        "ur10/ur10_robot.urdf",
+        "staubli_tx40/tx40_mdh_modified.urdf",
+        "tiago/tiago_48_schunk.urdf",
+    ] {
+        let path = models().join(rel);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let model = figaroh_codegen::Model::from_urdf_file(
+            &path,
+            &figaroh_codegen::model::LoadOptions {
+                mimic: figaroh_codegen::model::MimicPolicy::Independent,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let ells = body_ellipsoids(&model, &collision_points(&text));
+        let mut n = 0;
+        for (j, e) in model.joints.iter().zip(&ells) {
+            let Some(l) = e.mean_level(&j.body.to_params()) else {
+                continue;
+            };
+            assert!(l <= 0.6 + 1e-12, "{rel}: {}: mean level {l}", j.name);
+            n += 1;
+        }
+        assert!(n >= 6, "{rel}: {n} bodies with mass");
+    }
 }

@@ -17,7 +17,8 @@
 //!     joint_3: {lo: [-0.1, -0.1, 0.0], hi: [0.1, 0.1, 0.3]}
 //!   nonneg_friction: true    # Ia, fv, fs >= 0 (default true)
 //!   prior: entropic          # entropic (log-det divergence, default) | euclidean
-//!   entropic_weight: 0.1     # weight of the entropic prior per body (default 0.1)
+//!   entropic_weight: auto    # weight of the entropic prior per body: a number, or
+//!                            # `auto` (default): chosen on the held-out part
 //!   bounding_ellipsoids: true  # every body's mass in its ellipsoid (default true)
 //!   ellipsoids:              # per joint, over the URDF's (collision or kinematic)
 //!     joint_3: {center: [0, 0, 0.1], semi_axes: [0.1, 0.1, 0.3], rpy: [0, 0, 0]}
@@ -34,6 +35,16 @@ pub enum TotalMass {
     /// kg.
     Value(f64),
     /// `urdf`: the URDF's moving mass.
+    Named(String),
+}
+
+/// The entropic prior's weight: a value, or `auto` (chosen on the held-out part).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum EntropicWeight {
+    /// The weight per body.
+    Value(f64),
+    /// `auto`.
     Named(String),
 }
 
@@ -89,7 +100,7 @@ pub struct PhysicalConfig {
     /// `entropic` or `euclidean`.
     pub prior: Option<String>,
     /// Weight of the entropic prior.
-    pub entropic_weight: Option<f64>,
+    pub entropic_weight: Option<EntropicWeight>,
     /// Bound every body's mass by its ellipsoid.
     pub bounding_ellipsoids: Option<bool>,
     /// Ellipsoids per joint name.

@@ -409,6 +409,10 @@ pub(crate) fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -
     let warnings: Vec<&String> = r.warnings.iter().chain(&o.warnings).collect();
     let mut physical = r.physical.summary_json();
     physical["validation"] = validation_json(&r.validation_physical);
+    physical["weight_selection"] = r
+        .physical_weight
+        .as_ref()
+        .map_or(serde_json::Value::Null, |w| w.summary_json());
     json!({
         "robot": m.model.name,
         "status": overall_status(r),
@@ -587,6 +591,9 @@ pub(crate) fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
         plausible,
         ps.bodies.len()
     );
+    if let Some(w) = &r.physical_weight {
+        let _ = writeln!(s, "    prior weight {}: {}", w.chosen, w.rule);
+    }
     let table = |s: &mut String, title: &str, idx: &[usize], phi: &[f64], sig: &[f64]| {
         let nominal_b = m.base.base_values(&m.nominal);
         let _ = writeln!(s, "  {title}:");

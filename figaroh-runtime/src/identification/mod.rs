@@ -49,5 +49,8 @@ pub use config::{
     Validation, VelocitiesSpec,
 };
 pub use model::IdentModel;
-pub use pipeline::{identify, identify_using, IdentificationResult};
+pub use pipeline::{
+    identify, identify_using, IdentificationResult, WeightSelection, WeightTrial,
+    HELD_OUT_TOLERANCE, WEIGHT_GRID,
+};
 pub use regress::Equations;

@@ -52,6 +52,8 @@ pub struct IdentificationResult {
     /// Cross-validation of the physical parameters (fitted on the training part when
     /// the held-out part comes from the same record).
     pub validation_physical: Option<Validation>,
+    /// How the entropic prior's weight was chosen (`entropic_weight: auto`).
+    pub physical_weight: Option<WeightSelection>,
     /// TLS (drive gains, payload) when the solver is `tls`.
     pub tls: Option<TlsSolution>,
     /// The chosen base fit's coefficient of determination per joint on the training
@@ -255,7 +257,7 @@ pub fn identify_using(
     };
     lap("statistics", &mut timings);
 
-    let (physical, validation_physical) = run.physical(
+    let (physical, validation_physical, physical_weight) = run.physical(
         &problem,
         &wls,
         sets.cv.as_ref().map(|(_, v)| v),
@@ -276,6 +278,7 @@ pub fn identify_using(
         validation_essential,
         physical,
         validation_physical,
+        physical_weight,
         tls,
         r2_per_joint,
         warnings,
@@ -591,7 +594,14 @@ impl Run<'_> {
         val: Option<&Equations>,
         train_fits: Option<&TrainFits>,
         warnings: &mut Vec<String>,
-    ) -> Result<(crate::physical::PhysicalSolution, Option<Validation>), Error> {
+    ) -> Result<
+        (
+            crate::physical::PhysicalSolution,
+            Option<Validation>,
+            Option<WeightSelection>,
+        ),
+        Error,
+    > {
         let (cfg, model) = (self.cfg, self.model);
         let opts = cfg
             .physical
@@ -600,7 +610,10 @@ impl Run<'_> {
                 std::fs::read_to_string(&cfg.urdf).ok().as_deref(),
             )
             .map_err(|m| Error::in_file(&cfg.path, format!("identification.{m}")))?;
-        let solve = |p: &LsProblem, w: &Fit| -> Result<crate::physical::PhysicalSolution, Error> {
+        let solve = |p: &LsProblem,
+                     w: &Fit,
+                     opts: &crate::physical::PhysicalOptions|
+         -> Result<crate::physical::PhysicalSolution, Error> {
             let o = crate::physical::PhysicalOptions {
                 weights: (w.status == Status::Solved).then(|| w.weights.clone()),
                 ..opts.clone()
@@ -615,20 +628,77 @@ impl Run<'_> {
             )
             .map_err(|e| Error::in_file(&cfg.path, format!("identification.physical: {e}")))
         };
-        let sol = solve(problem, wls)?;
+        let held_of = |s: &crate::physical::PhysicalSolution, val: &Equations| {
+            // The physical parameters' base values.
+            let columns: Vec<usize> = (0..model.n_base()).collect();
+            let phi = DVector::from_vec(model.base.base_values(s.phi.as_slice()));
+            held_out(&columns, &phi, val)
+        };
+        let mut opts = opts;
+        let mut selection = if cfg.physical.auto_weight() {
+            let s = match val {
+                Some(val) => {
+                    let (p, w) = match train_fits {
+                        Some((p, _, w)) => (p, w),
+                        None => (problem, wls),
+                    };
+                    select_weight(w, val, |weight| {
+                        let o = crate::physical::PhysicalOptions {
+                            prior: crate::physical::Prior::Entropic { weight },
+                            ..opts.clone()
+                        };
+                        let s = solve(p, w, &o)?;
+                        Ok((held_of(&s, val), s))
+                    })?
+                }
+                None => WeightSelection::fixed(
+                    "no held-out part (identification.validation): the default weight",
+                ),
+            };
+            opts.prior = crate::physical::Prior::Entropic { weight: s.chosen };
+            Some(s)
+        } else {
+            None
+        };
+        let mut sol = solve(problem, wls, &opts)?;
+        if let Some(s) = selection.as_mut() {
+            // The whole record's program can be harder than the training part's: the
+            // next accepted weight down when it does not solve.
+            for &c in s.candidates.clone().iter().skip(1) {
+                if sol.status == crate::physical::PhysicalStatus::Solved {
+                    break;
+                }
+                let o = crate::physical::PhysicalOptions {
+                    prior: crate::physical::Prior::Entropic { weight: c },
+                    ..opts.clone()
+                };
+                let next = solve(problem, wls, &o)?;
+                let h = s
+                    .tried
+                    .iter()
+                    .find(|t| t.weight == c)
+                    .map_or(f64::NAN, |t| t.held_out_rmse);
+                s.rule = format!(
+                    "{}; on the whole record weight {} ended {:?}, so {c} (held-out {h:.4})",
+                    s.rule, s.chosen, sol.status
+                );
+                s.chosen = c;
+                opts = o;
+                sol = next;
+            }
+            if let Some(w) = &s.warning {
+                warnings.push(w.clone());
+            }
+        }
         let held = match val {
             _ if cfg.solver != SolverKind::Physical => None,
             None => None,
             Some(val) => {
                 let fitted = match train_fits {
-                    Some((p, _, w)) => Some(solve(p, w)?),
+                    Some((p, _, w)) => Some(solve(p, w, &opts)?),
                     None => None,
                 };
-                let s = fitted.as_ref().unwrap_or(&sol);
-                // The physical parameters' base values.
-                let columns: Vec<usize> = (0..model.n_base()).collect();
-                let phi = DVector::from_vec(model.base.base_values(s.phi.as_slice()));
-                held_out(&columns, &phi, val)
+                held_of(fitted.as_ref().unwrap_or(&sol), val)
             }
         };
         // Bodies that are not physical are listed by the export (`non_physical_bodies`).
@@ -642,8 +712,195 @@ impl Run<'_> {
                 sol.status, sol.solver_status
             ));
         }
-        Ok((sol, held))
+        Ok((sol, held, selection))
     }
+}
+
+/// The entropic prior's weights tried by `entropic_weight: auto`.
+pub const WEIGHT_GRID: [f64; 9] = [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0];
+
+/// How much worse than WLS's the held-out RMSE of the physical fit may be (2%).
+pub const HELD_OUT_TOLERANCE: f64 = 0.02;
+
+/// One weight tried by `entropic_weight: auto`.
+#[derive(Debug, Clone)]
+pub struct WeightTrial {
+    /// The weight.
+    pub weight: f64,
+    /// The physical solve's status (fitted on the training part).
+    pub status: crate::physical::PhysicalStatus,
+    /// Bodies plausible, of all.
+    pub plausible: (usize, usize),
+    /// RMSE on the held-out part (NaN without one).
+    pub held_out_rmse: f64,
+}
+
+/// How the entropic prior's weight was chosen: the largest of [`WEIGHT_GRID`] whose
+/// physical fit on the training part is `Solved`, has every body plausible and a
+/// held-out RMSE at most [`HELD_OUT_TOLERANCE`] above WLS's; failing that, of the
+/// solved fits with every body plausible (else of all solved fits) the one of smallest
+/// held-out RMSE (the largest weight within 0.1% of it), with a warning. The strongest
+/// prior the held-out data tolerate: the data decide what they can, the nominal bodies
+/// the rest.
+#[derive(Debug, Clone)]
+pub struct WeightSelection {
+    /// The weight used.
+    pub chosen: f64,
+    /// WLS's held-out RMSE (fitted on the same training part).
+    pub wls_held_out_rmse: Option<f64>,
+    /// Every weight tried, in [`WEIGHT_GRID`] order.
+    pub tried: Vec<WeightTrial>,
+    /// What decided, in words.
+    pub rule: String,
+    /// Why the rule's target was not met, if it was not.
+    pub warning: Option<String>,
+    /// The weights the rule accepts, best first (the whole record's solve takes the
+    /// first that ends `Solved`).
+    candidates: Vec<f64>,
+}
+
+impl WeightSelection {
+    fn fixed(why: &str) -> WeightSelection {
+        let w = crate::physical::DEFAULT_ENTROPIC_WEIGHT;
+        WeightSelection {
+            chosen: w,
+            wls_held_out_rmse: None,
+            tried: Vec::new(),
+            rule: format!("{why} {w}"),
+            warning: None,
+            candidates: vec![w],
+        }
+    }
+
+    /// The selection in `summary.json`.
+    pub fn summary_json(&self) -> serde_json::Value {
+        use serde_json::json;
+        let num = |x: f64| if x.is_finite() { json!(x) } else { json!(null) };
+        json!({
+            "chosen": self.chosen,
+            "rule": self.rule,
+            "wls_held_out_rmse": self.wls_held_out_rmse.map(num),
+            "held_out_tolerance": HELD_OUT_TOLERANCE,
+            "tried": self.tried.iter().map(|t| json!({
+                "weight": t.weight,
+                "status": format!("{:?}", t.status),
+                "plausible_bodies": t.plausible.0,
+                "bodies": t.plausible.1,
+                "held_out_rmse": num(t.held_out_rmse),
+            })).collect::<Vec<_>>(),
+            "warning": self.warning,
+        })
+    }
+}
+
+/// [`WeightSelection`] over [`WEIGHT_GRID`], `fit(weight)` giving the physical fit on
+/// the training part and its held-out statistics; `wls` is the WLS fit on the same part.
+fn select_weight(
+    wls: &Fit,
+    val: &Equations,
+    mut fit: impl FnMut(f64) -> Result<(Option<Validation>, crate::physical::PhysicalSolution), Error>,
+) -> Result<WeightSelection, Error> {
+    use crate::physical::PhysicalStatus;
+    let wls_rmse = (wls.status == Status::Solved)
+        .then(|| held_out(&wls.columns, &wls.phi, val))
+        .flatten()
+        .map(|v| v.rmse)
+        .filter(|r| r.is_finite());
+    let mut tried = Vec::new();
+    for weight in WEIGHT_GRID {
+        let (v, s) = fit(weight)?;
+        let plausible = s
+            .bodies
+            .iter()
+            .filter(|b| b.implausible().is_none())
+            .count();
+        tried.push(WeightTrial {
+            weight,
+            status: s.status,
+            plausible: (plausible, s.bodies.len()),
+            held_out_rmse: v.map_or(f64::NAN, |v| v.rmse),
+        });
+    }
+    let good =
+        |t: &&WeightTrial| t.status == PhysicalStatus::Solved && t.plausible.0 == t.plausible.1;
+    let solved = |t: &&WeightTrial| t.status == PhysicalStatus::Solved;
+    // The smallest held-out RMSE among the trials `f` accepts, ties (within
+    // TIE = 0.1%, below what a record resolves) going to the largest weight.
+    const TIE: f64 = 1e-3;
+    let best = |f: &dyn Fn(&&WeightTrial) -> bool| {
+        let ok = || tried.iter().filter(|t| f(t) && t.held_out_rmse.is_finite());
+        let min = ok().map(|t| t.held_out_rmse).fold(f64::INFINITY, f64::min);
+        ok().filter(|t| t.held_out_rmse <= (1.0 + TIE) * min)
+            .last()
+            .map(|t| (t.weight, t.held_out_rmse))
+    };
+    let pct = |r: f64, w: f64| 100.0 * (r / w - 1.0);
+    let within = wls_rmse.and_then(|w| {
+        tried
+            .iter()
+            .filter(|t| good(t) && t.held_out_rmse <= (1.0 + HELD_OUT_TOLERANCE) * w)
+            .map(|t| t.weight)
+            .fold(None, |a: Option<f64>, x| Some(a.map_or(x, |a| a.max(x))))
+            .map(|c| (c, w))
+    });
+    let mut candidates: Vec<f64> = match within {
+        Some((_, w)) => tried
+            .iter()
+            .rev()
+            .filter(|t| good(t) && t.held_out_rmse <= (1.0 + HELD_OUT_TOLERANCE) * w)
+            .map(|t| t.weight)
+            .collect(),
+        None => Vec::new(),
+    };
+    let (chosen, rule, warning) = match (within, wls_rmse) {
+        (Some((c, w)), _) => {
+            let t = tried.iter().find(|t| t.weight == c).expect("tried");
+            (
+                c,
+                format!(
+                    "the largest weight with a solved fit, every body plausible and a held-out \
+                     RMSE within {}% of WLS's ({:.4} against {w:.4}, {:+.1}%)",
+                    100.0 * HELD_OUT_TOLERANCE,
+                    t.held_out_rmse,
+                    pct(t.held_out_rmse, w)
+                ),
+                None,
+            )
+        }
+        (None, w) => match best(&good).or_else(|| best(&solved)) {
+            Some((c, r)) => {
+                let against = w.map_or(String::new(), |w| {
+                    format!(" ({r:.4} against WLS's {w:.4}, {:+.1}%)", pct(r, w))
+                });
+                let why = format!(
+                    "no weight of {WEIGHT_GRID:?} keeps the physical fit's held-out RMSE within \
+                     {}% of WLS's with every body plausible: weight {c}, the smallest held-out \
+                     RMSE, ties of 0.1% to the larger{against}",
+                    100.0 * HELD_OUT_TOLERANCE
+                );
+                (c, why.clone(), Some(format!("physical prior: {why}")))
+            }
+            None => {
+                let c = crate::physical::DEFAULT_ENTROPIC_WEIGHT;
+                let why = format!(
+                    "no weight of {WEIGHT_GRID:?} gave a solved physical fit on the training \
+                     part: the default {c}"
+                );
+                (c, why.clone(), Some(format!("physical prior: {why}")))
+            }
+        },
+    };
+    if candidates.is_empty() {
+        candidates.push(chosen);
+    }
+    Ok(WeightSelection {
+        chosen,
+        wls_held_out_rmse: wls_rmse,
+        tried,
+        rule,
+        warning,
+        candidates,
+    })
 }
 
 /// The statistics of the parameter values `phi` of columns `columns` on held-out

@@ -20,7 +20,7 @@
 
 use super::ellipsoid::{body_ellipsoids, collision_points, from_project as ellipsoid_from_project};
 use super::{Formulation, PhysicalOptions, Prior, DEFAULT_ENTROPIC_WEIGHT};
-pub use figaroh_codegen::project::physical::{ComBox, PhysicalConfig, TotalMass};
+pub use figaroh_codegen::project::physical::{ComBox, EntropicWeight, PhysicalConfig, TotalMass};
 use figaroh_codegen::Model;
 
 /// [`PhysicalConfig`] turned into solver options.
@@ -28,16 +28,38 @@ pub trait PhysicalConfigExt {
     /// The options for `model`, with the bounding ellipsoids from the collision
     /// primitives of `urdf` (its text) where it has some.
     fn options(&self, model: &Model, urdf: Option<&str>) -> Result<PhysicalOptions, String>;
+
+    /// Whether the entropic prior's weight is to be chosen on the held-out part
+    /// (`entropic_weight: auto`, the default with the entropic prior).
+    fn auto_weight(&self) -> bool;
 }
 
 impl PhysicalConfigExt for PhysicalConfig {
+    fn auto_weight(&self) -> bool {
+        matches!(self.prior.as_deref(), None | Some("entropic"))
+            && match &self.entropic_weight {
+                None => true,
+                Some(EntropicWeight::Named(n)) => n == "auto",
+                Some(EntropicWeight::Value(_)) => false,
+            }
+    }
+
     /// The options for `model`. Errors name the key (`physical.<key>`) and what was
     /// expected: an unknown joint, a bound that is not an interval, a negative margin,
     /// an unknown formulation.
     fn options(&self, model: &Model, urdf: Option<&str>) -> Result<PhysicalOptions, String> {
         let prior = match self.prior.as_deref().unwrap_or("entropic") {
             "entropic" => {
-                let weight = self.entropic_weight.unwrap_or(DEFAULT_ENTROPIC_WEIGHT);
+                let weight = match &self.entropic_weight {
+                    None => DEFAULT_ENTROPIC_WEIGHT,
+                    Some(EntropicWeight::Named(n)) if n == "auto" => DEFAULT_ENTROPIC_WEIGHT,
+                    Some(EntropicWeight::Named(n)) => {
+                        return Err(format!(
+                            "physical.entropic_weight: `{n}`, expected a number > 0 or `auto`"
+                        ))
+                    }
+                    Some(EntropicWeight::Value(w)) => *w,
+                };
                 if !(weight > 0.0 && weight.is_finite()) {
                     return Err(format!(
                         "physical.entropic_weight: {weight} is not a number > 0"

@@ -19,6 +19,15 @@
 //! semi-axes `sqrt(3) e_k`, to which the margin is added (collision primitives: 1 cm;
 //! kinematic extent: the larger of 5 cm and a quarter of the largest extent, since a
 //! link's shell reaches beyond its joint axes).
+//!
+//! The URDF's own body (the prior's reference) is then made to fit its ellipsoid at
+//! least as loosely as a uniform solid filling it: where the mean level of its mass,
+//! `(1/m) int (x - c)^T S^-1 (x - c) dm`, exceeds 3/5 (a uniform solid's), the
+//! semi-axes are scaled up until it is 3/5 ([`Ellipsoid::holding`]). URDF inertias are
+//! often not those of the collision shapes, and a kinematic extent misses a link's
+//! shell: without this the UR10's shoulder and wrist bodies of its URDF lie outside
+//! their ellipsoids, and the constraint would push every identified body away from the
+//! prior it is pulled to. Project ellipsoids are taken as given.
 
 use figaroh_codegen::model::{collision_geometry, Shape};
 use figaroh_codegen::model::{FrameKind, Model};
@@ -115,6 +124,34 @@ impl Ellipsoid {
         }
         j[(3, 3)] = m;
         j
+    }
+
+    /// `(1/m) int (x - c)^T S^-1 (x - c) dm` of the body of standard parameters `p`
+    /// (the mean level of its mass; `tr(J Q) = m (1 - level)`); `None` without mass.
+    pub fn mean_level(&self, p: &figaroh_codegen::model::StdParams) -> Option<f64> {
+        let m = p[0];
+        if m.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return None;
+        }
+        let q = self.q_matrix();
+        Some(1.0 - (super::inertia::pseudo_inertia(p) * q).trace() / m)
+    }
+
+    /// This ellipsoid with its semi-axes scaled (by at least 1) so that the body `p`
+    /// has a mean level of at most 3/5, a uniform solid's filling it; the factor. A
+    /// body without mass or with an unphysical second moment leaves it as it is.
+    pub fn holding(mut self, p: &figaroh_codegen::model::StdParams) -> (Ellipsoid, f64) {
+        const SOLID: f64 = 0.6;
+        match self.mean_level(p) {
+            Some(l) if l.is_finite() && l > SOLID => {
+                let f = (l / SOLID).sqrt();
+                for a in &mut self.semi_axes {
+                    *a *= f;
+                }
+                (self, f)
+            }
+            _ => (self, 1.0),
+        }
     }
 
     /// The ellipsoid enclosing `points` (see the module docs), its semi-axes grown by
@@ -230,8 +267,9 @@ fn point_in(m: &Se3<f64>, p: [f64; 3]) -> [f64; 3] {
 
 /// Every body's ellipsoid (index = joint): from `collision` (the URDF's primitives, by
 /// link, from [`collision_points`]) when one of the body's links has some, else from
-/// its kinematic extent. Bodies without mass in the model and without primitives get
-/// one too (the identification may give them mass).
+/// its kinematic extent, grown where needed to hold the model's own body loosely
+/// ([`Ellipsoid::holding`]). Bodies without mass in the model and without primitives
+/// get one too (the identification may give them mass).
 pub fn body_ellipsoids(
     model: &Model,
     collision: &std::collections::HashMap<String, Vec<[f64; 3]>>,
@@ -251,8 +289,11 @@ pub fn body_ellipsoids(
                     pts.extend(p.iter().map(|&x| point_in(place, x)));
                 }
             }
+            let nominal = model.joints[b].body.to_params();
             if !pts.is_empty() {
-                return Ellipsoid::enclosing(&pts, COLLISION_MARGIN, EllipsoidSource::Collision);
+                return Ellipsoid::enclosing(&pts, COLLISION_MARGIN, EllipsoidSource::Collision)
+                    .holding(&nominal)
+                    .0;
             }
             let mut pts = vec![[0.0; 3]];
             pts.extend(
@@ -277,6 +318,8 @@ pub fn body_ellipsoids(
             let largest = probe.semi_axes.iter().fold(0.0f64, |a, &s| a.max(s)) / 3f64.sqrt();
             let margin = KINEMATIC_MARGIN.max(0.25 * 2.0 * largest);
             Ellipsoid::enclosing(&pts, margin, EllipsoidSource::Kinematic)
+                .holding(&nominal)
+                .0
         })
         .collect()
 }
@@ -315,6 +358,36 @@ mod tests {
         assert!(((j * q).trace() - 3.0 * 0.4).abs() < 1e-12);
         let j = e.solid_pseudo_inertia(3.0, 0.5);
         assert!(((j * q).trace() - 3.0 * (1.0 - 0.6 * 0.25)).abs() < 1e-12);
+    }
+
+    fn params_of(j: &Matrix4<f64>) -> figaroh_codegen::model::StdParams {
+        let d = nalgebra::DMatrix::from_column_slice(4, 4, j.as_slice());
+        crate::physical::problem::params_of_pseudo_inertia(&d)
+    }
+
+    /// `holding`: a body wider than the ellipsoid grows it to a mean level of exactly
+    /// 3/5 (a uniform solid filling it); a body well inside leaves it alone.
+    #[test]
+    fn holding_grows_to_a_solid_fit() {
+        let e = from_project([0.0, 0.0, 0.1], [0.05, 0.05, 0.1], [0.0, 0.0, 0.0]);
+        // A uniform solid ellipsoid of semi-axes (0.1, 0.2, 0.3) at the same centre.
+        let big = from_project([0.0, 0.0, 0.1], [0.1, 0.2, 0.3], [0.0, 0.0, 0.0]);
+        let j = big.solid_pseudo_inertia(2.0, 1.0);
+        let p = params_of(&j);
+        assert!(e.mean_level(&p).unwrap() > 0.6);
+        let (g, f) = e.clone().holding(&p);
+        assert!(f > 1.0);
+        assert!((g.mean_level(&p).unwrap() - 0.6).abs() < 1e-12);
+        for k in 0..3 {
+            assert!((g.semi_axes[k] - f * e.semi_axes[k]).abs() < 1e-15);
+        }
+        // Its own uniform solid at half the size: level 0.15, unchanged.
+        let small = e.solid_pseudo_inertia(1.0, 0.5);
+        let p = params_of(&small);
+        assert!((e.mean_level(&p).unwrap() - 0.15).abs() < 1e-12);
+        assert_eq!(e.clone().holding(&p), (e.clone(), 1.0));
+        // No mass: unchanged.
+        assert_eq!(e.clone().holding(&[0.0; 10]), (e, 1.0));
     }
 
     #[test]

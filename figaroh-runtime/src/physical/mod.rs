@@ -32,7 +32,7 @@ mod problem;
 pub(crate) mod psd;
 mod urdf;
 
-pub use config::{ComBox, PhysicalConfig, PhysicalConfigExt, TotalMass};
+pub use config::{ComBox, EntropicWeight, PhysicalConfig, PhysicalConfigExt, TotalMass};
 pub use ellipsoid::{
     body_ellipsoids, collision_points, Ellipsoid, EllipsoidSource, COLLISION_MARGIN,
     KINEMATIC_MARGIN,
