@@ -251,3 +251,151 @@ fn solver_tls_without_payload_is_an_error_naming_the_project() {
     assert!(!msg.contains('\n'), "{msg}");
     assert!(!dir.join("results").exists(), "nothing written");
 }
+
+/// Issue 11's held-out criterion on the TX40 record: is a held-out RMSE within 2% of
+/// WLS's reachable by physically consistent parameters whose training fit is
+/// statistically as good as WLS's (inside WLS's 95% confidence region: weighted
+/// training residual at most the WLS minimum plus the chi-square 95% quantile with one
+/// degree per base parameter)? An earlier note said no, from the PSD-only fit alone
+/// (+3.2%); this sweeps the Pareto front instead.
+///
+/// The physical set here is the weakest one (every pseudo-inertia PSD, `Ia, fv, fs >=
+/// 0`; no ellipsoid, no prior). For `mu > 0`, `phi_mu` minimises `T(phi) + mu V(phi)`
+/// over it (T: weighted training residual, V: unweighted held-out residual). A
+/// `phi_mu` with `T <= B` and `V` within 2% is a witness that the target is reachable
+/// (the fit uses the held-out rows, so it is a statement about the set, not an
+/// estimator); for every phi of the set with `T(phi) <= B`, `V(phi) >= V(phi_mu) +
+/// (T(phi_mu) - B) / mu` (the tangent of the convex front), the lower bound printed.
+/// The split: the record's equations cut at 80% of its samples, as
+/// `validation.fraction: 0.2` does (without its separate filtering and guard rows).
+#[test]
+fn tx40_held_out_target_is_reachable_by_physical_solutions() {
+    use figaroh_runtime::physical::{solve_physical_base, PhysicalOptions, PhysicalStatus, Prior};
+    use figaroh_runtime::solve::{JointRows, JointVariance, LsProblem};
+    use nalgebra::DMatrix;
+    let (proj, dir) = project("bound", "wls", "");
+    let r = identify_command_with(&proj, Some(&dir.join("out")), false, None, 2, &())
+        .unwrap()
+        .result;
+    let e = &r.equations;
+    let nj = e.counts.len();
+    let last = e.kept.iter().flatten().copied().max().unwrap();
+    let cut = (0.8 * last as f64) as usize;
+    // Rows of each part, joint-major.
+    let part = |train: bool| {
+        let mut idx = Vec::new();
+        let mut counts = vec![0; nj];
+        for j in 0..nj {
+            let rows = e.range(j);
+            for (k, row) in rows.enumerate() {
+                if (e.kept[j][k] < cut) == train {
+                    idx.push(row);
+                    counts[j] += 1;
+                }
+            }
+        }
+        let w = DMatrix::from_fn(idx.len(), e.w.ncols(), |i, c| e.w[(idx[i], c)]);
+        let tau = DVector::from_iterator(idx.len(), idx.iter().map(|&i| e.tau[i]));
+        (w, tau, counts)
+    };
+    let (wt, tt, ct) = part(true);
+    let (wv, tv, cv) = part(false);
+    let lt = LsProblem::new(&wt, &tt, JointRows::per_joint(&ct).unwrap()).unwrap();
+    let ols = lt.ols();
+    let wls = lt.wls_from(&ols, JointVariance::Gautier);
+    let weights = wls.weights.clone();
+    let wss =
+        |w: &DMatrix<f64>, tau: &DVector<f64>, counts: &[usize], x: &DVector<f64>, wt: &[f64]| {
+            let res = tau - w * x;
+            let mut s = 0.0;
+            let mut start = 0;
+            for (j, &n) in counts.iter().enumerate() {
+                s += wt[j] * wt[j] * res.rows(start, n).norm_squared();
+                start += n;
+            }
+            s
+        };
+    let ones = vec![1.0; nj];
+    let t_wls = wss(&wt, &tt, &ct, &wls.phi, &weights);
+    let v_wls = wss(&wv, &tv, &cv, &wls.phi, &ones);
+    let m = tv.len() as f64;
+    let rmse = |v: f64| (v / m).sqrt();
+    let p = wls.phi.len() as f64;
+    // chi-square 95% quantile, p degrees (Wilson-Hilferty, within 0.1% here).
+    let chi95 = p * (1.0 - 2.0 / (9.0 * p) + 1.644854 * (2.0 / (9.0 * p)).sqrt()).powi(3);
+    let bound_t = t_wls + chi95;
+    // The stacked problem: training rows with WLS's weights, held-out rows with sqrt(mu).
+    let w2 = DMatrix::from_fn(wt.nrows() + wv.nrows(), wt.ncols(), |i, c| {
+        if i < wt.nrows() {
+            wt[(i, c)]
+        } else {
+            wv[(i - wt.nrows(), c)]
+        }
+    });
+    let t2 = DVector::from_iterator(w2.nrows(), tt.iter().chain(tv.iter()).copied());
+    let counts2: Vec<usize> = ct.iter().chain(&cv).copied().collect();
+    let l2 = LsProblem::new(&w2, &t2, JointRows::per_joint(&counts2).unwrap()).unwrap();
+    let mut best = 0.0f64;
+    let mut witness = None;
+    eprintln!(
+        "TX40 split at sample {cut} of {last}: WLS training weighted SS {t_wls:.1} (bound +{chi95:.1}), \
+         held-out RMSE {:.4}",
+        rmse(v_wls)
+    );
+    for mu in [1e-3, 1e-2, 0.1, 0.3, 1.0, 3.0, 10.0, 100.0] {
+        let w: Vec<f64> = weights
+            .iter()
+            .copied()
+            .chain(std::iter::repeat_n(f64::sqrt(mu), nj))
+            .collect();
+        let s = solve_physical_base(
+            &l2,
+            &r.model.base,
+            &r.model.model,
+            &r.model.layout,
+            &r.model.nominal,
+            &PhysicalOptions {
+                weights: Some(w),
+                prior: Prior::Euclidean,
+                alpha: 1e-9,
+                ..PhysicalOptions::default()
+            },
+        )
+        .unwrap();
+        assert!(
+            matches!(
+                s.status,
+                PhysicalStatus::Solved | PhysicalStatus::AlmostSolved
+            ),
+            "mu {mu}: {:?}",
+            s.solver_status
+        );
+        let x = DVector::from_vec(r.model.base.base_values(s.phi.as_slice()));
+        let (t, v) = (
+            wss(&wt, &tt, &ct, &x, &weights),
+            wss(&wv, &tv, &cv, &x, &ones),
+        );
+        let lower = v + (t - bound_t) / mu;
+        best = best.max(lower);
+        if t <= bound_t && rmse(v) <= 1.02 * rmse(v_wls) && witness.is_none() {
+            witness = Some((mu, t - t_wls, rmse(v) / rmse(v_wls) - 1.0));
+        }
+        eprintln!(
+            "  mu {mu:>7}: training SS {t:.1} ({:+.1} over WLS), held-out RMSE {:.4} ({:+.2}%), \
+             lower bound {:.4} ({:+.2}%)",
+            t - t_wls,
+            rmse(v),
+            100.0 * (rmse(v) / rmse(v_wls) - 1.0),
+            rmse(lower.max(0.0)),
+            100.0 * (rmse(lower.max(0.0)) / rmse(v_wls) - 1.0)
+        );
+    }
+    eprintln!(
+        "  every physical parameter set in WLS's 95% region: held-out RMSE >= {:.4} ({:+.2}% of WLS's); \
+         witness within 2% (mu, training SS over WLS, held-out change): {witness:?}",
+        rmse(best),
+        100.0 * (rmse(best) / rmse(v_wls) - 1.0)
+    );
+    assert!(witness.is_some());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -6,7 +6,7 @@
 //! inertia above 1e-15 (MuJoCo 4.1.0's `mjuu_fullInertia`, `mjCBody::Compile`).
 
 use figaroh_runtime::commands::identify::identify_command;
-use figaroh_runtime::identification::{HELD_OUT_TOLERANCE, WEIGHT_GRID};
+use figaroh_runtime::identification::{ALPHA_GRID, HELD_OUT_TOLERANCE, WEIGHT_GRID};
 use figaroh_runtime::physical::{PhysicalStatus, PLAUSIBLE_MARGIN};
 use std::path::{Path, PathBuf};
 
@@ -137,13 +137,14 @@ fn check_project(project: &Path, name: &str, skip: &[&str]) {
     assert!(refused.is_empty(), "{name}: {refused:?}");
     let text = std::fs::read_to_string(urdf).unwrap();
     assert!(text.contains("physical solve Solved"), "{}", &text[..200]);
-    // The prior's weight (`auto`): the rule, checked on the weights tried. Accepted:
-    // solved on the training part, every body plausible, held-out RMSE within 2% of
-    // WLS's; the chosen one is the largest accepted whose whole-record solve ended
-    // Solved (the larger accepted ones did not); with none accepted, a warning.
+    // The prior (`auto`): the rule, checked on the priors tried. Accepted: solved on
+    // the training part, every body plausible, held-out RMSE within 2% of WLS's; the
+    // chosen one is the strongest accepted (largest weight, then largest alpha) whose
+    // whole-record solve ended Solved (the stronger accepted ones did not); with none
+    // accepted, a warning.
     let w = o.result.physical_weight.as_ref().expect("auto by default");
     let wls = w.wls_held_out_rmse.expect("a held-out part");
-    let accepted: Vec<f64> = w
+    let accepted: Vec<(f64, f64)> = w
         .tried
         .iter()
         .filter(|t| {
@@ -151,26 +152,35 @@ fn check_project(project: &Path, name: &str, skip: &[&str]) {
                 && t.plausible.0 == t.plausible.1
                 && t.held_out_rmse <= (1.0 + HELD_OUT_TOLERANCE) * wls
         })
-        .map(|t| t.weight)
+        .map(|t| (t.weight, t.alpha))
         .collect();
-    assert_eq!(w.tried.len(), WEIGHT_GRID.len());
+    assert!(w.alpha_chosen, "{name}: the project sets no alpha");
+    assert_eq!(w.tried.len(), WEIGHT_GRID.len() * ALPHA_GRID.len());
+    let chosen = (w.chosen, w.alpha);
     if accepted.is_empty() {
         assert!(w.warning.is_some(), "{name}");
         assert!(o
             .result
             .warnings
             .iter()
-            .any(|x| x.starts_with("physical prior: no weight")));
+            .any(|x| x.starts_with("physical prior: no prior")));
     } else {
+        assert!(w.warning.is_none() && accepted.contains(&chosen), "{name}");
+        let stronger = accepted.iter().filter(|&&a| a > chosen).count();
         assert!(
-            w.warning.is_none() && accepted.contains(&w.chosen),
-            "{name}"
-        );
-        let larger = accepted.iter().filter(|&&a| a > w.chosen).count();
-        assert!(
-            larger == 0 || w.rule.contains("on the whole record weight"),
+            stronger == 0 || w.rule.contains("on the whole record weight"),
             "{name}: {}",
             w.rule
+        );
+        let t = w
+            .tried
+            .iter()
+            .find(|t| (t.weight, t.alpha) == chosen)
+            .unwrap();
+        eprintln!(
+            "{name}: held-out RMSE {:.4} against WLS's {wls:.4} ({:+.2}%)",
+            t.held_out_rmse,
+            100.0 * (t.held_out_rmse / wls - 1.0)
         );
     }
     assert_eq!(
@@ -199,12 +209,9 @@ fn tx40_identified_bodies_are_plausible() {
 #[test]
 fn tiago_identified_bodies_are_plausible() {
     // The two antenna links are fixed to the base (no identified body) and are not
-    // physical in the URDF itself (ixy > ixx): MuJoCo refuses the source URDF for them.
-    check_project(
-        &models().join("tiago/identification.yaml"),
-        "tiago",
-        &["base_antenna_left_link", "base_antenna_right_link"],
-    );
+    // physical in the URDF itself (ixy > ixx): MuJoCo refuses the source URDF for them;
+    // the identified URDF has them made physical, with a warning and a comment.
+    check_project(&models().join("tiago/identification.yaml"), "tiago", &[]);
 }
 
 #[test]

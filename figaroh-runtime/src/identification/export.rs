@@ -592,7 +592,7 @@ pub(crate) fn report_text(r: &IdentificationResult, o: &Outputs) -> String {
         ps.bodies.len()
     );
     if let Some(w) = &r.physical_weight {
-        let _ = writeln!(s, "    prior weight {}: {}", w.chosen, w.rule);
+        let _ = writeln!(s, "    prior: {}", w.rule);
     }
     let table = |s: &mut String, title: &str, idx: &[usize], phi: &[f64], sig: &[f64]| {
         let nominal_b = m.base.base_values(&m.nominal);

@@ -50,7 +50,7 @@ pub use config::{
 };
 pub use model::IdentModel;
 pub use pipeline::{
-    identify, identify_using, IdentificationResult, WeightSelection, WeightTrial,
+    identify, identify_using, IdentificationResult, WeightSelection, WeightTrial, ALPHA_GRID,
     HELD_OUT_TOLERANCE, WEIGHT_GRID,
 };
 pub use regress::Equations;

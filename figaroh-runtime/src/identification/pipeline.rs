@@ -636,26 +636,47 @@ impl Run<'_> {
         };
         let mut opts = opts;
         let mut selection = if cfg.physical.auto_weight() {
+            let alpha_chosen = cfg.physical.alpha.is_none();
             let s = match val {
                 Some(val) => {
                     let (p, w) = match train_fits {
                         Some((p, _, w)) => (p, w),
                         None => (problem, wls),
                     };
-                    select_weight(w, val, |weight| {
-                        let o = crate::physical::PhysicalOptions {
-                            prior: crate::physical::Prior::Entropic { weight },
-                            ..opts.clone()
-                        };
-                        let s = solve(p, w, &o)?;
-                        Ok((held_of(&s, val), s))
-                    })?
+                    let alphas: &[f64] = if alpha_chosen {
+                        &ALPHA_GRID
+                    } else {
+                        std::slice::from_ref(&opts.alpha)
+                    };
+                    let priors: Vec<(f64, f64)> = WEIGHT_GRID
+                        .iter()
+                        .flat_map(|&wt| alphas.iter().map(move |&a| (wt, a)))
+                        .collect();
+                    let base = opts.clone();
+                    select_weight(
+                        w,
+                        val,
+                        &priors,
+                        alpha_chosen,
+                        self.threads,
+                        |weight, alpha| {
+                            let o = crate::physical::PhysicalOptions {
+                                prior: crate::physical::Prior::Entropic { weight },
+                                alpha,
+                                ..base.clone()
+                            };
+                            let s = solve(p, w, &o)?;
+                            Ok((held_of(&s, val), s))
+                        },
+                    )?
                 }
                 None => WeightSelection::fixed(
                     "no held-out part (identification.validation): the default weight",
+                    opts.alpha,
                 ),
             };
             opts.prior = crate::physical::Prior::Entropic { weight: s.chosen };
+            opts.alpha = s.alpha;
             Some(s)
         } else {
             None
@@ -663,26 +684,29 @@ impl Run<'_> {
         let mut sol = solve(problem, wls, &opts)?;
         if let Some(s) = selection.as_mut() {
             // The whole record's program can be harder than the training part's: the
-            // next accepted weight down when it does not solve.
-            for &c in s.candidates.clone().iter().skip(1) {
+            // next accepted prior when it does not solve.
+            for &(c, a) in s.candidates.clone().iter().skip(1) {
                 if sol.status == crate::physical::PhysicalStatus::Solved {
                     break;
                 }
                 let o = crate::physical::PhysicalOptions {
                     prior: crate::physical::Prior::Entropic { weight: c },
+                    alpha: a,
                     ..opts.clone()
                 };
                 let next = solve(problem, wls, &o)?;
                 let h = s
                     .tried
                     .iter()
-                    .find(|t| t.weight == c)
+                    .find(|t| t.weight == c && t.alpha == a)
                     .map_or(f64::NAN, |t| t.held_out_rmse);
                 s.rule = format!(
-                    "{}; on the whole record weight {} ended {:?}, so {c} (held-out {h:.4})",
-                    s.rule, s.chosen, sol.status
+                    "{}; on the whole record weight {} (alpha {}) ended {:?}, so weight {c}, \
+                     alpha {a} (held-out {h:.4})",
+                    s.rule, s.chosen, s.alpha, sol.status
                 );
                 s.chosen = c;
+                s.alpha = a;
                 opts = o;
                 sol = next;
             }
@@ -719,14 +743,24 @@ impl Run<'_> {
 /// The entropic prior's weights tried by `entropic_weight: auto`.
 pub const WEIGHT_GRID: [f64; 9] = [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0];
 
+/// The pulls `alpha` of the columns of no body (friction, rotor inertias, offsets)
+/// towards their nominal values tried with it, when the project does not set `alpha`
+/// (the first is the default).
+pub const ALPHA_GRID: [f64; 4] = [1e-4, 1.0, 1e2, 1e4];
+
 /// How much worse than WLS's the held-out RMSE of the physical fit may be (2%).
 pub const HELD_OUT_TOLERANCE: f64 = 0.02;
 
-/// One weight tried by `entropic_weight: auto`.
+/// Held-out RMSEs closer than this (relative) are ties, below what a record resolves.
+const TIE: f64 = 1e-3;
+
+/// One prior tried by `entropic_weight: auto`.
 #[derive(Debug, Clone)]
 pub struct WeightTrial {
-    /// The weight.
+    /// The entropic weight.
     pub weight: f64,
+    /// The pull of the other columns.
+    pub alpha: f64,
     /// The physical solve's status (fitted on the training part).
     pub status: crate::physical::PhysicalStatus,
     /// Bodies plausible, of all.
@@ -735,40 +769,55 @@ pub struct WeightTrial {
     pub held_out_rmse: f64,
 }
 
-/// How the entropic prior's weight was chosen: the largest of [`WEIGHT_GRID`] whose
-/// physical fit on the training part is `Solved`, has every body plausible and a
-/// held-out RMSE at most [`HELD_OUT_TOLERANCE`] above WLS's; failing that, of the
-/// solved fits with every body plausible (else of all solved fits) the one of smallest
-/// held-out RMSE (the largest weight within 0.1% of it), with a warning. The strongest
-/// prior the held-out data tolerate: the data decide what they can, the nominal bodies
-/// the rest.
+impl WeightTrial {
+    /// Solved on the training part with every body plausible.
+    fn good(&self) -> bool {
+        self.status == crate::physical::PhysicalStatus::Solved
+            && self.plausible.0 == self.plausible.1
+    }
+}
+
+/// How the prior was chosen (`entropic_weight: auto`): over [`WEIGHT_GRID`] (and
+/// [`ALPHA_GRID`] when the project sets no `alpha`), the physical fit on the training
+/// part is *accepted* when it is `Solved`, every body is plausible and its held-out
+/// RMSE is at most [`HELD_OUT_TOLERANCE`] above WLS's; of the accepted, the largest
+/// weight, then the largest alpha: the strongest prior the held-out data tolerate (the
+/// data decide what they can, the nominal values the rest). With none accepted, of the
+/// solved fits with every body plausible (else of all solved fits) the smallest
+/// held-out RMSE (ties of 0.1% to the stronger prior), with a warning.
 #[derive(Debug, Clone)]
 pub struct WeightSelection {
-    /// The weight used.
+    /// The entropic weight used.
     pub chosen: f64,
+    /// The pull `alpha` used.
+    pub alpha: f64,
+    /// Whether `alpha` was chosen too (the project sets none).
+    pub alpha_chosen: bool,
     /// WLS's held-out RMSE (fitted on the same training part).
     pub wls_held_out_rmse: Option<f64>,
-    /// Every weight tried, in [`WEIGHT_GRID`] order.
+    /// Every prior tried.
     pub tried: Vec<WeightTrial>,
     /// What decided, in words.
     pub rule: String,
     /// Why the rule's target was not met, if it was not.
     pub warning: Option<String>,
-    /// The weights the rule accepts, best first (the whole record's solve takes the
+    /// The priors the rule accepts, best first (the whole record's solve takes the
     /// first that ends `Solved`).
-    candidates: Vec<f64>,
+    candidates: Vec<(f64, f64)>,
 }
 
 impl WeightSelection {
-    fn fixed(why: &str) -> WeightSelection {
+    fn fixed(why: &str, alpha: f64) -> WeightSelection {
         let w = crate::physical::DEFAULT_ENTROPIC_WEIGHT;
         WeightSelection {
             chosen: w,
+            alpha,
+            alpha_chosen: false,
             wls_held_out_rmse: None,
             tried: Vec::new(),
             rule: format!("{why} {w}"),
             warning: None,
-            candidates: vec![w],
+            candidates: vec![(w, alpha)],
         }
     }
 
@@ -778,11 +827,14 @@ impl WeightSelection {
         let num = |x: f64| if x.is_finite() { json!(x) } else { json!(null) };
         json!({
             "chosen": self.chosen,
+            "alpha": self.alpha,
+            "alpha_chosen": self.alpha_chosen,
             "rule": self.rule,
             "wls_held_out_rmse": self.wls_held_out_rmse.map(num),
             "held_out_tolerance": HELD_OUT_TOLERANCE,
             "tried": self.tried.iter().map(|t| json!({
                 "weight": t.weight,
+                "alpha": t.alpha,
                 "status": format!("{:?}", t.status),
                 "plausible_bodies": t.plausible.0,
                 "bodies": t.plausible.1,
@@ -793,108 +845,156 @@ impl WeightSelection {
     }
 }
 
-/// [`WeightSelection`] over [`WEIGHT_GRID`], `fit(weight)` giving the physical fit on
-/// the training part and its held-out statistics; `wls` is the WLS fit on the same part.
+/// [`WeightSelection`] over `priors` (weight, alpha), `fit(weight, alpha)` giving the
+/// physical fit on the training part and its held-out statistics, run on `threads`
+/// threads; `wls` is the WLS fit on the same part.
 fn select_weight(
     wls: &Fit,
     val: &Equations,
-    mut fit: impl FnMut(f64) -> Result<(Option<Validation>, crate::physical::PhysicalSolution), Error>,
+    priors: &[(f64, f64)],
+    alpha_chosen: bool,
+    threads: usize,
+    fit: impl Fn(f64, f64) -> Result<(Option<Validation>, crate::physical::PhysicalSolution), Error>
+        + Sync,
 ) -> Result<WeightSelection, Error> {
-    use crate::physical::PhysicalStatus;
     let wls_rmse = (wls.status == Status::Solved)
         .then(|| held_out(&wls.columns, &wls.phi, val))
         .flatten()
         .map(|v| v.rmse)
         .filter(|r| r.is_finite());
-    let mut tried = Vec::new();
-    for weight in WEIGHT_GRID {
-        let (v, s) = fit(weight)?;
+    let trial = |&(weight, alpha): &(f64, f64)| -> Result<WeightTrial, Error> {
+        let (v, s) = fit(weight, alpha)?;
         let plausible = s
             .bodies
             .iter()
             .filter(|b| b.implausible().is_none())
             .count();
-        tried.push(WeightTrial {
+        Ok(WeightTrial {
             weight,
+            alpha,
             status: s.status,
             plausible: (plausible, s.bodies.len()),
             held_out_rmse: v.map_or(f64::NAN, |v| v.rmse),
-        });
-    }
-    let good =
-        |t: &&WeightTrial| t.status == PhysicalStatus::Solved && t.plausible.0 == t.plausible.1;
-    let solved = |t: &&WeightTrial| t.status == PhysicalStatus::Solved;
-    // The smallest held-out RMSE among the trials `f` accepts, ties (within
-    // TIE = 0.1%, below what a record resolves) going to the largest weight.
-    const TIE: f64 = 1e-3;
-    let best = |f: &dyn Fn(&&WeightTrial) -> bool| {
-        let ok = || tried.iter().filter(|t| f(t) && t.held_out_rmse.is_finite());
-        let min = ok().map(|t| t.held_out_rmse).fold(f64::INFINITY, f64::min);
-        ok().filter(|t| t.held_out_rmse <= (1.0 + TIE) * min)
-            .last()
-            .map(|t| (t.weight, t.held_out_rmse))
+        })
+    };
+    // Each thread takes every `threads`-th prior; the trials keep `priors`' order.
+    let n = threads.clamp(1, priors.len().max(1));
+    let mut slots: Vec<Option<Result<WeightTrial, Error>>> =
+        (0..priors.len()).map(|_| None).collect();
+    std::thread::scope(|sc| {
+        let handles: Vec<_> = (0..n)
+            .map(|k| {
+                let trial = &trial;
+                sc.spawn(move || {
+                    priors
+                        .iter()
+                        .enumerate()
+                        .skip(k)
+                        .step_by(n)
+                        .map(|(i, p)| (i, trial(p)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for h in handles {
+            for (i, t) in h.join().expect("a prior trial panicked") {
+                slots[i] = Some(t);
+            }
+        }
+    });
+    let tried = slots
+        .into_iter()
+        .map(|t| t.expect("every prior tried"))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Stronger prior first: larger weight, then larger alpha.
+    let stronger = |a: &WeightTrial, b: &WeightTrial| {
+        (b.weight, b.alpha)
+            .partial_cmp(&(a.weight, a.alpha))
+            .unwrap_or(std::cmp::Ordering::Equal)
     };
     let pct = |r: f64, w: f64| 100.0 * (r / w - 1.0);
-    let within = wls_rmse.and_then(|w| {
-        tried
+    let describe = |t: &WeightTrial| {
+        if alpha_chosen {
+            format!("weight {} with alpha {}", t.weight, t.alpha)
+        } else {
+            format!("weight {}", t.weight)
+        }
+    };
+    let mut accepted: Vec<&WeightTrial> = match wls_rmse {
+        Some(w) => tried
             .iter()
-            .filter(|t| good(t) && t.held_out_rmse <= (1.0 + HELD_OUT_TOLERANCE) * w)
-            .map(|t| t.weight)
-            .fold(None, |a: Option<f64>, x| Some(a.map_or(x, |a| a.max(x))))
-            .map(|c| (c, w))
-    });
-    let mut candidates: Vec<f64> = match within {
-        Some((_, w)) => tried
-            .iter()
-            .rev()
-            .filter(|t| good(t) && t.held_out_rmse <= (1.0 + HELD_OUT_TOLERANCE) * w)
-            .map(|t| t.weight)
+            .filter(|t| t.good() && t.held_out_rmse <= (1.0 + HELD_OUT_TOLERANCE) * w)
             .collect(),
         None => Vec::new(),
     };
-    let (chosen, rule, warning) = match (within, wls_rmse) {
-        (Some((c, w)), _) => {
-            let t = tried.iter().find(|t| t.weight == c).expect("tried");
-            (
-                c,
-                format!(
-                    "the largest weight with a solved fit, every body plausible and a held-out \
-                     RMSE within {}% of WLS's ({:.4} against {w:.4}, {:+.1}%)",
-                    100.0 * HELD_OUT_TOLERANCE,
-                    t.held_out_rmse,
-                    pct(t.held_out_rmse, w)
-                ),
-                None,
-            )
+    accepted.sort_by(|a, b| stronger(a, b));
+    let (pick, rule, warning) = match (accepted.first(), wls_rmse) {
+        (Some(t), Some(w)) => (
+            (*t).clone(),
+            format!(
+                "{}: the strongest prior with a solved fit, every body plausible and a \
+                 held-out RMSE within {}% of WLS's ({:.4} against {w:.4}, {:+.1}%)",
+                describe(t),
+                100.0 * HELD_OUT_TOLERANCE,
+                t.held_out_rmse,
+                pct(t.held_out_rmse, w)
+            ),
+            None,
+        ),
+        _ => {
+            // The smallest held-out RMSE, ties to the stronger prior.
+            let best = |f: &dyn Fn(&WeightTrial) -> bool| {
+                let ok = || tried.iter().filter(|t| f(t) && t.held_out_rmse.is_finite());
+                let min = ok().map(|t| t.held_out_rmse).fold(f64::INFINITY, f64::min);
+                ok().filter(|t| t.held_out_rmse <= (1.0 + TIE) * min)
+                    .min_by(|a, b| stronger(a, b))
+                    .cloned()
+            };
+            let solved = |t: &WeightTrial| t.status == crate::physical::PhysicalStatus::Solved;
+            match best(&|t| t.good()).or_else(|| best(&solved)) {
+                Some(t) => {
+                    let against = wls_rmse.map_or(String::new(), |w| {
+                        format!(
+                            " ({:.4} against WLS's {w:.4}, {:+.1}%)",
+                            t.held_out_rmse,
+                            pct(t.held_out_rmse, w)
+                        )
+                    });
+                    let why = format!(
+                        "no prior tried keeps the physical fit's held-out RMSE within {}% of \
+                         WLS's with every body plausible: {}, the smallest held-out RMSE, ties \
+                         of 0.1% to the stronger prior{against}",
+                        100.0 * HELD_OUT_TOLERANCE,
+                        describe(&t)
+                    );
+                    (t, why.clone(), Some(format!("physical prior: {why}")))
+                }
+                None => {
+                    let (w, a) = priors[0];
+                    let why = format!(
+                        "no prior tried gave a solved physical fit on the training part: \
+                         weight {w}, alpha {a}"
+                    );
+                    let t = WeightTrial {
+                        weight: w,
+                        alpha: a,
+                        status: crate::physical::PhysicalStatus::Failed,
+                        plausible: (0, 0),
+                        held_out_rmse: f64::NAN,
+                    };
+                    (t, why.clone(), Some(format!("physical prior: {why}")))
+                }
+            }
         }
-        (None, w) => match best(&good).or_else(|| best(&solved)) {
-            Some((c, r)) => {
-                let against = w.map_or(String::new(), |w| {
-                    format!(" ({r:.4} against WLS's {w:.4}, {:+.1}%)", pct(r, w))
-                });
-                let why = format!(
-                    "no weight of {WEIGHT_GRID:?} keeps the physical fit's held-out RMSE within \
-                     {}% of WLS's with every body plausible: weight {c}, the smallest held-out \
-                     RMSE, ties of 0.1% to the larger{against}",
-                    100.0 * HELD_OUT_TOLERANCE
-                );
-                (c, why.clone(), Some(format!("physical prior: {why}")))
-            }
-            None => {
-                let c = crate::physical::DEFAULT_ENTROPIC_WEIGHT;
-                let why = format!(
-                    "no weight of {WEIGHT_GRID:?} gave a solved physical fit on the training \
-                     part: the default {c}"
-                );
-                (c, why.clone(), Some(format!("physical prior: {why}")))
-            }
-        },
     };
+    let mut candidates: Vec<(f64, f64)> = accepted.iter().map(|t| (t.weight, t.alpha)).collect();
     if candidates.is_empty() {
-        candidates.push(chosen);
+        candidates.push((pick.weight, pick.alpha));
     }
     Ok(WeightSelection {
-        chosen,
+        chosen: pick.weight,
+        alpha: pick.alpha,
+        alpha_chosen,
         wls_held_out_rmse: wls_rmse,
         tried,
         rule,

@@ -146,15 +146,48 @@ pub fn urdf_with_bodies(
         if touched.contains(name) {
             continue;
         }
-        if let Some(reason) = links[*name]
-            .children()
-            .find(|n| n.has_tag_name("inertial"))
-            .and_then(|inl| inertial_of(&inl))
-            .and_then(|b| b.physical_defect())
-        {
-            warnings.push(format!(
+        let Some(inl) = links[*name].children().find(|n| n.has_tag_name("inertial")) else {
+            continue;
+        };
+        let Some(b) = inertial_of(&inl) else {
+            continue;
+        };
+        let Some(reason) = b.physical_defect() else {
+            continue;
+        };
+        // A link no identified body holds (fixed to the world, or outside the record's
+        // joints): the data say nothing of it, and a simulator refuses the file for it.
+        // Its inertia (not its mass or origin) is written made physical, the source's
+        // values in a comment beside it.
+        match (inl.children().find(|n| n.has_tag_name("inertia")), repaired(&b)) {
+            (Some(el), Some(i)) => {
+                let src = &text[el.range()];
+                edits.push((
+                    el.range(),
+                    format!(
+                        "<!-- figaroh: the source's inertia was not physical ({reason}); \
+                         made physical for this file: {} -->\n{}<inertia ixx=\"{}\" ixy=\"{}\" \
+                         ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>",
+                        src.replace("--", "- -"),
+                        line_indent(el.range().start),
+                        i[0][0],
+                        i[0][1],
+                        i[0][2],
+                        i[1][1],
+                        i[1][2],
+                        i[2][2]
+                    ),
+                ));
+                warnings.push(format!(
+                    "link `{name}` is not part of an identified body and its inertia is not \
+                     physical ({reason}): written made physical in the identified URDF (principal \
+                     moments raised to positive values that satisfy the triangle inequality with \
+                     a margin of 1e-3), the source's values in a comment beside it"
+                ));
+            }
+            _ => warnings.push(format!(
                 "link `{name}` is not part of an identified body and keeps its non-physical inertial: {reason}"
-            ));
+            )),
         }
     }
     edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
@@ -163,6 +196,39 @@ pub fn urdf_with_bodies(
         out.replace_range(r, &s);
     }
     Ok((out, warnings))
+}
+
+/// The inertia `b.inertia_com` made physical: its principal moments `l` raised by the
+/// smallest common `d >= 0` that makes the smallest at least 1e-3 of the largest and
+/// `l_a + l_b >= 1.001 l_c` (and the largest at least `m (1 mm)^2`), its principal axes
+/// kept. `None` when it is not finite or the mass is not positive.
+fn repaired(b: &Inertia) -> Option<[[f64; 3]; 3]> {
+    const MARGIN: f64 = 1e-3;
+    if b.mass.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+        || b.inertia_com.iter().flatten().any(|v| !v.is_finite())
+    {
+        return None;
+    }
+    let m = nalgebra::Matrix3::from_fn(|r, c| b.inertia_com[r][c]);
+    let eig = m.symmetric_eigen();
+    let mut l: Vec<f64> = eig.eigenvalues.iter().copied().collect();
+    l.sort_by(f64::total_cmp);
+    let (lo, mid, hi) = (l[0], l[1], l[2]);
+    let d = [
+        0.0,
+        (MARGIN * hi - lo) / (1.0 - MARGIN),
+        ((1.0 + MARGIN) * hi - lo - mid) / (1.0 - MARGIN),
+        b.mass * 1e-6 - hi,
+    ]
+    .into_iter()
+    .fold(0.0f64, f64::max);
+    let d = d * (1.0 + 1e-9) + f64::MIN_POSITIVE;
+    let fixed = eig.eigenvectors
+        * nalgebra::Matrix3::from_diagonal(&eig.eigenvalues.map(|x| x + d))
+        * eig.eigenvectors.transpose();
+    Some(std::array::from_fn(|r| {
+        std::array::from_fn(|c| 0.5 * (fixed[(r, c)] + fixed[(c, r)]))
+    }))
 }
 
 /// The body of an `<inertial>` element (in its own `<origin>` axes: the principal
@@ -186,4 +252,63 @@ fn inertial_of(inl: &roxmltree::Node) -> Option<Inertia> {
         com: [0.0; 3],
         inertia_com: [[i[0], i[1], i[2]], [i[1], i[3], i[4]], [i[2], i[4], i[5]]],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `repaired`: negative, rod-like and plate-like inertias come out with every
+    /// principal moment at least 1e-3 of the largest and `l_a + l_b >= 1.001 l_c`,
+    /// their principal axes unchanged (the matrices commute with the source).
+    #[test]
+    fn repaired_inertias_are_plausible_and_keep_their_axes() {
+        let cases = [
+            // TIAGo's antenna links: ixy > ixx.
+            [
+                [2.371e-8, 6.119e-8, 1.179e-8],
+                [6.119e-8, 2.833e-8, 7.74e-9],
+                [1.179e-8, 7.74e-9, 3.849e-8],
+            ],
+            // A rod and a plate.
+            [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 1e-16]],
+            [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.5]],
+            // No inertia at all.
+            [[0.0; 3]; 3],
+        ];
+        for (k, i) in cases.into_iter().enumerate() {
+            let b = Inertia {
+                mass: 0.5,
+                com: [0.0; 3],
+                inertia_com: i,
+            };
+            let r = repaired(&b).unwrap();
+            let fixed = Inertia {
+                inertia_com: r,
+                ..b
+            };
+            let mut l = fixed.principal_moments();
+            l.sort_by(f64::total_cmp);
+            assert!(l[0] >= 1e-3 * l[2] && l[0] > 0.0, "{k}: {l:?}");
+            assert!(l[0] + l[1] >= 1.001 * l[2] * (1.0 - 1e-12), "{k}: {l:?}");
+            assert_eq!(fixed.physical_defect(), None, "{k}");
+            let (a, c) = (
+                nalgebra::Matrix3::from_fn(|x, y| i[x][y]),
+                nalgebra::Matrix3::from_fn(|x, y| r[x][y]),
+            );
+            let comm = (a * c - c * a).amax();
+            assert!(
+                comm <= 1e-12 * (a.amax() * c.amax()).max(1e-300),
+                "{k}: {comm}"
+            );
+        }
+        assert_eq!(
+            repaired(&Inertia {
+                mass: 0.0,
+                com: [0.0; 3],
+                inertia_com: [[0.0; 3]; 3]
+            }),
+            None
+        );
+    }
 }
