@@ -360,18 +360,40 @@ fn identify_along(traj: &[TrajectorySample], ts: f64, seed: u64, name: &str) -> 
     }
 }
 
-/// The loop closed: the designed TIAGo motion against random motions of the same shape
+/// The TIAGo project's design with `criterion: marginal`.
+fn tiago_marginal() -> &'static MotionOutcome {
+    static D: OnceLock<MotionOutcome> = OnceLock::new();
+    D.get_or_init(|| {
+        let text = figaroh_tests::shipped_project_text("tiago", "optimal_motion.yaml").replace(
+            "    starts: 4\n",
+            "    starts: 4\n    criterion: marginal\n",
+        );
+        assert!(text.contains("criterion: marginal"));
+        let dir = tmp("tiago-marginal-project");
+        let p = dir.join("optimal_motion.yaml");
+        std::fs::write(&p, text).unwrap();
+        excite_motion_command(&p, &tmp("tiago-marginal"), false, &()).unwrap()
+    })
+}
+
+/// The loop closed: the designed TIAGo motions (the shipped project's D-optimal one, and
+/// the same project with `criterion: marginal`) against random motions of the same shape
 /// under the same limits (5 seeds), each simulated and identified with the same
-/// processing and noise. What the design maximises, `log det(W^T W)`, is what sets the
-/// geometric mean of the parameters' standard deviations: it must be smaller than with
-/// every random motion. The median relative standard deviation is printed (the note
-/// reports it against the issue's target of half the random one: it is not a monotone
-/// function of the criterion, designs with a larger `log det` gave larger medians).
+/// processing and noise. The geometric mean of the parameters' standard deviations is
+/// what the marginal criterion lowers (`sum log std_i = sum log (M^-1)_ii / 2 +
+/// const`); the D-criterion lowers the volume of their confidence ellipsoid, at most
+/// that sum (Hadamard). Both designs must have a smaller geometric mean than every
+/// random motion, the marginal one smaller than the D one. The median relative
+/// standard deviations are printed against the issue's target (half the random
+/// motions'): neither criterion is a monotone function of that median.
 #[test]
 fn designed_motion_identifies_better_than_random() {
     let out = tiago();
     let d = &out.design;
     let designed = identify_along(&d.trajectory, d.ts, 11, "loop-designed");
+    let dm = &tiago_marginal().design;
+    assert_eq!(dm.trajectory.len(), d.trajectory.len());
+    let marginal = identify_along(&dm.trajectory, dm.ts, 11, "loop-marginal");
     let cfg = MotionConfig::load(&models_dir().join("tiago/optimal_motion.yaml")).unwrap();
     let mut randoms = Vec::new();
     for seed in 1..=5u64 {
@@ -385,24 +407,80 @@ fn designed_motion_identifies_better_than_random() {
             identify_along(&traj, d.ts, 11, &format!("loop-random-{seed}")),
         ));
     }
-    eprintln!(
-        "designed: log det {:.2}, geometric mean std {:.4e}, median sigma% {:.2} (quartiles {:.2} / {:.2})",
-        d.stack_criterion.1,
-        designed.geo_mean_std,
-        designed.median_rel_std,
-        designed.quartiles.0,
-        designed.quartiles.1
-    );
+    for (what, ld, x) in [
+        ("designed (d_optimal)", d.stack_criterion.1, &designed),
+        ("designed (marginal)", dm.stack_criterion.1, &marginal),
+    ] {
+        eprintln!(
+            "{what}: log det {ld:.2}, geometric mean std {:.4e}, median sigma% {:.2} (quartiles {:.2} / {:.2})",
+            x.geo_mean_std, x.median_rel_std, x.quartiles.0, x.quartiles.1
+        );
+    }
     for (ld, r) in &randoms {
         eprintln!(
             "random:   log det {ld:.2}, geometric mean std {:.4e}, median sigma% {:.2} (quartiles {:.2} / {:.2})",
             r.geo_mean_std, r.median_rel_std, r.quartiles.0, r.quartiles.1
         );
-        assert!(
-            designed.geo_mean_std < r.geo_mean_std,
-            "designed {:.4e} vs random {:.4e}",
-            designed.geo_mean_std,
-            r.geo_mean_std
-        );
+        for x in [&designed, &marginal] {
+            assert!(
+                x.geo_mean_std < r.geo_mean_std,
+                "designed {:.4e} vs random {:.4e}",
+                x.geo_mean_std,
+                r.geo_mean_std
+            );
+        }
+    }
+    let mut medians: Vec<f64> = randoms.iter().map(|(_, r)| r.median_rel_std).collect();
+    medians.sort_by(f64::total_cmp);
+    let random_median = medians[medians.len() / 2];
+    eprintln!(
+        "median sigma%: d_optimal {:.2}, marginal {:.2}, random (median of 5) {random_median:.2}: \
+         ratios {:.3} / {:.3}",
+        designed.median_rel_std,
+        marginal.median_rel_std,
+        designed.median_rel_std / random_median,
+        marginal.median_rel_std / random_median
+    );
+    // What the marginal criterion targets: the smaller geometric mean of the standard
+    // deviations (so of the sigma%, the values being the same).
+    assert!(
+        marginal.geo_mean_std < designed.geo_mean_std,
+        "marginal {:.4e} vs d_optimal {:.4e}",
+        marginal.geo_mean_std,
+        designed.geo_mean_std
+    );
+}
+
+/// A wrong `criterion` or `solver` is an error naming the file, the key and the
+/// choices; `criterion: marginal` is read.
+#[test]
+fn motion_keys_are_checked() {
+    let text = figaroh_tests::shipped_project_text("tiago", "optimal_motion.yaml");
+    let dir = tmp("keys");
+    for (extra, want) in [
+        (
+            "    criterion: volume\n",
+            Some("expected d_optimal or marginal, got 'volume'"),
+        ),
+        (
+            "    solver: newton\n",
+            Some("expected sqp or ipopt, got 'newton'"),
+        ),
+        ("    criterion: marginal\n", None),
+    ] {
+        let p = dir.join("p.yaml");
+        std::fs::write(
+            &p,
+            text.replace("    starts: 4\n", &format!("    starts: 4\n{extra}")),
+        )
+        .unwrap();
+        match (MotionConfig::load(&p), want) {
+            (Ok(c), None) => assert_eq!(c.criterion.name(), "marginal"),
+            (Err(e), Some(w)) => {
+                let e = e.to_string();
+                assert!(e.contains(w) && e.contains("p.yaml"), "{e}");
+            }
+            (r, w) => panic!("{extra}: {:?} / {w:?}", r.map(|c| c.criterion)),
+        }
     }
 }

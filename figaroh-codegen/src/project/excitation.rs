@@ -110,6 +110,9 @@ pub struct MotionSpec {
     /// The NLP solver: `sqp` (default, built in) or `ipopt` (a build with the `ipopt`
     /// feature).
     pub solver: Option<String>,
+    /// The criterion: `d_optimal` (default, `log det`) or `marginal` (the sum of the
+    /// logs of the base parameters' marginal variances).
+    pub criterion: Option<String>,
 }
 
 /// `excitation.motion.limits.<joint>`: every key optional (default: the URDF's).

@@ -52,6 +52,34 @@ pub struct MotionConfig {
     pub start: Option<BTreeMap<String, f64>>,
     /// The NLP solver.
     pub solver: NlpSolver,
+    /// The criterion the design optimises.
+    pub criterion: Criterion,
+}
+
+/// The criterion of `figaroh excite motion` (`excitation.motion.criterion`), of the
+/// information `M = W^T W + delta I` of the stacked base regressor `W`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Criterion {
+    /// `d_optimal`: maximise `log det M` (the volume of the confidence ellipsoid).
+    #[default]
+    DOptimal,
+    /// `marginal`: minimise `sum_i log (M^-1)_ii`, the sum of the logs of the base
+    /// parameters' marginal variances: twice the log of the geometric mean of their
+    /// standard deviations, and, less the logs of the parameters' values, of their
+    /// relative standard deviations (`sigma%`), whatever the parameters' units. By
+    /// Hadamard's inequality it is at least `-log det M`, equal when `M` is diagonal.
+    Marginal,
+}
+
+impl Criterion {
+    /// Its name in projects and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            Criterion::DOptimal => "d_optimal",
+            Criterion::Marginal => "marginal",
+        }
+    }
 }
 
 /// The NLP solver of `figaroh excite motion` (`excitation.motion.solver`).
@@ -219,8 +247,19 @@ impl MotionConfig {
             }
             Some(o) => return Err(at(&["solver"], format!("expected sqp or ipopt, got '{o}'"))),
         };
+        let criterion = match m.criterion.as_deref() {
+            None | Some("d_optimal") => Criterion::DOptimal,
+            Some("marginal") => Criterion::Marginal,
+            Some(o) => {
+                return Err(at(
+                    &["criterion"],
+                    format!("expected d_optimal or marginal, got '{o}'"),
+                ))
+            }
+        };
         Ok(MotionConfig {
             solver,
+            criterion,
             identification,
             ts,
             segments: m.segments,

@@ -123,7 +123,8 @@ impl MotionDesign {
         let lim = &self.limits;
         json!({
             "feasible": self.feasible(),
-            "criterion": "log det(W^T W + delta I) of the stacked base regressor W (unweighted)",
+            "criterion": self.criterion.name(),
+            "criterion_reported": "criterion_start/_end: log det(W^T W + delta I) of the stacked base regressor W (unweighted), whatever the criterion optimised",
             "margin_units": {"position": "rad or m", "velocity": "rad/s or m/s", "torque": "N m or N",
                              "collision": "m beyond min_distance", "workspace": "m inside the box"},
             "joints": self.joints,
@@ -166,6 +167,12 @@ impl MotionDesign {
             );
         }
         let m = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3}"));
+        if self.criterion != super::Criterion::DOptimal {
+            s += &format!(
+                "criterion optimised: {} (log det and the condition number reported)\n",
+                self.criterion.name()
+            );
+        }
         s += "step 2: segment  feasible  log det start -> end   cond start -> end   min margin pos/vel/torque/collision  starts ok  iterations\n";
         for (i, g) in self.segments.iter().enumerate() {
             s += &format!(

@@ -40,7 +40,7 @@ pub(crate) mod plots {
 pub(crate) mod problem;
 pub(crate) mod spline;
 
-pub use config::{MotionConfig, NlpSolver};
+pub use config::{Criterion, MotionConfig, NlpSolver};
 pub use problem::{Kind, Limits};
 pub use spline::SplineBasis;
 
@@ -176,6 +176,8 @@ pub struct MotionDesign {
     pub wall_time_s: f64,
     /// Warnings (an infeasible segment, a start that failed).
     pub warnings: Vec<String>,
+    /// The criterion optimised.
+    pub criterion: Criterion,
 }
 
 impl MotionDesign {
@@ -505,7 +507,7 @@ pub fn random_motion(
                     .collect();
                 w.push(if i == 0 { prev.unwrap_or(x) } else { x });
             }
-            let eval = Evaluator::new(&dynamic, &lim, &geo, &info, cfg.delta, true);
+            let eval = Evaluator::new(&dynamic, &lim, &geo, &info, cfg.delta, true, cfg.criterion);
             let fixed = w.iter().cloned().map(Some).collect();
             let mut p = SegmentProblem::new(eval, &basis, fixed, usize::from(k > 0));
             let margins = KindMargins::of(&p.margins(&[]));
@@ -632,7 +634,15 @@ pub fn design_motion(cfg: &MotionConfig, progress: &dyn Progress) -> Result<Moti
                 ..lim.clone()
             };
             let make = || PostureProblem {
-                eval: Evaluator::new(&stat, &lim_static, &geo, &a0, cfg.delta, false),
+                eval: Evaluator::new(
+                    &stat,
+                    &lim_static,
+                    &geo,
+                    &a0,
+                    cfg.delta,
+                    false,
+                    cfg.criterion,
+                ),
                 buffers: Buffers::new(&stat, &geo),
                 bounds: bounds.clone(),
             };
@@ -740,7 +750,7 @@ pub fn design_motion(cfg: &MotionConfig, progress: &dyn Progress) -> Result<Moti
         }
         let first_sample = usize::from(k > 0);
         let make = || {
-            let eval = Evaluator::new(&dynamic, &lim, &geo, &a0, cfg.delta, true);
+            let eval = Evaluator::new(&dynamic, &lim, &geo, &a0, cfg.delta, true, cfg.criterion);
             SegmentProblem::new(eval, &basis, fixed.clone(), first_sample)
         };
         let mut p = make();
@@ -857,6 +867,7 @@ pub fn design_motion(cfg: &MotionConfig, progress: &dyn Progress) -> Result<Moti
         n_base: (nb, stat.n_base()),
         wall_time_s: t0.elapsed().as_secs_f64(),
         warnings,
+        criterion: cfg.criterion,
     })
 }
 

@@ -352,6 +352,8 @@ pub(crate) struct Evaluator<'a> {
     pub delta: f64,
     /// Whether position rows are constraints (step 2; step 1 has bounds).
     pub positions: bool,
+    /// The criterion.
+    pub criterion: super::config::Criterion,
 }
 
 /// The kinds of an evaluation's constraints, in order, and their raw margins.
@@ -384,6 +386,7 @@ impl<'a> Evaluator<'a> {
         a0: &'a DMatrix<f64>,
         delta: f64,
         positions: bool,
+        criterion: super::config::Criterion,
     ) -> Self {
         Evaluator {
             rows,
@@ -392,6 +395,7 @@ impl<'a> Evaluator<'a> {
             a0,
             delta,
             positions,
+            criterion,
         }
     }
 
@@ -419,9 +423,23 @@ impl<'a> Evaluator<'a> {
             m[(i, i)] += self.delta;
         }
         let chol = nalgebra::Cholesky::new(m);
-        let f = match &chol {
-            Some(c) => -2.0 * c.l().diagonal().iter().map(|d| d.ln()).sum::<f64>(),
-            None => f64::INFINITY,
+        // The criterion and the matrix `G` of its gradient `-2 sum_s <Y_s G, dY_s/dx>`:
+        // `-log det M`: `G = M^-1`; `sum_i log (M^-1)_ii`: `G = M^-1 diag(1 / (M^-1)_ii) M^-1`.
+        let (f, minv) = match (&chol, self.criterion) {
+            (None, _) => (f64::INFINITY, None),
+            (Some(c), super::config::Criterion::DOptimal) => (
+                -2.0 * c.l().diagonal().iter().map(|d| d.ln()).sum::<f64>(),
+                derivatives.then(|| c.inverse()),
+            ),
+            (Some(c), super::config::Criterion::Marginal) => {
+                let inv = c.inverse();
+                let f = (0..nb).map(|i| inv[(i, i)].ln()).sum::<f64>();
+                let g = derivatives.then(|| {
+                    let d = nalgebra::DVector::from_fn(nb, |i, _| 1.0 / inv[(i, i)]);
+                    &inv * DMatrix::from_diagonal(&d) * &inv
+                });
+                (f, g)
+            }
         };
         // Constraints.
         let per_sample = if self.positions { 2 * nj } else { 0 }
@@ -441,11 +459,6 @@ impl<'a> Evaluator<'a> {
             vec![0.0; n]
         } else {
             Vec::new()
-        };
-        let minv = if derivatives {
-            chol.as_ref().map(|c| c.inverse())
-        } else {
-            None
         };
         let mut du = vec![Dual::default(); self.rows.entries.len()];
         let mut gbuf = vec![0.0; ng];
@@ -942,8 +955,7 @@ mod tests {
         );
     }
 
-    #[test]
-    fn segment_derivatives_match_central_differences() {
+    fn segment_derivatives(criterion: super::super::config::Criterion) {
         let (cfg, dynamic, _) = ur10();
         let nj = dynamic.nj();
         let lim = limits(nj);
@@ -957,12 +969,23 @@ mod tests {
         let nb = dynamic.n_base();
         let mut a0 = DMatrix::identity(nb, nb) * 1e-3;
         a0[(0, 0)] = 10.0;
-        let eval = Evaluator::new(&dynamic, &lim, &geo, &a0, cfg.delta, true);
+        let eval = Evaluator::new(&dynamic, &lim, &geo, &a0, cfg.delta, true, criterion);
         let mut p = SegmentProblem::new(eval, &basis, vec![Some(start), None, None, None], 1);
         let x: Vec<f64> = (0..3 * nj).map(|_| rng.range(-1.5, 1.5)).collect();
         // The extremes' rows jump where a root enters or leaves a piece; at a random
         // point none is at such an edge.
         check(&mut p, &x, &|_| false);
+    }
+
+    #[test]
+    fn segment_derivatives_match_central_differences() {
+        segment_derivatives(super::super::config::Criterion::DOptimal);
+    }
+
+    /// The marginal criterion's gradient (`G = M^-1 diag(1/(M^-1)_ii) M^-1`).
+    #[test]
+    fn marginal_criterion_derivatives_match_central_differences() {
+        segment_derivatives(super::super::config::Criterion::Marginal);
     }
 
     #[test]
@@ -985,7 +1008,7 @@ mod tests {
         let nb = stat.n_base();
         let a0 = DMatrix::identity(nb, nb) * 1e-2;
         let mut p = PostureProblem {
-            eval: Evaluator::new(&stat, &lim, &geo, &a0, cfg.delta, false),
+            eval: Evaluator::new(&stat, &lim, &geo, &a0, cfg.delta, false, cfg.criterion),
             buffers: Buffers::new(&stat, &geo),
             bounds: (lim.lower.clone(), lim.upper.clone()),
         };
