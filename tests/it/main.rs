@@ -25,3 +25,4 @@ mod random_robots;
 mod regressor_command;
 mod size_checks;
 mod urdf_errors;
+mod wrench;

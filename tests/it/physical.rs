@@ -31,13 +31,18 @@ fn load(rel: &str) -> Model {
 /// `1 + u`, `u` uniform in `[-0.3, 0.3]`, principal axes kept; redrawn until the
 /// moments obey the triangle inequality. A massless body stays massless.
 fn perturb(b: &Inertia, rng: &mut Rng) -> Inertia {
+    perturb_by(b, rng, 0.3)
+}
+
+/// [`perturb`] with `u` uniform in `[-frac, frac]`.
+pub(crate) fn perturb_by(b: &Inertia, rng: &mut Rng, frac: f64) -> Inertia {
     if b.mass == 0.0 {
         return *b;
     }
     let ic = Matrix3::from_fn(|r, c| b.inertia_com[r][c]);
     let e = SymmetricEigen::new(ic);
     loop {
-        let mut s = |x: f64| x * (1.0 + rng.range(-0.3, 0.3));
+        let mut s = |x: f64| x * (1.0 + rng.range(-frac, frac));
         let mass = s(b.mass);
         let com = [s(b.com[0]), s(b.com[1]), s(b.com[2])];
         let d: Vec<f64> = e.eigenvalues.iter().map(|&l| s(l.max(0.0))).collect();

@@ -33,6 +33,25 @@ pub struct IdentificationSection {
     /// The physically consistent solver's options (`solver: physical`).
     pub physical: Option<super::physical::PhysicalConfig>,
     pub output: Option<String>,
+    /// Identification from a force plate (`is_external_wrench: True`).
+    pub external_wrench: Option<ExternalWrenchSpec>,
+}
+
+/// `identification.external_wrench`: the force plate of a floating-base record; every
+/// key optional.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExternalWrenchSpec {
+    /// The plate's origin in the world [m] (default 0).
+    pub plate_xyz: Option<[f64; 3]>,
+    /// The plate's axes in the world, roll-pitch-yaw [rad] (default 0).
+    pub plate_rpy: Option<[f64; 3]>,
+    /// Cut-off of the measured wrench's zero-phase filter [Hz] (default: the
+    /// configuration's, `cut_off_frequency_butterworth`); `0`: not filtered.
+    pub wrench_cutoff: Option<f64>,
+    /// The body's total mass [kg], or `plate` (default): the mean vertical force over
+    /// the record divided by g.
+    pub total_mass: Option<super::physical::TotalMass>,
 }
 
 /// FIGAROH's `robot_params` (values that may be `None` are read as YAML values and

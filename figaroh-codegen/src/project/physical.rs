@@ -9,6 +9,7 @@
 //!   epsilon: 0.0             # sampled only: v^T I v >= epsilon
 //!   seed: 1                  # sampled only
 //!   mass_ratio: [0.7, 1.3]   # every body with a URDF mass: m in [0.7, 1.3] x URDF mass
+//!   massless_max: 0.1        # every body without a URDF mass: m <= 0.1 kg
 //!   mass_bounds:             # absolute, per joint (overrides mass_ratio)
 //!     joint_2: [2.0, 6.0]
 //!   total_mass: urdf         # a number (kg), or `urdf` (the URDF's moving mass)
@@ -87,6 +88,8 @@ pub struct PhysicalConfig {
     pub seed: Option<u64>,
     /// Mass bounds as ratios of the URDF mass.
     pub mass_ratio: Option<[f64; 2]>,
+    /// Upper bound of the mass of every body without a URDF mass (kg).
+    pub massless_max: Option<f64>,
     /// Absolute mass bounds per joint name.
     pub mass_bounds: Option<BTreeMap<String, [f64; 2]>>,
     /// Total mass.

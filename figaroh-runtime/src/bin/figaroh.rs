@@ -21,6 +21,18 @@ macro_rules! outln {
     ($($t:tt)*) => { emit(&(format!($($t)*) + "\n")) };
 }
 
+/// "wrote N files into DIR" of a results folder's files.
+fn wrote(files: &[std::path::PathBuf]) {
+    outln!(
+        "wrote {} files into {}",
+        files.len(),
+        files
+            .first()
+            .and_then(|f| f.parent())
+            .map_or(String::new(), |d| d.display().to_string())
+    );
+}
+
 #[derive(Parser)]
 #[command(
     name = "figaroh",
@@ -185,6 +197,33 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             solver,
             mimic_independent,
         } => {
+            if figaroh_runtime::identification::is_external_wrench_project(&project) {
+                if solver.is_some() || mimic_independent {
+                    return Err(Error::in_file(
+                        &project,
+                        "--solver and --mimic-independent are not read for a force-plate \
+                         project (is_external_wrench: True): set identification.solver (ols or \
+                         wls) in the project",
+                    ));
+                }
+                let bar = BarProgress::new();
+                let out = figaroh_runtime::identification::identify_wrench_command(
+                    &project,
+                    output.as_deref(),
+                    force,
+                    &bar,
+                );
+                bar.finish();
+                let out = out?;
+                out!("{}", out.report);
+                wrote(&out.files);
+                // A solve or a segment to look at: the documented warning status.
+                return Ok(if out.summary["status"] == "solved" {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::from(EXIT_WARNING)
+                });
+            }
             let bar = BarProgress::new();
             let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
             let out = identify_command_opts(
@@ -199,14 +238,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             bar.finish();
             let out = out?;
             out!("{}", out.report);
-            outln!(
-                "wrote {} files into {}",
-                out.files.len(),
-                out.files
-                    .first()
-                    .and_then(|f| f.parent())
-                    .map_or(String::new(), |d| d.display().to_string())
-            );
+            wrote(&out.files);
         }
         Command::Calibrate {
             project,

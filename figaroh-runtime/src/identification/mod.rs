@@ -38,9 +38,20 @@ pub(crate) mod plots {
     pub(crate) fn write_plots(_: &IdentificationResult, _: &Path) -> Result<Vec<String>, Error> {
         Ok(Vec::new())
     }
+    /// Writes nothing.
+    pub(crate) fn write_wrench_plots(
+        _: &Path,
+        _: &[f64],
+        _: &[Vec<f64>; 6],
+        _: &[Vec<f64>; 6],
+        _: &[Vec<f64>; 6],
+    ) -> Result<Vec<String>, Error> {
+        Ok(Vec::new())
+    }
 }
 pub(crate) mod process;
 pub(crate) mod regress;
+pub(crate) mod wrench;
 
 pub use crate::progress::Progress;
 pub use config::{
@@ -54,3 +65,8 @@ pub use pipeline::{
     HELD_OUT_TOLERANCE, WEIGHT_GRID,
 };
 pub use regress::Equations;
+pub use wrench::{
+    axis_rmse, free_flyer_difference, identify_wrench_command, is_external_wrench_project,
+    process as process_wrench_record, stacked as stacked_wrench_rows, wrench_rows, WrenchOutcome,
+    WrenchProcessing, WrenchSamples,
+};

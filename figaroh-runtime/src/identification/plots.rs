@@ -305,3 +305,50 @@ fn draw_one<DB: DrawingBackend>(
         _ => draw_sigma(area, names, sigma, essential),
     }
 }
+
+/// The force-plate plot (`wrench.png`, `wrench.svg`): per axis the measured wrench, the
+/// anthropometric table's and the identified segments' over time `t` (every kept
+/// sample, training and held-out); returns the file names.
+pub(crate) fn write_wrench_plots(
+    dir: &Path,
+    t: &[f64],
+    measured: &[Vec<f64>; 6],
+    table: &[Vec<f64>; 6],
+    identified: &[Vec<f64>; 6],
+) -> Result<Vec<String>, Error> {
+    crate::plot_font::register();
+    const AXES: [&str; 6] = [
+        "Fx [N]", "Fy [N]", "Fz [N]", "Mx [N m]", "My [N m]", "Mz [N m]",
+    ];
+    let panels: Vec<Panel> = (0..6)
+        .map(|a| Panel {
+            title: AXES[a].to_string(),
+            t: t.to_vec(),
+            series: vec![
+                ("measured", measured[a].clone(), RGBColor(120, 120, 120)),
+                ("table", table[a].clone(), RGBColor(31, 119, 180)),
+                ("identified", identified[a].clone(), RGBColor(214, 39, 40)),
+            ],
+            breaks: Vec::new(),
+        })
+        .collect();
+    let title = "force-plate wrench: measured, anthropometric table, identified";
+    let size = (1400, 260 * 3 + 40);
+    let mut out = Vec::new();
+    for ext in ["png", "svg"] {
+        let file = format!("wrench.{ext}");
+        let path = dir.join(&file);
+        let res = match ext {
+            "png" => crate::plot_font::write_png(&path, size, |area| {
+                draw_panels(area, title, "", &panels)
+            }),
+            _ => {
+                let area = SVGBackend::new(&path, size).into_drawing_area();
+                draw_panels(&area, title, "", &panels)
+            }
+        };
+        res.map_err(|err| Error::in_file(&path, format!("cannot draw: {err}")))?;
+        out.push(file);
+    }
+    Ok(out)
+}

@@ -9,6 +9,7 @@
 //!   epsilon: 0.0             # sampled only: v^T I v >= epsilon
 //!   seed: 1                  # sampled only
 //!   mass_ratio: [0.7, 1.3]   # every body with a URDF mass: m in [0.7, 1.3] x URDF mass
+//!   massless_max: 0.1        # every body without a URDF mass: m <= 0.1 kg
 //!   mass_bounds:             # absolute, per joint (overrides mass_ratio)
 //!     joint_2: [2.0, 6.0]
 //!   total_mass: urdf         # a number (kg), or `urdf` (the URDF's moving mass)
@@ -153,6 +154,18 @@ impl PhysicalConfigExt for PhysicalConfig {
             for (b, j) in model.joints.iter().enumerate() {
                 if j.body.mass > 0.0 {
                     o.mass_bounds[b] = Some((lo * j.body.mass, hi * j.body.mass));
+                }
+            }
+        }
+        if let Some(mx) = self.massless_max {
+            if !(mx >= 0.0 && mx.is_finite()) {
+                return Err(format!(
+                    "physical.massless_max: {mx}, expected a mass >= 0 [kg]"
+                ));
+            }
+            for (b, j) in model.joints.iter().enumerate() {
+                if j.body.mass == 0.0 {
+                    o.mass_bounds[b] = Some((0.0, mx));
                 }
             }
         }

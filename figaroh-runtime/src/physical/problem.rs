@@ -1020,6 +1020,14 @@ fn reference_pseudo_inertias(
     phi_ref: &[f64],
     opts: &PhysicalOptions,
 ) -> Vec<Matrix4<f64>> {
+    // A body the URDF gives no mass (a virtual link between the axes of a multi-axis
+    // joint, as the ISB human model's) gets a light reference: a thousandth of the
+    // heaviest body's mass, so that the prior does not pull mass into it.
+    let heaviest = bodies
+        .iter()
+        .map(|bc| phi_ref[bc.cols[0]])
+        .fold(0.0f64, f64::max);
+    let light = if heaviest > 0.0 { 1e-3 * heaviest } else { 1.0 };
     bodies
         .iter()
         .map(|bc| {
@@ -1030,7 +1038,7 @@ fn reference_pseudo_inertias(
             if lo > 1e-9 * hi && lo > 0.0 {
                 return j;
             }
-            let m = if p[0] > 0.0 { p[0] } else { 1.0 };
+            let m = if p[0] > 0.0 { p[0] } else { light };
             match opts.ellipsoids.get(bc.body).and_then(|e| e.as_ref()) {
                 Some(el) => el.solid_pseudo_inertia(m, 0.5),
                 None => {
