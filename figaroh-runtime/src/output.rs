@@ -2,6 +2,34 @@
 
 use crate::Error;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The staging folders of the runs in progress (`(staging, results folder, whether the
+/// run created it)`), for an interrupt to remove ([`abandon_staged_results`]). A commit
+/// holds the lock while it moves its files, so an interrupt sees a run either staged
+/// (removed) or committed (kept), never half moved.
+static ACTIVE: Mutex<Vec<(PathBuf, PathBuf, bool)>> = Mutex::new(Vec::new());
+
+fn active() -> std::sync::MutexGuard<'static, Vec<(PathBuf, PathBuf, bool)>> {
+    ACTIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes the staging folder of every run in progress (and its results folder when
+/// the run created it and it is empty), as [`Staging`]'s drop would: for a Ctrl-C
+/// handler, before the process exits. Returns how many were removed. The lock stays
+/// held, so no run commits afterwards.
+pub fn abandon_staged_results() -> usize {
+    let mut a = active();
+    let n = a.len();
+    for (tmp, dir, created) in a.drain(..) {
+        let _ = std::fs::remove_dir_all(&tmp);
+        if created {
+            let _ = std::fs::remove_dir(&dir);
+        }
+    }
+    std::mem::forget(a);
+    n
+}
 
 /// Before a command runs: an error naming the first of the files `names` in `dir` that
 /// already exists, unless `force` (so that a refused run writes nothing at all).
@@ -57,6 +85,7 @@ impl Staging {
             }
             return Err(Error::io(&tmp, "cannot create the folder", &e));
         }
+        active().push((tmp.clone(), dir.to_path_buf(), created_dir));
         Ok(Staging {
             dir: dir.to_path_buf(),
             tmp,
@@ -86,11 +115,19 @@ impl Staging {
                 return Err(Error::exists(p));
             }
         }
-        for (from, to) in files.iter().zip(&finals) {
-            std::fs::rename(from, to)
-                .map_err(|e| Error::io(to, "cannot move the result into place", &e))?;
+        {
+            let mut a = active();
+            if !a.iter().any(|(t, _, _)| *t == self.tmp) {
+                // Abandoned by an interrupt: the process is exiting.
+                return Err(Error::msg("interrupted"));
+            }
+            for (from, to) in files.iter().zip(&finals) {
+                std::fs::rename(from, to)
+                    .map_err(|e| Error::io(to, "cannot move the result into place", &e))?;
+            }
+            self.committed = true;
+            a.retain(|(t, _, _)| *t != self.tmp);
         }
-        self.committed = true;
         let _ = std::fs::remove_dir_all(&self.tmp);
         Ok(finals)
     }
@@ -99,6 +136,7 @@ impl Staging {
 impl Drop for Staging {
     fn drop(&mut self) {
         if !self.committed {
+            active().retain(|(t, _, _)| *t != self.tmp);
             let _ = std::fs::remove_dir_all(&self.tmp);
             if self.created_dir {
                 // Only if empty: nothing of the user's is removed.

@@ -113,3 +113,65 @@ fn a_closed_pipe_ends_the_command_quietly() {
     assert!(out.status.success(), "status {:?}: {e}", out.status);
     assert!(!e.contains("panicked"), "{e}");
 }
+
+/// Issue 18: Ctrl-C (SIGINT) at several moments of a TX40 identification (before,
+/// during and after the results are written): the run either finished (exit 0, all its
+/// files) or was interrupted (exit 130, a one-line message, the results folder as it was:
+/// here holding only the user's own file). Never a part of the results, never the
+/// hidden staging folder.
+#[test]
+fn an_interrupted_run_leaves_the_folder_as_it_was() {
+    let base = std::env::temp_dir().join(format!("figaroh-sigint-{}", std::process::id()));
+    let mut outcomes = Vec::new();
+    for (k, delay_ms) in [150u64, 400, 700, 1000, 1300, 1600].into_iter().enumerate() {
+        let out = base.join(format!("run{k}"));
+        let _ = std::fs::remove_dir_all(&out);
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("mine.txt"), "keep").unwrap();
+        let mut child = figaroh()
+            .args(["identify"])
+            .arg(repo().join("models/staubli_tx40/identification.yaml"))
+            .arg("-o")
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status();
+        let status = child.wait().unwrap();
+        let mut err = String::new();
+        use std::io::Read;
+        child
+            .stderr
+            .take()
+            .unwrap()
+            .read_to_string(&mut err)
+            .unwrap();
+        let mut names: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        match status.code() {
+            Some(0) => assert_eq!(names.len(), 10, "{delay_ms} ms: {names:?}"),
+            Some(130) => {
+                assert_eq!(names, vec!["mine.txt".to_string()], "{delay_ms} ms");
+                assert!(
+                    err.trim_end().ends_with("nothing was written") || err.contains("were removed"),
+                    "{err}"
+                );
+            }
+            other => panic!("{delay_ms} ms: exit {other:?}: {err}"),
+        }
+        assert_eq!(
+            std::fs::read_to_string(out.join("mine.txt")).unwrap(),
+            "keep"
+        );
+        outcomes.push((delay_ms, status.code()));
+    }
+    eprintln!("interrupts (delay ms, exit): {outcomes:?}");
+    std::fs::remove_dir_all(&base).ok();
+}

@@ -26,3 +26,4 @@ mod regressor_command;
 mod size_checks;
 mod urdf_errors;
 mod wrench;
+mod write_faults;

@@ -387,7 +387,24 @@ fn emit(text: &str) {
     }
 }
 
+/// The exit status of a run interrupted by Ctrl-C (SIGINT), as shells report it.
+const EXIT_INTERRUPTED: i32 = 130;
+
 fn main() -> ExitCode {
+    // Ctrl-C: the results being written are removed (a run leaves either all of its
+    // files or none), then the process exits with 130.
+    let _ = ctrlc::set_handler(|| {
+        let n = figaroh_runtime::output::abandon_staged_results();
+        eprintln!(
+            "interrupted{}",
+            if n > 0 {
+                ": the results being written were removed, nothing was changed"
+            } else {
+                ": nothing was written"
+            }
+        );
+        std::process::exit(EXIT_INTERRUPTED);
+    });
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
