@@ -384,3 +384,57 @@ fn human_project_errors_name_the_key() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `physical.mass_pairs`: `left_right` pairs every `left_X` joint of the human with its
+/// `right_X` (14 pairs: 6 leg and 8 arm joints per side), a list names them, anything
+/// else is an error naming the key; the solve then gives mirrored segments one mass.
+#[test]
+fn mass_pairs_pair_mirrored_segments() {
+    use figaroh_runtime::physical::{solve_physical, PhysicalConfig, PhysicalConfigExt};
+    let model = human();
+    let cfg = |y: &str| -> PhysicalConfig { serde_yaml::from_str(y).unwrap() };
+    let o = cfg("mass_pairs: left_right").options(&model, None).unwrap();
+    assert_eq!(o.equal_masses.len(), 14);
+    for &(a, b) in &o.equal_masses {
+        let (na, nb) = (&model.joints[a].name, &model.joints[b].name);
+        assert_eq!(na.replacen("left_", "right_", 1), *nb);
+    }
+    let o2 = cfg("mass_pairs: [[left_knee, right_knee]]")
+        .options(&model, None)
+        .unwrap();
+    assert_eq!(o2.equal_masses.len(), 1);
+    let e = cfg("mass_pairs: up_down")
+        .options(&model, None)
+        .unwrap_err();
+    assert!(
+        e.contains("physical.mass_pairs") && e.contains("left_right"),
+        "{e}"
+    );
+    let e = cfg("mass_pairs: [[left_knee, nose]]")
+        .options(&model, None)
+        .unwrap_err();
+    assert!(
+        e.contains("physical.mass_pairs") && e.contains("nose"),
+        "{e}"
+    );
+    // The constraint holds in a solve (the record's training part, knees only).
+    let layout = ParamLayout::figaroh(&model, Extras::default());
+    let nominal = layout.nominal(&model, |_, _| 0.0);
+    let (q, w) = record();
+    let p = WrenchProcessing {
+        ts: 1.0 / 30.0,
+        order: 4,
+        cutoff_q: 3.0,
+        cutoff_wrench: Some(3.0),
+        trim: 20,
+    };
+    let s = process_wrench_record(&model, &q[..900], &w[..900], &p).unwrap();
+    let plate = (Matrix3::identity(), Vector3::zeros());
+    let (wt, tt) = stacked_wrench_rows(&model, &layout, &s, 0..s.q.len(), &plate);
+    let ls = LsProblem::new(&wt, &tt, JointRows::uniform(6, s.q.len()).unwrap()).unwrap();
+    let sol = solve_physical(&ls, &model, &layout, &nominal, &o2).unwrap();
+    let m = |n: &str| sol.bodies.iter().find(|b| b.joint == n).unwrap().params[0];
+    let (l, r) = (m("left_knee"), m("right_knee"));
+    eprintln!("knees: {l} {r} ({:?})", sol.status);
+    assert!((l - r).abs() <= 1e-6 * l.abs().max(1.0), "{l} {r}");
+}

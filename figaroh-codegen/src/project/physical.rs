@@ -10,6 +10,7 @@
 //!   seed: 1                  # sampled only
 //!   mass_ratio: [0.7, 1.3]   # every body with a URDF mass: m in [0.7, 1.3] x URDF mass
 //!   massless_max: 0.1        # every body without a URDF mass: m <= 0.1 kg
+//!   mass_pairs: left_right   # equal masses: every left_X with right_X, or [[a, b], ...]
 //!   mass_bounds:             # absolute, per joint (overrides mass_ratio)
 //!     joint_2: [2.0, 6.0]
 //!   total_mass: urdf         # a number (kg), or `urdf` (the URDF's moving mass)
@@ -47,6 +48,16 @@ pub enum EntropicWeight {
     Value(f64),
     /// `auto`.
     Named(String),
+}
+
+/// `physical.mass_pairs`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum MassPairs {
+    /// `left_right`.
+    Named(String),
+    /// Pairs of joint names.
+    Pairs(Vec<[String; 2]>),
 }
 
 /// An absolute centre-of-mass box (m, joint frame).
@@ -90,6 +101,9 @@ pub struct PhysicalConfig {
     pub mass_ratio: Option<[f64; 2]>,
     /// Upper bound of the mass of every body without a URDF mass (kg).
     pub massless_max: Option<f64>,
+    /// Bodies of equal mass: `left_right` (every joint `left_X` with its `right_X`), or
+    /// pairs of joint names.
+    pub mass_pairs: Option<MassPairs>,
     /// Absolute mass bounds per joint name.
     pub mass_bounds: Option<BTreeMap<String, [f64; 2]>>,
     /// Total mass.

@@ -417,6 +417,21 @@ pub fn identify_wrench_command(
         },
     )?;
     check_model(&model).map_err(|m| Error::in_file(&urdf, m))?;
+    // The outputs, refused before anything is computed if one exists (without `force`).
+    let dir = out
+        .map(|o| o.to_path_buf())
+        .or_else(|| id.output.as_ref().map(|o| dir_of(o)))
+        .unwrap_or_else(|| dir_of("identification_results"));
+    let stem = urdf
+        .file_stem()
+        .map_or("robot".into(), |s| s.to_string_lossy().into_owned());
+    let urdf_name = format!("{stem}_identified.urdf");
+    let mut names_out: Vec<String> = OUTPUTS.iter().map(|s| s.to_string()).collect();
+    names_out.push(urdf_name.clone());
+    if cfg!(feature = "plots") {
+        names_out.extend(["wrench.png".to_string(), "wrench.svg".to_string()]);
+    }
+    crate::output::refuse_existing(&dir, &names_out, force)?;
     let data = id
         .data
         .as_ref()
@@ -595,21 +610,6 @@ pub fn identify_wrench_command(
             warnings.push(format!("segment of joint {}: {why}", b.joint));
         }
     }
-    // Outputs.
-    let dir = out
-        .map(|o| o.to_path_buf())
-        .or_else(|| id.output.as_ref().map(|o| dir_of(o)))
-        .unwrap_or_else(|| dir_of("identification_results"));
-    let stem = urdf
-        .file_stem()
-        .map_or("robot".into(), |s| s.to_string_lossy().into_owned());
-    let urdf_name = format!("{stem}_identified.urdf");
-    let mut names_out: Vec<String> = OUTPUTS.iter().map(|s| s.to_string()).collect();
-    names_out.push(urdf_name.clone());
-    if cfg!(feature = "plots") {
-        names_out.extend(["wrench.png".to_string(), "wrench.svg".to_string()]);
-    }
-    crate::output::refuse_existing(&dir, &names_out, force)?;
     progress.step("writing the results", None);
     let stage = crate::output::Staging::new(&dir)?;
     let tmp = stage.path().to_path_buf();

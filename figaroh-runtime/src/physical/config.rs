@@ -10,6 +10,7 @@
 //!   seed: 1                  # sampled only
 //!   mass_ratio: [0.7, 1.3]   # every body with a URDF mass: m in [0.7, 1.3] x URDF mass
 //!   massless_max: 0.1        # every body without a URDF mass: m <= 0.1 kg
+//!   mass_pairs: left_right   # equal masses: every left_X with right_X, or [[a, b], ...]
 //!   mass_bounds:             # absolute, per joint (overrides mass_ratio)
 //!     joint_2: [2.0, 6.0]
 //!   total_mass: urdf         # a number (kg), or `urdf` (the URDF's moving mass)
@@ -166,6 +167,34 @@ impl PhysicalConfigExt for PhysicalConfig {
             for (b, j) in model.joints.iter().enumerate() {
                 if j.body.mass == 0.0 {
                     o.mass_bounds[b] = Some((0.0, mx));
+                }
+            }
+        }
+        match &self.mass_pairs {
+            None => {}
+            Some(figaroh_codegen::project::physical::MassPairs::Named(n)) if n == "left_right" => {
+                for (a, j) in model.joints.iter().enumerate() {
+                    if let Some(rest) = j.name.strip_prefix("left_") {
+                        if let Some(b) = model.joint_index(&format!("right_{rest}")) {
+                            o.equal_masses.push((a, b));
+                        }
+                    }
+                }
+                if o.equal_masses.is_empty() {
+                    return Err(
+                        "physical.mass_pairs: left_right, but no joint `left_X` has a \
+                                `right_X`"
+                            .into(),
+                    );
+                }
+            }
+            Some(figaroh_codegen::project::physical::MassPairs::Named(n)) => return Err(format!(
+                "physical.mass_pairs: `{n}`, expected `left_right` or a list of joint-name pairs"
+            )),
+            Some(figaroh_codegen::project::physical::MassPairs::Pairs(p)) => {
+                for [a, b] in p {
+                    o.equal_masses
+                        .push((joint("mass_pairs", a)?, joint("mass_pairs", b)?));
                 }
             }
         }

@@ -82,6 +82,8 @@ pub struct PhysicalOptions {
     pub mass_bounds: Vec<Option<(f64, f64)>>,
     /// The total mass of the bodies of the layout, when known (kg).
     pub total_mass: Option<f64>,
+    /// Pairs of bodies (indices = joints) of equal mass (mirrored segments).
+    pub equal_masses: Vec<(usize, usize)>,
     /// Per body, `Some((lo, hi))`: `lo <= c <= hi` componentwise for the centre of mass
     /// `c = h / m` in the joint frame (m), written `m lo <= h <= m hi`.
     pub com_bounds: Vec<Option<([f64; 3], [f64; 3])>>,
@@ -106,6 +108,7 @@ impl Default for PhysicalOptions {
             weights: None,
             mass_bounds: Vec::new(),
             total_mass: None,
+            equal_masses: Vec::new(),
             com_bounds: Vec::new(),
             nonneg_joint_params: true,
             active_tolerance: 1e-6,
@@ -787,6 +790,25 @@ impl Constraints {
                 h: total,
             });
         }
+        for &(a, b) in &opts.equal_masses {
+            let col = |x: usize| {
+                bodies
+                    .iter()
+                    .find(|bc| bc.body == x)
+                    .map(|bc| bc.cols[0])
+                    .ok_or_else(|| {
+                        PhysicalError::Option(format!(
+                            "equal masses: joint `{}` has no body in the layout",
+                            model.joints.get(x).map_or("?", |j| j.name.as_str())
+                        ))
+                    })
+            };
+            eq.push(Linear {
+                name: format!("equal_mass[{}, {}]", name(a), name(b)),
+                g: vec![(col(a)?, 1.0), (col(b)?, -1.0)],
+                h: 0.0,
+            });
+        }
         if opts.nonneg_joint_params {
             let names = layout.names(model, figaroh_codegen::params::NameStyle::Figaroh);
             for (c, col) in layout.columns.iter().enumerate() {
@@ -1013,8 +1035,9 @@ impl DataTerm {
 
 /// Each body's reference pseudo-inertia for the entropic prior: the nominal one when it
 /// is positive definite (smallest eigenvalue above `1e-9` of the largest), else a
-/// uniform solid filling half its ellipsoid's semi-axes (of the nominal mass, or 1 kg
-/// without one): the divergence needs a reference inside the cone.
+/// uniform solid filling half its ellipsoid's semi-axes (of the nominal mass, or without
+/// one a thousandth of the heaviest body's): the divergence needs a reference inside
+/// the cone.
 fn reference_pseudo_inertias(
     bodies: &[BodyColumns],
     phi_ref: &[f64],
