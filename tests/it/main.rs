@@ -5,6 +5,7 @@ mod calibration_pinocchio;
 mod calibration_regressor;
 mod collision;
 mod derivatives;
+mod dynamics;
 mod excitation;
 mod excite_motion;
 mod figaroh_configs;

@@ -88,3 +88,46 @@ fn joints_are_matched_by_name_whatever_the_file_order() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `figaroh regressor --dynamics`: the mass matrix, gravity, nonlinear effects and
+/// forward dynamics of every state, as Pinocchio's (`tests/fixtures/dynamics/`), and the
+/// forward dynamics of the state's own torques gives its accelerations back.
+#[test]
+fn dynamics_fields_match_pinocchio() {
+    use figaroh_runtime::commands::regressor::regressor_report_with;
+    for name in ["ur10", "talos_full_v2"] {
+        let fx = Fixture::load(name);
+        let out =
+            regressor_report_with(&fx.model, &fixture_dir().join(format!("{name}.json")), true)
+                .unwrap();
+        let refs: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(fixture_dir().join(format!("dynamics/{name}.json"))).unwrap(),
+        )
+        .unwrap();
+        let vmap = fx.v_map();
+        for (s, r) in out["states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(refs["states"].as_array().unwrap())
+        {
+            let (m, mr) = (matf(&s["mass_matrix"]), matf(&r["mass_matrix"]));
+            let (g, gr) = (vecf(&s["gravity"]), vecf(&r["gravity"]));
+            let (h, hr) = (vecf(&s["nonlinear_effects"]), vecf(&r["nonlinear_effects"]));
+            let (acc, a) = (vecf(&s["aba"]), vecf(&s["a"]));
+            for i in 0..fx.model.nv {
+                for j in 0..fx.model.nv {
+                    assert!(scaled_err(m[i][j], mr[vmap[i]][vmap[j]]) < 1e-9, "{name} M");
+                }
+                assert!(scaled_err(g[i], gr[vmap[i]]) < 1e-9, "{name} g");
+                assert!(scaled_err(h[i], hr[vmap[i]]) < 1e-9, "{name} h");
+                assert!(
+                    scaled_err(acc[i], a[i]) < 1e-8,
+                    "{name} aba {} vs {}",
+                    acc[i],
+                    a[i]
+                );
+            }
+        }
+    }
+}

@@ -16,11 +16,13 @@
 //! too few values. The checks compare lengths only, never a `Scalar`, so they cost
 //! nothing per joint and trace to nothing.
 
+mod dynamics;
 mod fk;
 mod kinematic_regressor;
 mod regressor;
 mod rnea;
 
+pub use dynamics::{forward_dynamics, gravity_into, mass_matrix_into, nonlinear_effects_into};
 pub use fk::{forward_kinematics, frame_placement, frame_placements};
 pub use kinematic_regressor::{
     action_matrix, frame_kinematic_regressor, frame_kinematic_regressor_into,

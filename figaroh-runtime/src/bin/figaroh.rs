@@ -5,7 +5,9 @@ use figaroh_runtime::calibration::Overrides;
 use figaroh_runtime::commands::calibrate::{calibrate_command_with, parse_solver};
 use figaroh_runtime::commands::excite::{excite_command_with, excite_motion_command};
 use figaroh_runtime::commands::identify::identify_command_opts;
-use figaroh_runtime::commands::{inspect::inspect_report, load_model, regressor::regressor_report};
+use figaroh_runtime::commands::{
+    inspect::inspect_report, load_model, regressor::regressor_report_with,
+};
 use figaroh_runtime::progress::Progress;
 use figaroh_runtime::{output::write_new, Error};
 use std::path::PathBuf;
@@ -73,6 +75,9 @@ enum Command {
         /// Output JSON (default: standard output).
         #[arg(short, long)]
         output: Option<PathBuf>,
+        /// Add the mass matrix, gravity, nonlinear effects and forward dynamics per state.
+        #[arg(long)]
+        dynamics: bool,
         /// Replace the output file if it exists.
         #[arg(long)]
         force: bool,
@@ -179,10 +184,11 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             robot,
             states,
             output,
+            dynamics,
             force,
         } => {
             let model = load_model(&robot.urdf, robot.free_flyer, robot.mimic_independent)?;
-            let doc = regressor_report(&model, &states)?;
+            let doc = regressor_report_with(&model, &states, dynamics)?;
             let text =
                 serde_json::to_string_pretty(&doc).map_err(|e| Error::msg(e.to_string()))? + "\n";
             match output {

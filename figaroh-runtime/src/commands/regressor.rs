@@ -4,7 +4,10 @@
 
 use crate::states::read_states;
 use crate::Error;
-use figaroh_codegen::algo::{joint_torque_regressor, rnea, Workspace};
+use figaroh_codegen::algo::{
+    forward_dynamics, gravity_into, joint_torque_regressor, mass_matrix_into,
+    nonlinear_effects_into, rnea, Workspace,
+};
 use figaroh_codegen::base_params::{BaseParamOptions, BaseParams};
 use figaroh_codegen::params::{NameStyle, ParamLayout};
 use figaroh_codegen::Model;
@@ -13,6 +16,20 @@ use std::path::Path;
 
 /// The output document for `model` at the states of `states_path`.
 pub fn regressor_report(model: &Model, states_path: &Path) -> Result<Value, Error> {
+    regressor_report_with(model, states_path, false)
+}
+
+/// [`regressor_report`], with `dynamics` (`--dynamics`) adding per state the
+/// joint-space inertia matrix `mass_matrix` (rows), `gravity`, `nonlinear_effects`
+/// (Coriolis, centrifugal and gravity torques at `v`) and `aba` (the accelerations for
+/// the state's torques `tau` computed here; `null` where the mass matrix is singular),
+/// from the URDF's bodies: the quantities of Pinocchio's `crba`,
+/// `computeGeneralizedGravity`, `nonLinearEffects` and `aba`.
+pub fn regressor_report_with(
+    model: &Model,
+    states_path: &Path,
+    dynamics: bool,
+) -> Result<Value, Error> {
     let states = read_states(states_path, model)?;
     let layout = ParamLayout::pinocchio(model);
     let names = layout.names(model, NameStyle::Pinocchio);
@@ -25,7 +42,22 @@ pub fn regressor_report(model: &Model, states_path: &Path) -> Result<Value, Erro
             let tau = rnea(model, &mut ws, &params, &s.q, &s.v, &s.a);
             let y = joint_torque_regressor(model, &mut ws, &s.q, &s.v, &s.a);
             let rows: Vec<&[f64]> = y.chunks(ncols).collect();
-            json!({ "q": s.q, "v": s.v, "a": s.a, "tau": tau, "regressor": rows })
+            let mut st = json!({ "q": s.q, "v": s.v, "a": s.a, "tau": tau, "regressor": rows });
+            if dynamics {
+                let n = model.nv;
+                let mut mm = vec![0.0; n * n];
+                mass_matrix_into(model, &mut ws, &params, &s.q, &mut mm);
+                let mut g = vec![0.0; n];
+                gravity_into(model, &mut ws, &params, &s.q, &mut g);
+                let mut h = vec![0.0; n];
+                nonlinear_effects_into(model, &mut ws, &params, &s.q, &s.v, &mut h);
+                let acc = forward_dynamics(model, &mut ws, &params, &s.q, &s.v, &tau);
+                st["mass_matrix"] = json!(mm.chunks(n).collect::<Vec<_>>());
+                st["gravity"] = json!(g);
+                st["nonlinear_effects"] = json!(h);
+                st["aba"] = json!(acc);
+            }
+            st
         })
         .collect();
     let base = BaseParams::compute(model, &layout, &BaseParamOptions::default());

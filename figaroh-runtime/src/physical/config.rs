@@ -188,9 +188,11 @@ impl PhysicalConfigExt for PhysicalConfig {
                     );
                 }
             }
-            Some(figaroh_codegen::project::physical::MassPairs::Named(n)) => return Err(format!(
+            Some(figaroh_codegen::project::physical::MassPairs::Named(n)) => {
+                return Err(format!(
                 "physical.mass_pairs: `{n}`, expected `left_right` or a list of joint-name pairs"
-            )),
+            ))
+            }
             Some(figaroh_codegen::project::physical::MassPairs::Pairs(p)) => {
                 for [a, b] in p {
                     o.equal_masses
