@@ -24,6 +24,18 @@ fn human() -> Model {
     .unwrap()
 }
 
+/// The project's processing at cut-off `fc` (both sides; the wrench unfiltered at 5 Hz,
+/// the plate's own).
+fn processing(fc: f64) -> WrenchProcessing {
+    WrenchProcessing {
+        ts: 1.0 / 30.0,
+        order: 4,
+        cutoff_q: fc,
+        cutoff_wrench: (fc < 5.0).then_some(fc),
+        trim: 20,
+    }
+}
+
 /// The record: configurations (43) and plate wrenches (6) per sample.
 fn record() -> (Vec<Vec<f64>>, Vec<[f64; 6]>) {
     let text =
@@ -49,13 +61,7 @@ fn human_wrench_model_and_fit() {
     let plate = (Matrix3::identity(), Vector3::zeros());
     eprintln!("cut-off [Hz] | held-out nominal F / M | identified (OLS) F / M | reduction F / M");
     for fc in [5.0, 3.0] {
-        let p = WrenchProcessing {
-            ts: 1.0 / 30.0,
-            order: 4,
-            cutoff_q: fc,
-            cutoff_wrench: (fc < 5.0).then_some(fc),
-            trim: 20,
-        };
+        let p = processing(fc);
         let s = process_wrench_record(&model, &q, &w, &p).unwrap();
         let n = s.q.len();
         let cut = (0.8 * n as f64) as usize;
@@ -290,13 +296,7 @@ fn human_known_truth_within_sigma() {
     }
     let truth = layout.nominal(&truth_model, |_, _| 0.0);
     let (q, w) = record();
-    let p = WrenchProcessing {
-        ts: 1.0 / 30.0,
-        order: 4,
-        cutoff_q: 3.0,
-        cutoff_wrench: Some(3.0),
-        trim: 20,
-    };
+    let p = processing(3.0);
     let s = process_wrench_record(&model, &q, &w, &p).unwrap();
     let n = s.q.len();
     let plate = (Matrix3::identity(), Vector3::zeros());
@@ -421,13 +421,7 @@ fn mass_pairs_pair_mirrored_segments() {
     let layout = ParamLayout::figaroh(&model, Extras::default());
     let nominal = layout.nominal(&model, |_, _| 0.0);
     let (q, w) = record();
-    let p = WrenchProcessing {
-        ts: 1.0 / 30.0,
-        order: 4,
-        cutoff_q: 3.0,
-        cutoff_wrench: Some(3.0),
-        trim: 20,
-    };
+    let p = processing(3.0);
     let s = process_wrench_record(&model, &q[..900], &w[..900], &p).unwrap();
     let plate = (Matrix3::identity(), Vector3::zeros());
     let (wt, tt) = stacked_wrench_rows(&model, &layout, &s, 0..s.q.len(), &plate);

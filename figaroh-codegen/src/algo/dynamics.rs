@@ -19,8 +19,7 @@ pub fn gravity_into<S: Scalar>(
     q: &[S],
     out: &mut [S],
 ) {
-    let z = vec![S::zero(); model.nv];
-    rnea_into(model, ws, params, q, &z, &z, super::GRAVITY, out);
+    nonlinear_effects_into(model, ws, params, q, &vec![S::zero(); model.nv], out);
 }
 
 /// `h(q, v) = C(q, v) v + g(q)` (dim `model.nv`, overwritten).

@@ -718,11 +718,18 @@ impl Run<'_> {
             _ if cfg.solver != SolverKind::Physical => None,
             None => None,
             Some(val) => {
-                let fitted = match train_fits {
-                    Some((p, _, w)) => Some(solve(p, w, &opts)?),
-                    None => None,
-                };
-                held_of(fitted.as_ref().unwrap_or(&sol), val)
+                // The selection fitted the chosen prior on the same part already.
+                let tried = selection.as_ref().and_then(|s| {
+                    s.tried
+                        .iter()
+                        .find(|t| t.weight == s.chosen && t.alpha == s.alpha)
+                        .map(|t| t.validation.clone())
+                });
+                match (tried, train_fits) {
+                    (Some(v), _) => v,
+                    (None, Some((p, _, w))) => held_of(&solve(p, w, &opts)?, val),
+                    (None, None) => held_of(&sol, val),
+                }
             }
         };
         // Bodies that are not physical are listed by the export (`non_physical_bodies`).
@@ -767,6 +774,8 @@ pub struct WeightTrial {
     pub plausible: (usize, usize),
     /// RMSE on the held-out part (NaN without one).
     pub held_out_rmse: f64,
+    /// The held-out statistics behind it (reused for the chosen prior's report).
+    validation: Option<Validation>,
 }
 
 impl WeightTrial {
@@ -874,7 +883,8 @@ fn select_weight(
             alpha,
             status: s.status,
             plausible: (plausible, s.bodies.len()),
-            held_out_rmse: v.map_or(f64::NAN, |v| v.rmse),
+            held_out_rmse: v.as_ref().map_or(f64::NAN, |v| v.rmse),
+            validation: v,
         })
     };
     // Each thread takes every `threads`-th prior; the trials keep `priors`' order.
@@ -981,6 +991,7 @@ fn select_weight(
                         status: crate::physical::PhysicalStatus::Failed,
                         plausible: (0, 0),
                         held_out_rmse: f64::NAN,
+                        validation: None,
                     };
                     (t, why.clone(), Some(format!("physical prior: {why}")))
                 }

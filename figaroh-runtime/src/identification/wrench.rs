@@ -58,15 +58,8 @@ pub struct WrenchSamples {
 /// `log6(M0^-1 M1)` of two free-flyer configurations `[x y z qx qy qz qw]`: the
 /// twist `[v; w]` (frame of `M0`) that moves `M0` to `M1` in unit time.
 pub fn free_flyer_difference(q0: &[f64], q1: &[f64]) -> [f64; 6] {
-    let pose = |q: &[f64]| {
-        let r = quat_to_matrix::<f64>([q[3], q[4], q[5], q[6]]).0;
-        (
-            Matrix3::from_fn(|i, j| r[i][j]),
-            Vector3::new(q[0], q[1], q[2]),
-        )
-    };
-    let (r0, p0) = pose(q0);
-    let (r1, p1) = pose(q1);
+    let (r0, p0) = root_pose(q0);
+    let (r1, p1) = root_pose(q1);
     let r = r0.transpose() * r1;
     let p = r0.transpose() * (p1 - p0);
     let rr: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)]));
@@ -214,22 +207,52 @@ pub fn wrench_rows(
     plate: &(Matrix3<f64>, Vector3<f64>),
     rows: &mut [f64],
 ) {
-    let np = layout.len();
-    let entries: Vec<(usize, usize)> = (0..6).flat_map(|r| (0..np).map(move |c| (r, c))).collect();
-    let mut local = vec![0.0; 6 * np];
-    regressor_entries_into(model, layout, rws, q, v, a, GRAVITY, &entries, &mut local);
-    let (r, p) = root_pose(q);
-    let (rp, pp) = plate;
-    for c in 0..np {
-        let f = Vector3::new(local[c], local[np + c], local[2 * np + c]);
-        let m = Vector3::new(local[3 * np + c], local[4 * np + c], local[5 * np + c]);
-        let fw = r * f;
-        let mw = r * m + p.cross(&fw);
-        let fp = rp.transpose() * fw;
-        let mp = rp.transpose() * (mw - pp.cross(&fw));
-        for i in 0..3 {
-            rows[i * np + c] = fp[i];
-            rows[(3 + i) * np + c] = mp[i];
+    let mut b = RowBuffers::new(layout);
+    b.rows(model, layout, rws, (q, v, a), plate, rows);
+}
+
+/// The entries asked of the regressor (its six free-flyer rows) and their values: made
+/// once per record, not per sample.
+struct RowBuffers {
+    entries: Vec<(usize, usize)>,
+    local: Vec<f64>,
+}
+
+impl RowBuffers {
+    fn new(layout: &ParamLayout) -> Self {
+        let np = layout.len();
+        RowBuffers {
+            entries: (0..6).flat_map(|r| (0..np).map(move |c| (r, c))).collect(),
+            local: vec![0.0; 6 * np],
+        }
+    }
+
+    /// [`wrench_rows`] of the state `(q, v, a)`.
+    fn rows(
+        &mut self,
+        model: &Model,
+        layout: &ParamLayout,
+        rws: &mut RegressorWorkspace<f64>,
+        (q, v, a): (&[f64], &[f64], &[f64]),
+        plate: &(Matrix3<f64>, Vector3<f64>),
+        rows: &mut [f64],
+    ) {
+        let np = layout.len();
+        let local = &mut self.local;
+        regressor_entries_into(model, layout, rws, q, v, a, GRAVITY, &self.entries, local);
+        let (r, p) = root_pose(q);
+        let (rp, pp) = plate;
+        for c in 0..np {
+            let f = Vector3::new(local[c], local[np + c], local[2 * np + c]);
+            let m = Vector3::new(local[3 * np + c], local[4 * np + c], local[5 * np + c]);
+            let fw = r * f;
+            let mw = r * m + p.cross(&fw);
+            let fp = rp.transpose() * fw;
+            let mp = rp.transpose() * (mw - pp.cross(&fw));
+            for i in 0..3 {
+                rows[i * np + c] = fp[i];
+                rows[(3 + i) * np + c] = mp[i];
+            }
         }
     }
 }
@@ -249,9 +272,15 @@ pub fn stacked(
     let mut tau = nalgebra::DVector::zeros(6 * n);
     let mut rws = RegressorWorkspace::new(model);
     let mut rows = vec![0.0; 6 * np];
+    let mut b = RowBuffers::new(layout);
     for (t, k) in range.enumerate() {
-        wrench_rows(
-            model, layout, &mut rws, &s.q[k], &s.v[k], &s.a[k], plate, &mut rows,
+        b.rows(
+            model,
+            layout,
+            &mut rws,
+            (&s.q[k], &s.v[k], &s.a[k]),
+            plate,
+            &mut rows,
         );
         for axis in 0..6 {
             for c in 0..np {
@@ -453,8 +482,24 @@ pub fn identify_wrench_command(
         )));
     }
     progress.step("reading the record", None);
-    let qcols = crate::csv::read_columns(&dir_of(&data.positions.file), &data.positions.columns)?;
-    let wcols = crate::csv::read_columns(&dir_of(&data.efforts.file), &data.efforts.columns)?;
+    // One read when both are columns of one file (as the human record).
+    let (qcols, wcols) = if data.positions.file == data.efforts.file {
+        let names: Vec<String> = data
+            .positions
+            .columns
+            .iter()
+            .chain(&data.efforts.columns)
+            .cloned()
+            .collect();
+        let mut all = crate::csv::read_columns(&dir_of(&data.positions.file), &names)?;
+        let w = all.split_off(model.nq);
+        (all, w)
+    } else {
+        (
+            crate::csv::read_columns(&dir_of(&data.positions.file), &data.positions.columns)?,
+            crate::csv::read_columns(&dir_of(&data.efforts.file), &data.efforts.columns)?,
+        )
+    };
     let n = qcols[0].len();
     if wcols[0].len() != n {
         return Err(err(format!(
@@ -528,15 +573,28 @@ pub fn identify_wrench_command(
     let ind = base.independent.clone();
     let sub = |x: &DMatrix<f64>| DMatrix::from_fn(x.nrows(), ind.len(), |r, c| x[(r, ind[c])]);
     let (wtb, wvb) = (sub(&wt), sub(&wv));
-    let rows = crate::solve::JointRows::uniform(6, cut).map_err(|e| err(e.to_string()))?;
-    let ls = crate::solve::LsProblem::new(&wtb, &tt, rows).map_err(|e| err(e.to_string()))?;
     progress.step("base fit", None);
-    let ols = ls.ols();
-    let wls = ls.wls_from(&ols, crate::solve::JointVariance::Gautier);
+    // On the base columns of the compressed problem above (no second compression).
+    let ols = full
+        .fit(&ind, &[1.0; 6], crate::solve::Covariance::Estimated)
+        .map_err(|e| err(e.to_string()))?;
     let weighted = matches!(
         id.solver,
         Some(figaroh_codegen::project::identification::SolverKind::Wls)
     );
+    let wls = match full.wls_weights(&ols, crate::solve::JointVariance::Gautier) {
+        Ok(w) => full
+            .fit(&ind, &w, crate::solve::Covariance::FromWeights)
+            .map_err(|e| err(e.to_string()))?,
+        Err(var) if weighted => {
+            return Err(err(format!(
+                "identification.solver: wls, but the axes' residual variances {var:?} are \
+                 not all positive and finite"
+            )))
+        }
+        // OLS: the physical solve then weighs every axis alike.
+        Err(_) => ols.clone(),
+    };
     let fit = if weighted { &wls } else { &ols };
     if fit.status != crate::solve::Status::Solved {
         return Err(err(format!(
