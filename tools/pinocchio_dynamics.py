@@ -2,7 +2,9 @@
 """Pinocchio's controller quantities at the states of every robot fixture (issue 17):
 for each `tests/fixtures/<robot>.json`, at each of its states (q, v, tau):
 `crba` (the joint-space inertia matrix, symmetrised), `computeGeneralizedGravity`,
-`nonLinearEffects` and `aba(q, v, tau)` (null where M is singular); written to `tests/fixtures/dynamics/<robot>.json`.
+`nonLinearEffects`, `computeCoriolisMatrix`, `aba(q, v, tau)` (null where M is singular)
+and the LOCAL `computeFrameJacobian` of the fixture's last frame and of its tip frame;
+written to `tests/fixtures/dynamics/<robot>.json`.
 
     pip install pin==4.1.0 numpy
     python3 tools/pinocchio_dynamics.py tests/fixtures
@@ -37,12 +39,18 @@ for name in sorted(os.listdir(root)):
             gravity=pin.computeGeneralizedGravity(m, d, q).tolist(),
             nonlinear_effects=pin.nonLinearEffects(m, d, q, v).tolist(),
             aba=acc.tolist() if np.all(np.isfinite(acc)) else None,
+            coriolis_matrix=pin.computeCoriolisMatrix(m, d, q, v).tolist(),
+            last_frame_jacobian_local=pin.computeFrameJacobian(
+                m, d, q, fx["last_frame"]["index"], pin.LOCAL).tolist(),
+            tip_frame_jacobian_local=pin.computeFrameJacobian(
+                m, d, q, fx["tip_frame"]["index"], pin.LOCAL).tolist(),
         ))
     out = dict(generator="tools/pinocchio_dynamics.py", pinocchio_version=pin.__version__,
                fixture=name, urdf=fx["urdf"],
                urdf_sha256=hashlib.sha256(open(urdf, "rb").read()).hexdigest(),
                what="per state of the fixture: crba (symmetrised), computeGeneralizedGravity, "
-                    "nonLinearEffects, aba(q, v, tau)",
+                    "nonLinearEffects, aba(q, v, tau), computeCoriolisMatrix, computeFrameJacobian "
+                    "(LOCAL, rows [v; w]) of the fixture's last_frame and tip_frame",
                states=states)
     json.dump(out, open(os.path.join(out_dir, name), "w"))
     print(name, len(states), "states")

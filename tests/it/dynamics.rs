@@ -5,8 +5,10 @@
 //! robot fixture. Tolerance 1e-9 on `scaled_err` (absolute up to 1, relative above).
 
 use figaroh_codegen::algo::{
-    forward_dynamics, gravity_into, mass_matrix_into, nonlinear_effects_into, Workspace,
+    coriolis_matrix_into, forward_dynamics, frame_jacobian_into, gravity_into, mass_matrix_into,
+    nonlinear_effects_into, Workspace,
 };
+use figaroh_codegen::model::FrameKind;
 use figaroh_tests::{fixture_dir, fixture_names, matf, scaled_err, vecf, Fixture, Worst};
 
 #[test]
@@ -74,6 +76,121 @@ fn mass_matrix_gravity_nle_and_aba_match_pinocchio() {
         assert!(
             wm.err < 1e-9 && wg.err < 1e-9 && wh.err < 1e-9 && wa.err < 1e-9,
             "{name}: {wm:?} {wg:?} {wh:?} {wa:?}"
+        );
+    }
+}
+
+/// Our frame index of the fixture frame `key` (`last_frame`, `tip_frame`): same name and
+/// kind.
+fn frame_named(fx: &Fixture, key: &str) -> usize {
+    let f = &fx.json[key];
+    let name = f["name"].as_str().unwrap();
+    let index = f["index"].as_u64().unwrap() as usize;
+    let kind = match fx.json["frames"][index]["type"].as_str().unwrap() {
+        "BODY" => FrameKind::Body,
+        "JOINT" => FrameKind::Joint,
+        _ => FrameKind::FixedJoint,
+    };
+    fx.model
+        .frames
+        .iter()
+        .position(|g| g.name == name && g.kind == kind)
+        .unwrap_or_else(|| panic!("{}: no frame {name} ({kind:?})", fx.name))
+}
+
+/// The Coriolis matrix (Pinocchio's `computeCoriolisMatrix`) and the LOCAL Jacobians of
+/// the last and the tip frame (`computeFrameJacobian`) at every fixture state; and,
+/// independently of Pinocchio, `C v = h - g` and `dM/dt - 2C` skew-symmetric with `dM/dt`
+/// by central differences of our mass matrix along `v` (fixed bases: the free flyer's
+/// `q` is not a vector space).
+#[test]
+fn coriolis_matrix_and_frame_jacobians_match_pinocchio() {
+    for name in fixture_names() {
+        let fx = Fixture::load(&name);
+        let dynj: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(fixture_dir().join(format!("dynamics/{name}.json"))).unwrap(),
+        )
+        .unwrap();
+        let m = &fx.model;
+        let n = m.nv;
+        let params = m.std_params();
+        let vmap = fx.v_map();
+        let mut ws = Workspace::<f64>::new(m);
+        let frames = [
+            ("last_frame_jacobian_local", frame_named(&fx, "last_frame")),
+            ("tip_frame_jacobian_local", frame_named(&fx, "tip_frame")),
+        ];
+        let (mut wc, mut wj, mut wcv, mut wskew) = (
+            Worst::default(),
+            Worst::default(),
+            Worst::default(),
+            Worst::default(),
+        );
+        let refs = dynj["states"].as_array().unwrap();
+        let fixed = fx.json["conventions"]["root"] != "free_flyer";
+        for (si, ((q, v, _a, _s), r)) in fx.states().into_iter().zip(refs).enumerate() {
+            let mut c = vec![0.0; n * n];
+            coriolis_matrix_into(m, &mut ws, &params, &q, &v, &mut c);
+            let cref = matf(&r["coriolis_matrix"]);
+            for i in 0..n {
+                for j in 0..n {
+                    wc.see(scaled_err(c[i * n + j], cref[vmap[i]][vmap[j]]), || {
+                        format!("state {si} C({i},{j})")
+                    });
+                }
+            }
+            for (key, f) in frames {
+                let mut jac = vec![0.0; 6 * n];
+                frame_jacobian_into(m, &mut ws, &q, f, &mut jac);
+                let jref = matf(&r[key]);
+                for row in 0..6 {
+                    for j in 0..n {
+                        wj.see(scaled_err(jac[row * n + j], jref[row][vmap[j]]), || {
+                            format!("state {si} {key}({row},{j})")
+                        });
+                    }
+                }
+            }
+            // C v = h - g.
+            let (mut h, mut g) = (vec![0.0; n], vec![0.0; n]);
+            nonlinear_effects_into(m, &mut ws, &params, &q, &v, &mut h);
+            gravity_into(m, &mut ws, &params, &q, &mut g);
+            for i in 0..n {
+                let cv: f64 = (0..n).map(|j| c[i * n + j] * v[j]).sum();
+                wcv.see(scaled_err(cv, h[i] - g[i]), || {
+                    format!("state {si} (Cv)[{i}]")
+                });
+            }
+            if fixed && m.nq == n {
+                let eps = 1e-6;
+                let mat = |sign: f64, ws: &mut Workspace<f64>| {
+                    let qs: Vec<f64> = q.iter().zip(&v).map(|(q, v)| q + sign * eps * v).collect();
+                    let mut mm = vec![0.0; n * n];
+                    mass_matrix_into(m, ws, &params, &qs, &mut mm);
+                    mm
+                };
+                let (mp, mm) = (mat(1.0, &mut ws), mat(-1.0, &mut ws));
+                for i in 0..n {
+                    for j in 0..n {
+                        let s = |i: usize, j: usize| {
+                            (mp[i * n + j] - mm[i * n + j]) / (2.0 * eps) - 2.0 * c[i * n + j]
+                        };
+                        wskew.see((s(i, j) + s(j, i)).abs(), || {
+                            format!("state {si} skew({i},{j})")
+                        });
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "{name}: worst C {:.1e}, frame Jacobians {:.1e}, Cv - (h - g) {:.1e}, |S + S^T| of dM/dt - 2C {:.1e}",
+            wc.err, wj.err, wcv.err, wskew.err
+        );
+        // The skew check carries the central difference's error (eps^2 |M'''| and
+        // rounding 1e-16 |M| / eps: about 1e-9 on these robots), hence 1e-6.
+        assert!(
+            wc.err < 1e-9 && wj.err < 1e-9 && wcv.err < 1e-9 && wskew.err < 1e-6,
+            "{name}: {wc:?} {wj:?} {wcv:?} {wskew:?}"
         );
     }
 }

@@ -89,13 +89,14 @@ fn joints_are_matched_by_name_whatever_the_file_order() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// `figaroh regressor --dynamics`: the mass matrix, gravity, nonlinear effects and
-/// forward dynamics of every state, as Pinocchio's (`tests/fixtures/dynamics/`), and the
-/// forward dynamics of the state's own torques gives its accelerations back.
+/// `figaroh regressor --dynamics`: the mass matrix, gravity, nonlinear effects, Coriolis
+/// matrix, forward dynamics and last frame's Jacobian of every state, as Pinocchio's
+/// (`tests/fixtures/dynamics/`), and the forward dynamics of the state's own torques
+/// gives its accelerations back.
 #[test]
 fn dynamics_fields_match_pinocchio() {
     use figaroh_runtime::commands::regressor::regressor_report_with;
-    for name in ["ur10", "talos_full_v2"] {
+    for name in ["ur10", "talos_full_v2", "panda"] {
         let fx = Fixture::load(name);
         let out =
             regressor_report_with(&fx.model, &fixture_dir().join(format!("{name}.json")), true)
@@ -105,6 +106,8 @@ fn dynamics_fields_match_pinocchio() {
         )
         .unwrap();
         let vmap = fx.v_map();
+        // Our last frame is Pinocchio's (same order of frames).
+        assert_eq!(out["frame_jacobian_frame"], fx.json["last_frame"]["name"]);
         for (s, r) in out["states"]
             .as_array()
             .unwrap()
@@ -115,9 +118,18 @@ fn dynamics_fields_match_pinocchio() {
             let (g, gr) = (vecf(&s["gravity"]), vecf(&r["gravity"]));
             let (h, hr) = (vecf(&s["nonlinear_effects"]), vecf(&r["nonlinear_effects"]));
             let (acc, a) = (vecf(&s["aba"]), vecf(&s["a"]));
+            let (c, cr) = (matf(&s["coriolis_matrix"]), matf(&r["coriolis_matrix"]));
+            let (jac, jr) = (
+                matf(&s["frame_jacobian"]),
+                matf(&r["last_frame_jacobian_local"]),
+            );
             for i in 0..fx.model.nv {
+                for row in 0..6 {
+                    assert!(scaled_err(jac[row][i], jr[row][vmap[i]]) < 1e-9, "{name} J");
+                }
                 for j in 0..fx.model.nv {
                     assert!(scaled_err(m[i][j], mr[vmap[i]][vmap[j]]) < 1e-9, "{name} M");
+                    assert!(scaled_err(c[i][j], cr[vmap[i]][vmap[j]]) < 1e-9, "{name} C");
                 }
                 assert!(scaled_err(g[i], gr[vmap[i]]) < 1e-9, "{name} g");
                 assert!(scaled_err(h[i], hr[vmap[i]]) < 1e-9, "{name} h");

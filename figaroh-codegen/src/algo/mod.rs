@@ -22,7 +22,10 @@ mod kinematic_regressor;
 mod regressor;
 mod rnea;
 
-pub use dynamics::{forward_dynamics, gravity_into, mass_matrix_into, nonlinear_effects_into};
+pub use dynamics::{
+    coriolis_matrix_into, forward_dynamics, frame_jacobian_into, gravity_into, mass_matrix_into,
+    nonlinear_effects_into,
+};
 pub use fk::{forward_kinematics, frame_placement, frame_placements};
 pub use kinematic_regressor::{
     action_matrix, frame_kinematic_regressor, frame_kinematic_regressor_into,
@@ -138,6 +141,34 @@ fn joint_placements<S: Scalar>(model: &Model, ws: &mut Workspace<S>, q: &[S]) {
         let qj = &q[joint.idx_q..joint.idx_q + joint.nq()];
         let x_j = joint.kind.transform(qj);
         ws.li_m_i[j] = Se3::from_f64(&joint.placement) * x_j;
+    }
+}
+
+/// `ws.jac[i]`: the motion-subspace columns of every joint supporting body `i`, in body
+/// `i`'s frame (`iX_parent J_parent`, then joint `i`'s own columns), from `ws.li_m_i`
+/// and the parent's `ws.jac` (so in topological order).
+fn support_columns<S: Scalar>(model: &Model, ws: &mut Workspace<S>, i: usize) {
+    let joint = &model.joints[i];
+    let n_parent = match joint.parent {
+        Some(p) => {
+            let (before, after) = ws.jac.split_at_mut(i);
+            let m = &ws.li_m_i[i];
+            for (dst, src) in after[0].iter_mut().zip(&before[p]) {
+                *dst = (src.0, m.act_inv_motion(&src.1));
+            }
+            before[p].len()
+        }
+        None => 0,
+    };
+    for d in 0..joint.nv() {
+        let col = joint.kind.subspace_column(d);
+        ws.jac[i][n_parent + d] = (
+            joint.idx_v + d,
+            Motion {
+                lin: crate::spatial::Vec3::from_f64(col.lin.0),
+                ang: crate::spatial::Vec3::from_f64(col.ang.0),
+            },
+        );
     }
 }
 

@@ -11,7 +11,7 @@
 //! transported down the tree with one motion transform per joint, so the cost is one
 //! 6-vector pairing per (supporting dof, body, parameter).
 
-use super::{check_len, check_state, check_workspace, forward_pass, Workspace};
+use super::{check_len, check_state, check_workspace, forward_pass, support_columns, Workspace};
 use crate::model::Model;
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion, Vec3};
@@ -114,23 +114,9 @@ pub fn joint_torque_regressor_into<S: Scalar>(
     );
     y.iter_mut().for_each(|x| *x = S::zero());
     forward_pass(model, ws, q, v, a, gravity);
-    for (i, joint) in model.joints.iter().enumerate() {
+    for i in 0..model.joints.len() {
         // J_i = [iX_parent J_parent, S_i].
-        let n_parent = match joint.parent {
-            Some(p) => {
-                let (before, after) = ws.jac.split_at_mut(i);
-                let m = &ws.li_m_i[i];
-                for (dst, src) in after[0].iter_mut().zip(&before[p]) {
-                    *dst = (src.0, m.act_inv_motion(&src.1));
-                }
-                before[p].len()
-            }
-            None => 0,
-        };
-        for d in 0..joint.nv() {
-            let col = joint.kind.subspace_column(d);
-            ws.jac[i][n_parent + d] = (joint.idx_v + d, motion_const(&col));
-        }
+        support_columns(model, ws, i);
         let a_i = body_regressor(&ws.v[i], &ws.a[i]);
         for (k, s) in &ws.jac[i] {
             let row = &mut y[k * ncols + 10 * i..k * ncols + 10 * i + 10];
@@ -167,11 +153,4 @@ pub fn joint_torque_regressor<S: Scalar>(
     let mut y = vec![S::zero(); model.nv * 10 * model.joints.len()];
     joint_torque_regressor_into(model, ws, q, v, a, super::GRAVITY, &mut y);
     y
-}
-
-fn motion_const<S: Scalar>(m: &Motion<f64>) -> Motion<S> {
-    Motion {
-        lin: Vec3::from_f64(m.lin.0),
-        ang: Vec3::from_f64(m.ang.0),
-    }
 }

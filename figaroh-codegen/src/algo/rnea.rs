@@ -11,7 +11,7 @@ use crate::spatial::{Force, Motion, Vec3};
 
 /// `I v` for the spatial inertia of standard parameters `p`
 /// (`[m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, about the frame origin).
-fn inertia_mul<S: Scalar>(p: &[S], v: &Motion<S>) -> Force<S> {
+pub(super) fn inertia_mul<S: Scalar>(p: &[S], v: &Motion<S>) -> Force<S> {
     let m = p[0];
     let h = Vec3([p[1], p[2], p[3]]);
     let (w, l) = (&v.ang.0, &v.lin);

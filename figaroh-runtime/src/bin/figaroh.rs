@@ -75,7 +75,8 @@ enum Command {
         /// Output JSON (default: standard output).
         #[arg(short, long)]
         output: Option<PathBuf>,
-        /// Add the mass matrix, gravity, nonlinear effects and forward dynamics per state.
+        /// Add the mass matrix, gravity, nonlinear effects, Coriolis matrix, forward dynamics
+        /// and the last frame's LOCAL Jacobian per state.
         #[arg(long)]
         dynamics: bool,
         /// Replace the output file if it exists.

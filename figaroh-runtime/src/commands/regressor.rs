@@ -5,8 +5,8 @@
 use crate::states::read_states;
 use crate::Error;
 use figaroh_codegen::algo::{
-    forward_dynamics, gravity_into, joint_torque_regressor, mass_matrix_into,
-    nonlinear_effects_into, rnea, Workspace,
+    coriolis_matrix_into, forward_dynamics, frame_jacobian_into, gravity_into,
+    joint_torque_regressor, mass_matrix_into, nonlinear_effects_into, rnea, Workspace,
 };
 use figaroh_codegen::base_params::{BaseParamOptions, BaseParams};
 use figaroh_codegen::params::{NameStyle, ParamLayout};
@@ -23,8 +23,11 @@ pub fn regressor_report(model: &Model, states_path: &Path) -> Result<Value, Erro
 /// joint-space inertia matrix `mass_matrix` (rows), `gravity`, `nonlinear_effects`
 /// (Coriolis, centrifugal and gravity torques at `v`) and `aba` (the accelerations for
 /// the state's torques `tau` computed here; `null` where the mass matrix is singular),
-/// from the URDF's bodies: the quantities of Pinocchio's `crba`,
-/// `computeGeneralizedGravity`, `nonLinearEffects` and `aba`.
+/// `coriolis_matrix` (rows; `C v + g = h`, `dM/dt - 2C` skew) and `frame_jacobian`
+/// (6 rows `[v; w]`, LOCAL, of the model's last frame, named by the document's
+/// `frame_jacobian_frame`), from the URDF's bodies: the quantities of Pinocchio's `crba`,
+/// `computeGeneralizedGravity`, `nonLinearEffects`, `aba`, `computeCoriolisMatrix` and
+/// `computeFrameJacobian(..., LOCAL)`.
 pub fn regressor_report_with(
     model: &Model,
     states_path: &Path,
@@ -36,6 +39,8 @@ pub fn regressor_report_with(
     let params = model.std_params();
     let mut ws = Workspace::<f64>::new(model);
     let ncols = layout.len();
+    // Frame 0 is the world, so every model has a last frame.
+    let last_frame = model.frames.len() - 1;
     let out_states: Vec<Value> = states
         .iter()
         .map(|s| {
@@ -56,12 +61,18 @@ pub fn regressor_report_with(
                 st["gravity"] = json!(g);
                 st["nonlinear_effects"] = json!(h);
                 st["aba"] = json!(acc);
+                let mut c = vec![0.0; n * n];
+                coriolis_matrix_into(model, &mut ws, &params, &s.q, &s.v, &mut c);
+                st["coriolis_matrix"] = json!(c.chunks(n).collect::<Vec<_>>());
+                let mut jac = vec![0.0; 6 * n];
+                frame_jacobian_into(model, &mut ws, &s.q, last_frame, &mut jac);
+                st["frame_jacobian"] = json!(jac.chunks(n).collect::<Vec<_>>());
             }
             st
         })
         .collect();
     let base = BaseParams::compute(model, &layout, &BaseParamOptions::default());
-    Ok(json!({
+    let mut doc = json!({
         "robot": model.name,
         "nq": model.nq,
         "nv": model.nv,
@@ -81,5 +92,9 @@ pub fn regressor_report_with(
             "beta": base.base_values(&params),
             "expressions": base.expressions(&names),
         },
-    }))
+    });
+    if dynamics {
+        doc["frame_jacobian_frame"] = json!(model.frames[last_frame].name);
+    }
+    Ok(doc)
 }
