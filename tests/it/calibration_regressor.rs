@@ -6,24 +6,9 @@ use figaroh_codegen::algo::{
     forward_kinematics, frame_kinematic_regressor, frame_placement,
     relative_kinematic_regressor_into, Workspace,
 };
-use figaroh_codegen::model::{FrameKind, Model};
+use figaroh_codegen::model::Model;
 use figaroh_codegen::spatial::{Mat3, Se3, Vec3};
 use figaroh_tests::{fixture_names, matf, Fixture, Worst};
-
-fn frame_of(fx: &Fixture, index: usize) -> usize {
-    let f = &fx.json["frames"][index];
-    let name = f["name"].as_str().unwrap();
-    let kind = match f["type"].as_str().unwrap() {
-        "BODY" => FrameKind::Body,
-        "JOINT" => FrameKind::Joint,
-        _ => FrameKind::FixedJoint,
-    };
-    fx.model
-        .frames
-        .iter()
-        .position(|g| g.name == name && g.kind == kind)
-        .unwrap_or_else(|| panic!("{}: frame {name}", fx.name))
-}
 
 #[test]
 fn kinematic_regressor_matches_pinocchio_for_every_fixture() {
@@ -32,10 +17,7 @@ fn kinematic_regressor_matches_pinocchio_for_every_fixture() {
     for n in names {
         let fx = Fixture::load(&n);
         let m = &fx.model;
-        let tip = frame_of(
-            &fx,
-            fx.json["tip_frame"]["index"].as_u64().unwrap() as usize,
-        );
+        let tip = fx.frame(fx.json["tip_frame"]["index"].as_u64().unwrap() as usize);
         // Column block of each of our joints in the fixture's layout.
         let block: Vec<usize> = m
             .joints

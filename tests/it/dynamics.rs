@@ -8,8 +8,7 @@ use figaroh_codegen::algo::{
     coriolis_matrix_into, forward_dynamics, frame_jacobian_into, gravity_into, mass_matrix_into,
     nonlinear_effects_into, Workspace,
 };
-use figaroh_codegen::model::FrameKind;
-use figaroh_tests::{fixture_dir, fixture_names, matf, scaled_err, vecf, Fixture, Worst};
+use figaroh_tests::{fixture_names, matf, scaled_err, vecf, Fixture, Worst};
 
 #[test]
 fn mass_matrix_gravity_nle_and_aba_match_pinocchio() {
@@ -17,11 +16,7 @@ fn mass_matrix_gravity_nle_and_aba_match_pinocchio() {
     assert!(names.len() >= 6, "{names:?}");
     for name in names {
         let fx = Fixture::load(&name);
-        let dynj: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(fixture_dir().join(format!("dynamics/{name}.json")))
-                .unwrap_or_else(|e| panic!("{name}: no dynamics fixture ({e})")),
-        )
-        .unwrap();
+        let dynj = fx.dynamics();
         let m = &fx.model;
         let n = m.nv;
         let params = m.std_params();
@@ -80,24 +75,6 @@ fn mass_matrix_gravity_nle_and_aba_match_pinocchio() {
     }
 }
 
-/// Our frame index of the fixture frame `key` (`last_frame`, `tip_frame`): same name and
-/// kind.
-fn frame_named(fx: &Fixture, key: &str) -> usize {
-    let f = &fx.json[key];
-    let name = f["name"].as_str().unwrap();
-    let index = f["index"].as_u64().unwrap() as usize;
-    let kind = match fx.json["frames"][index]["type"].as_str().unwrap() {
-        "BODY" => FrameKind::Body,
-        "JOINT" => FrameKind::Joint,
-        _ => FrameKind::FixedJoint,
-    };
-    fx.model
-        .frames
-        .iter()
-        .position(|g| g.name == name && g.kind == kind)
-        .unwrap_or_else(|| panic!("{}: no frame {name} ({kind:?})", fx.name))
-}
-
 /// The Coriolis matrix (Pinocchio's `computeCoriolisMatrix`) and the LOCAL Jacobians of
 /// the last and the tip frame (`computeFrameJacobian`) at every fixture state; and,
 /// independently of Pinocchio, `C v = h - g` and `dM/dt - 2C` skew-symmetric with `dM/dt`
@@ -107,19 +84,17 @@ fn frame_named(fx: &Fixture, key: &str) -> usize {
 fn coriolis_matrix_and_frame_jacobians_match_pinocchio() {
     for name in fixture_names() {
         let fx = Fixture::load(&name);
-        let dynj: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(fixture_dir().join(format!("dynamics/{name}.json"))).unwrap(),
-        )
-        .unwrap();
+        let dynj = fx.dynamics();
         let m = &fx.model;
         let n = m.nv;
         let params = m.std_params();
         let vmap = fx.v_map();
         let mut ws = Workspace::<f64>::new(m);
         let frames = [
-            ("last_frame_jacobian_local", frame_named(&fx, "last_frame")),
-            ("tip_frame_jacobian_local", frame_named(&fx, "tip_frame")),
-        ];
+            ("last_frame_jacobian_local", "last_frame"),
+            ("tip_frame_jacobian_local", "tip_frame"),
+        ]
+        .map(|(k, f)| (k, fx.frame(fx.json[f]["index"].as_u64().unwrap() as usize)));
         let (mut wc, mut wj, mut wcv, mut wskew) = (
             Worst::default(),
             Worst::default(),

@@ -101,10 +101,7 @@ fn dynamics_fields_match_pinocchio() {
         let out =
             regressor_report_with(&fx.model, &fixture_dir().join(format!("{name}.json")), true)
                 .unwrap();
-        let refs: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(fixture_dir().join(format!("dynamics/{name}.json"))).unwrap(),
-        )
-        .unwrap();
+        let refs = fx.dynamics();
         let vmap = fx.v_map();
         // Our last frame is Pinocchio's (same order of frames).
         assert_eq!(out["frame_jacobian_frame"], fx.json["last_frame"]["name"]);

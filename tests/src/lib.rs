@@ -4,7 +4,7 @@
 
 #![forbid(unsafe_code)]
 
-use figaroh_codegen::model::{LoadOptions, MimicPolicy, Model};
+use figaroh_codegen::model::{FrameKind, LoadOptions, MimicPolicy, Model};
 use figaroh_codegen::spatial::{Mat3, Se3, Vec3};
 use serde_json::Value;
 use std::path::PathBuf;
@@ -71,6 +71,30 @@ pub struct Fixture {
 }
 
 impl Fixture {
+    /// Our index of the fixture's (Pinocchio's) frame `index`: same name and kind.
+    pub fn frame(&self, index: usize) -> usize {
+        let f = &self.json["frames"][index];
+        let name = f["name"].as_str().unwrap();
+        let kind = match f["type"].as_str().unwrap() {
+            "BODY" => FrameKind::Body,
+            "JOINT" => FrameKind::Joint,
+            _ => FrameKind::FixedJoint,
+        };
+        self.model
+            .frames
+            .iter()
+            .position(|g| g.name == name && g.kind == kind)
+            .unwrap_or_else(|| panic!("{}: no frame {name} ({kind:?})", self.name))
+    }
+
+    /// The controller quantities of this robot's states (`dynamics/<name>.json`).
+    pub fn dynamics(&self) -> Value {
+        let path = fixture_dir().join(format!("dynamics/{}.json", self.name));
+        let text = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("{}: no dynamics fixture ({e})", path.display()));
+        serde_json::from_str(&text).unwrap()
+    }
+
     /// Loads `fixtures/<name>.json` and its URDF.
     pub fn load(name: &str) -> Fixture {
         let path = fixture_dir().join(format!("{name}.json"));
