@@ -87,6 +87,28 @@ macro_rules! vjp_calls {
     }};
 }
 
+/// The controller functions of a module generated with them, called 10 times each.
+macro_rules! controller_calls {
+    ($($m:ident)::+) => {{
+        use $($m)::+ as g;
+        let (q, v, a) = ([0.1; g::NQ], [0.3; g::NV], [-0.2; g::NV]);
+        let (mut tau, mut gr, mut h) = ([0.0; g::NV], [0.0; g::NV], [0.0; g::NV]);
+        let (mut m, mut c, mut j) = ([[0.0; g::NV]; g::NV], [[0.0; g::NV]; g::NV], [[0.0; g::NV]; 6]);
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for _ in 0..10 {
+            g::inverse_dynamics(&q, &v, &a, &mut tau);
+            g::gravity(&q, &mut gr);
+            g::nonlinear_effects(&q, &v, &mut h);
+            g::mass_matrix(&q, &mut m);
+            g::coriolis_matrix(&q, &v, &mut c);
+            g::frame_jacobian(&q, &mut j);
+        }
+        let n = ALLOCS.load(Ordering::SeqCst) - before;
+        assert!(tau.iter().chain(&m[0]).chain(&c[0]).chain(&j[0]).all(|x| x.is_finite()));
+        (g::ROBOT, n)
+    }};
+}
+
 #[test]
 fn generated_functions_allocate_nothing() {
     COUNTING.with(|c| c.set(true));
@@ -101,6 +123,9 @@ fn generated_functions_allocate_nothing() {
         vjp_calls!(figaroh_generated::ur10),
         vjp_calls!(figaroh_generated::staubli_tx40),
         vjp_calls!(figaroh_generated::tiago),
+        controller_calls!(figaroh_generated::ur10),
+        controller_calls!(figaroh_generated::staubli_tx40),
+        controller_calls!(figaroh_generated::panda),
     ] {
         assert_eq!(
             n, 0,

@@ -14,6 +14,7 @@ pub struct Entry {
     pub free_flyer: bool,
     pub config: Option<PathBuf>,
     pub derivatives: bool,
+    pub controller: bool,
 }
 
 /// The entries of `generated/manifest.txt`.
@@ -30,11 +31,13 @@ pub fn manifest() -> Vec<Entry> {
                 free_flyer: false,
                 config: None,
                 derivatives: false,
+                controller: false,
             };
             while let Some(opt) = w.next() {
                 match opt {
                     "--free-flyer" => e.free_flyer = true,
                     "--derivatives" => e.derivatives = true,
+                    "--controller" => e.controller = true,
                     "--config" => e.config = Some(repo().join(w.next().expect("--config FILE"))),
                     other => panic!("generated/manifest.txt: unknown option {other}"),
                 }
@@ -72,6 +75,7 @@ fn generated_code_is_fresh() {
                 .urdf(&e.urdf)
                 .free_flyer(e.free_flyer)
                 .derivatives(e.derivatives)
+                .controller(e.controller)
                 .module_name(module);
             if let Some(cfg) = &e.config {
                 c = c.project_yaml(cfg);

@@ -29,6 +29,7 @@ pub struct Config {
     frames: Option<Vec<String>>,
     tip: Option<String>,
     derivatives: Option<bool>,
+    controller: bool,
     max_ops: usize,
 }
 
@@ -38,6 +39,7 @@ struct Selection<'a> {
     frames: Option<&'a [String]>,
     tip: Option<&'a str>,
     derivatives: bool,
+    controller: bool,
 }
 
 impl Default for Config {
@@ -55,6 +57,7 @@ impl Default for Config {
             frames: None,
             tip: None,
             derivatives: None,
+            controller: false,
             max_ops: 2000,
         }
     }
@@ -120,6 +123,14 @@ impl Config {
     /// overrides the project file's `codegen.derivatives`; default: no).
     pub fn derivatives(mut self, yes: bool) -> Self {
         self.derivatives = Some(yes);
+        self
+    }
+
+    /// Also emit the controller functions (`inverse_dynamics`, `mass_matrix`, `gravity`,
+    /// `nonlinear_effects`, `coriolis_matrix`, `frame_jacobian` of the kinematic frame)
+    /// with the URDF's inertial parameters folded in as constants (default: no).
+    pub fn controller(mut self, yes: bool) -> Self {
+        self.controller = yes;
         self
     }
     /// Upper bound on the operations per emitted function.
@@ -188,12 +199,16 @@ impl Config {
         if derivatives {
             parts.push(b"derivatives");
         }
+        if self.controller {
+            parts.push(b"controller");
+        }
         let hash = crate::model::fnv1a(&parts);
         let sel = Selection {
             extras,
             frames: frames.as_deref(),
             tip: tip.as_deref(),
             derivatives,
+            controller: self.controller,
         };
         let mut g = generate_module(
             &model,
@@ -398,6 +413,9 @@ fn generate_module(
         out.base_regressor_vjp(model, &p);
         out.static_base_regressor_vjp(model, &p);
         out.torques_vjp(model, &p.layout);
+    }
+    if sel.controller {
+        out.controller(model, tip);
     }
 
     let sizes = size_constants(model, file_name, &p, frame_ids.len(), tip);
@@ -766,6 +784,114 @@ impl Emitted {
             },
         };
         self.emit(&f, &g);
+    }
+}
+
+/// An algorithm of [`crate::algo`] traced for a controller function: `(model, ws,
+/// standard parameters, [q, v, a], kinematic frame, out)`.
+type ControllerTrace = for<'g> fn(
+    &Model,
+    &mut Workspace<Expr<'g>>,
+    &[Expr<'g>],
+    [&[Expr<'g>]; 3],
+    usize,
+    &mut [Expr<'g>],
+);
+
+/// A controller function: name, doc, inputs (1: `q`, 2: `q v`, 3: `q v a`), output
+/// dimensions, algorithm.
+type ControllerFunction = (
+    &'static str,
+    Vec<String>,
+    usize,
+    Vec<(usize, &'static str)>,
+    ControllerTrace,
+);
+
+impl Emitted {
+    /// The controller functions, with the URDF's standard parameters as constants: the
+    /// rigid-body `inverse_dynamics` (no friction, rotor inertia or offsets), `gravity`,
+    /// `nonlinear_effects`, `mass_matrix`, `coriolis_matrix` and the LOCAL
+    /// `frame_jacobian` of frame `tip`, each traced through `crate::algo`.
+    fn controller(&mut self, model: &Model, tip: usize) {
+        use crate::algo as a;
+        let (nq, nv) = (model.nq, model.nv);
+        let std = model.std_params();
+        let nominal = "The URDF's inertial parameters are constants of this module.";
+        let tip_doc = format!(
+            "The LOCAL Jacobian of frame `{}` ([`KINEMATIC_FRAME`]): its spatial velocity",
+            model.frames[tip].name
+        );
+        let functions: [ControllerFunction; 6] = [
+            (
+                "inverse_dynamics",
+                vec!["Rigid-body inverse dynamics `tau = M(q) a + C(q, v) v + g(q)` (Newton-Euler).".into(), nominal.into()],
+                3,
+                vec![(nv, "NV")],
+                |m, ws, p, [q, v, acc], _, out| a::rnea_into(m, ws, p, q, v, acc, GRAVITY, out),
+            ),
+            (
+                "gravity",
+                vec!["The gravity torques `g(q)` (9.81 m/s^2 along -z of the world).".into(), nominal.into()],
+                1,
+                vec![(nv, "NV")],
+                |m, ws, p, [q, _, _], _, out| a::gravity_into(m, ws, p, q, out),
+            ),
+            (
+                "nonlinear_effects",
+                vec!["`h(q, v) = C(q, v) v + g(q)`: Coriolis, centrifugal and gravity torques.".into(), nominal.into()],
+                2,
+                vec![(nv, "NV")],
+                |m, ws, p, [q, v, _], _, out| a::nonlinear_effects_into(m, ws, p, q, v, out),
+            ),
+            (
+                "mass_matrix",
+                vec!["The joint-space inertia matrix `M(q)` (symmetric; `out[i][j]`).".into(), nominal.into()],
+                1,
+                vec![(nv, "NV"), (nv, "NV")],
+                |m, ws, p, [q, _, _], _, out| a::mass_matrix_into(m, ws, p, q, out),
+            ),
+            (
+                "coriolis_matrix",
+                vec![
+                    "The Coriolis matrix `C(q, v)`: `C v + g = h`, `dM/dt - 2 C` skew-symmetric".into(),
+                    "(Pinocchio's `computeCoriolisMatrix`).".into(),
+                    nominal.into(),
+                ],
+                2,
+                vec![(nv, "NV"), (nv, "NV")],
+                |m, ws, p, [q, v, _], _, out| a::coriolis_matrix_into(m, ws, p, q, v, out),
+            ),
+            (
+                "frame_jacobian",
+                vec![
+                    tip_doc,
+                    "`[v; w]` in its own frame is `out * v` (Pinocchio's `computeFrameJacobian(.., LOCAL)`).".into(),
+                ],
+                1,
+                vec![(6, "SIX"), (nv, "NV")],
+                |m, ws, _, [q, _, _], tip, out| a::frame_jacobian_into(m, ws, q, tip, out),
+            ),
+        ];
+        for (name, doc, n_inputs, dims, trace) in functions {
+            let g = Graph::new();
+            let (q, v, acc) = inputs_qva(&g, nq, nv);
+            let params: Vec<Expr> = std.iter().map(|&c| Expr::from_f64(c)).collect();
+            let mut ws = Workspace::<Expr>::new(model);
+            let mut out = vec![Expr::zero(); dims.iter().map(|d| d.0).product()];
+            trace(model, &mut ws, &params, [&q, &v, &acc], tip, &mut out);
+            let f = Function {
+                name: name.into(),
+                doc,
+                args: args_qva(nq, nv)[..n_inputs].to_vec(),
+                out: Output {
+                    name: "out",
+                    dims,
+                    values: out,
+                },
+            };
+            self.emit(&f, &g);
+        }
     }
 }
 

@@ -11,7 +11,9 @@
 //! path, comma-separated: `free_flyer` (a 6-DoF floating base), `name = ident` (the module
 //! name; default: the URDF robot name), `config = "project.yaml"` (extra columns and frames,
 //! as `figaroh-codegen --config`), `reject_mimic`, `derivatives` (also the vector-Jacobian
-//! products `base_regressor_vjp`, `static_base_regressor_vjp`, `torques_vjp`). A missing file or a bad URDF is a
+//! products `base_regressor_vjp`, `static_base_regressor_vjp`, `torques_vjp`), `controller`
+//! (also `inverse_dynamics`, `gravity`, `nonlinear_effects`, `mass_matrix`, `coriolis_matrix`,
+//! `frame_jacobian`, with the URDF's inertial parameters as constants). A missing file or a bad URDF is a
 //! compile error on the macro call, with the reason. The expansion includes the input
 //! files with `include_str!`, so Cargo rebuilds when they change.
 //!
@@ -30,6 +32,7 @@ struct Input {
     free_flyer: bool,
     reject_mimic: bool,
     derivatives: bool,
+    controller: bool,
     name: Option<Ident>,
     config: Option<LitStr>,
 }
@@ -42,6 +45,7 @@ impl Parse for Input {
             free_flyer: false,
             reject_mimic: false,
             derivatives: false,
+            controller: false,
             name: None,
             config: None,
         };
@@ -55,6 +59,7 @@ impl Parse for Input {
                 "free_flyer" => out.free_flyer = true,
                 "reject_mimic" => out.reject_mimic = true,
                 "derivatives" => out.derivatives = true,
+                "controller" => out.controller = true,
                 "name" => {
                     input.parse::<Token![=]>()?;
                     out.name = Some(input.parse()?);
@@ -66,7 +71,7 @@ impl Parse for Input {
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
-                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, name = ident, config = \"file\""),
+                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, name = ident, config = \"file\""),
                     ))
                 }
             }
@@ -118,6 +123,7 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
     if input.derivatives {
         cfg = cfg.derivatives(true);
     }
+    cfg = cfg.controller(input.controller);
     let mut tracked = vec![urdf.display().to_string()];
     if let Some(c) = &input.config {
         cfg = cfg.project_yaml(resolve(c)?);

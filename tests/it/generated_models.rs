@@ -183,3 +183,118 @@ fn generated_code_matches_pinocchio_and_the_f64_path() {
         assert!(w_pin.err < 1e-9, "{name}: {w_pin:?}");
     }
 }
+
+/// The controller functions of the modules generated with `--controller` (URDF bodies as
+/// constants) against Pinocchio's `rnea`, `computeGeneralizedGravity`, `nonLinearEffects`,
+/// `crba`, `computeCoriolisMatrix` and the LOCAL `computeFrameJacobian` of the kinematic
+/// (tip) frame, at every fixture state (`1e-9`).
+#[test]
+fn generated_controller_functions_match_pinocchio() {
+    type Calls = (
+        fn(&[f64], &[f64], &[f64]) -> Vec<f64>,
+        fn(&[f64]) -> Vec<f64>,
+        fn(&[f64], &[f64]) -> Vec<f64>,
+        fn(&[f64]) -> Vec<f64>,
+        fn(&[f64], &[f64]) -> Vec<f64>,
+        fn(&[f64]) -> Vec<f64>,
+    );
+    macro_rules! calls {
+        ($($m:ident)::+) => {{
+            use $($m)::+ as g;
+            let c: Calls = (
+                |q, v, a| {
+                    let mut o = [0.0; g::NV];
+                    g::inverse_dynamics(q.try_into().unwrap(), v.try_into().unwrap(), a.try_into().unwrap(), &mut o);
+                    o.to_vec()
+                },
+                |q| {
+                    let mut o = [0.0; g::NV];
+                    g::gravity(q.try_into().unwrap(), &mut o);
+                    o.to_vec()
+                },
+                |q, v| {
+                    let mut o = [0.0; g::NV];
+                    g::nonlinear_effects(q.try_into().unwrap(), v.try_into().unwrap(), &mut o);
+                    o.to_vec()
+                },
+                |q| {
+                    let mut o = [[0.0; g::NV]; g::NV];
+                    g::mass_matrix(q.try_into().unwrap(), &mut o);
+                    o.iter().flatten().copied().collect()
+                },
+                |q, v| {
+                    let mut o = [[0.0; g::NV]; g::NV];
+                    g::coriolis_matrix(q.try_into().unwrap(), v.try_into().unwrap(), &mut o);
+                    o.iter().flatten().copied().collect()
+                },
+                |q| {
+                    let mut o = [[0.0; g::NV]; 6];
+                    g::frame_jacobian(q.try_into().unwrap(), &mut o);
+                    o.iter().flatten().copied().collect()
+                },
+            );
+            (c, g::KINEMATIC_FRAME)
+        }};
+    }
+    let modules = [
+        ("ur10", calls!(figaroh_generated::ur10)),
+        ("staubli_tx40", calls!(figaroh_generated::staubli_tx40)),
+        ("panda", calls!(figaroh_generated::panda)),
+    ];
+    for (name, ((id, grav, nle, mass, cor, jac), frame)) in modules {
+        let fx = Fixture::load(name);
+        assert_eq!(frame, fx.json["tip_frame"]["name"], "{name}");
+        let dynj = fx.dynamics();
+        let n = fx.model.nv;
+        let vmap = fx.v_map();
+        let mut w = Worst::default();
+        for (si, ((q, v, a, s), r)) in fx
+            .states()
+            .into_iter()
+            .zip(dynj["states"].as_array().unwrap())
+            .enumerate()
+        {
+            let vec_pairs = [
+                ("inverse_dynamics", id(&q, &v, &a), vecf(&s["tau"])),
+                ("gravity", grav(&q), vecf(&r["gravity"])),
+                (
+                    "nonlinear_effects",
+                    nle(&q, &v),
+                    vecf(&r["nonlinear_effects"]),
+                ),
+            ];
+            for (what, ours, theirs) in vec_pairs {
+                for i in 0..n {
+                    w.see(scaled_err(ours[i], theirs[vmap[i]]), || {
+                        format!("state {si} {what}[{i}]")
+                    });
+                }
+            }
+            let (mref, cref) = (matf(&r["mass_matrix"]), matf(&r["coriolis_matrix"]));
+            let jref = matf(&r["tip_frame_jacobian_local"]);
+            let (mm, cc, jj) = (mass(&q), cor(&q, &v), jac(&q));
+            for i in 0..n {
+                for j in 0..n {
+                    w.see(scaled_err(mm[i * n + j], mref[vmap[i]][vmap[j]]), || {
+                        format!("state {si} M({i},{j})")
+                    });
+                    w.see(scaled_err(cc[i * n + j], cref[vmap[i]][vmap[j]]), || {
+                        format!("state {si} C({i},{j})")
+                    });
+                }
+            }
+            for row in 0..6 {
+                for j in 0..n {
+                    w.see(scaled_err(jj[row * n + j], jref[row][vmap[j]]), || {
+                        format!("state {si} J({row},{j})")
+                    });
+                }
+            }
+        }
+        eprintln!(
+            "{name}: generated controller functions, worst against Pinocchio {:.1e} ({})",
+            w.err, w.at
+        );
+        assert!(w.err < 1e-9, "{name}: {w:?}");
+    }
+}

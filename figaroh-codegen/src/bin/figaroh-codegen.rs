@@ -1,4 +1,4 @@
-//! `figaroh-codegen ROBOT.urdf [--config PROJECT.yaml] [--free-flyer] [--derivatives] [-o out.rs]`:
+//! `figaroh-codegen ROBOT.urdf [--config PROJECT.yaml] [--free-flyer] [--derivatives] [--controller] [-o out.rs]`:
 //! flags into a [`Config`], the generated module out. No logic here.
 
 use clap::Parser;
@@ -29,6 +29,11 @@ struct Cli {
     /// static_base_regressor_vjp, torques_vjp), by reverse mode on the traced graph.
     #[arg(long)]
     derivatives: bool,
+    /// Also emit the controller functions (inverse_dynamics, gravity, nonlinear_effects,
+    /// mass_matrix, coriolis_matrix, frame_jacobian) with the URDF's inertial
+    /// parameters as constants.
+    #[arg(long)]
+    controller: bool,
     /// Module name (default: the robot name).
     #[arg(long)]
     module_name: Option<String>,
@@ -63,6 +68,7 @@ fn main() -> ExitCode {
     if cli.derivatives {
         cfg = cfg.derivatives(true);
     }
+    cfg = cfg.controller(cli.controller);
     let generated = match cfg.generate() {
         Ok(g) => g,
         Err(e) => {
