@@ -1,8 +1,7 @@
 //! The quantities a controller calls, from the recursive Newton-Euler algorithm itself
 //! (issue 17, first part; no second hand-written algorithm): gravity `g(q) = rnea(q, 0,
 //! 0)`, the nonlinear effects `h(q, v) = rnea(q, v, 0)` (Coriolis, centrifugal and
-//! gravity), the joint-space inertia matrix `M(q)` column by column, `M e_j = rnea(q, 0,
-//! e_j)` without gravity (`nv` passes: O(n^2) like CRBA, exact), and forward dynamics
+//! gravity), the joint-space inertia matrix `M(q)` by the composite-rigid-body algorithm, and forward dynamics
 //! `a = M^-1 (tau - h)` (Cholesky). The Coriolis matrix and the frame Jacobian come from
 //! the same forward pass and support columns as the regressor. Generic over [`Scalar`]
 //! like the rest of `algo`, so that they can be traced; the Cholesky solve is `f64` only.
@@ -12,9 +11,9 @@ use super::{
     check_frame, check_len, check_workspace, forward_pass, joint_placements, rnea_into,
     support_columns, Workspace,
 };
-use crate::model::Model;
+use crate::model::{project, Model};
 use crate::scalar::Scalar;
-use crate::spatial::Motion;
+use crate::spatial::{Mat3, Motion, Se3, Vec3};
 
 /// `g(q)`: the torques that hold the robot still at `q` under standard gravity (dim
 /// `model.nv`, overwritten). `params`: every body's 10 standard parameters.
@@ -41,7 +40,10 @@ pub fn nonlinear_effects_into<S: Scalar>(
     rnea_into(model, ws, params, q, v, &z, super::GRAVITY, out);
 }
 
-/// `M(q)`, row-major `nv x nv` into `out` (overwritten); symmetric.
+/// `M(q)`, row-major `nv x nv` into `out` (overwritten); symmetric. The
+/// composite-rigid-body algorithm: each body's composite inertia (its subtree's, in its
+/// frame, by [`inertia_to_parent`]), `F = Ic_i S` for its joint's columns, carried up
+/// to the root with a dot product per supporting column. Overwrites `ws.li_m_i`.
 pub fn mass_matrix_into<S: Scalar>(
     model: &Model,
     ws: &mut Workspace<S>,
@@ -49,25 +51,99 @@ pub fn mass_matrix_into<S: Scalar>(
     q: &[S],
     out: &mut [S],
 ) {
+    const F: &str = "mass_matrix_into";
     let n = model.nv;
-    assert_eq!(
-        out.len(),
-        n * n,
-        "mass_matrix_into: out has {} values, nv^2 = {}",
-        out.len(),
-        n * n
+    check_workspace(F, model, ws);
+    check_len(
+        F,
+        "params",
+        params.len(),
+        "10 * model.n_bodies()",
+        10 * model.n_bodies(),
     );
-    let z = vec![S::zero(); n];
-    let mut e = vec![S::zero(); n];
-    let mut col = vec![S::zero(); n];
-    for j in 0..n {
-        e[j] = S::one();
-        rnea_into(model, ws, params, q, &z, &e, [0.0; 3], &mut col);
-        e[j] = S::zero();
-        for i in 0..n {
-            out[i * n + j] = col[i];
+    check_len(F, "q", q.len(), "model.nq", model.nq);
+    check_len(F, "out", out.len(), "model.nv^2", n * n);
+    joint_placements(model, ws, q);
+    let mut ic: Vec<[S; 10]> = (0..model.joints.len())
+        .map(|j| std::array::from_fn(|k| params[10 * j + k]))
+        .collect();
+    for i in (0..model.joints.len()).rev() {
+        let joint = &model.joints[i];
+        for d in 0..joint.nv() {
+            let col = joint.kind.subspace_column(d);
+            let s = Motion {
+                lin: Vec3::from_f64(col.lin.0),
+                ang: Vec3::from_f64(col.ang.0),
+            };
+            let mut f = inertia_mul(&ic[i], &s);
+            let r = joint.idx_v + d;
+            // Up the chain: joint i's own columns, then every ancestor's.
+            let mut j = i;
+            loop {
+                let jj = &model.joints[j];
+                for e in 0..jj.nv() {
+                    let c = jj.idx_v + e;
+                    let x = project(&jj.kind.subspace_column(e), &f);
+                    out[c * n + r] = x;
+                    out[r * n + c] = x;
+                }
+                match jj.parent {
+                    Some(p) => {
+                        f = ws.li_m_i[j].act_force(&f);
+                        j = p;
+                    }
+                    None => break,
+                }
+            }
+        }
+        if let Some(p) = joint.parent {
+            let up = inertia_to_parent(&ic[i], &ws.li_m_i[i]);
+            for k in 0..10 {
+                ic[p][k] = ic[p][k] + up[k];
+            }
         }
     }
+}
+
+/// The standard parameters `p` (`[m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, about
+/// the frame origin) of a body in frame `c`, expressed in frame `p` where `m = p_m_c`
+/// places `c`: `h' = R h + m t`, `I' = R I R^T - [Rh]x [t]x - [t]x [Rh]x - m [t]x [t]x`.
+fn inertia_to_parent<S: Scalar>(p: &[S; 10], m: &Se3<S>) -> [S; 10] {
+    let r = &m.rot;
+    let t = &m.trans.0;
+    let mass = p[0];
+    let rh = r.mul_vec(&Vec3([p[1], p[2], p[3]]));
+    let h = Vec3([
+        rh.0[0] + mass * t[0],
+        rh.0[1] + mass * t[1],
+        rh.0[2] + mass * t[2],
+    ]);
+    let i0 = Mat3([[p[4], p[5], p[7]], [p[5], p[6], p[8]], [p[7], p[8], p[9]]]);
+    let rir = *r * i0 * r.transpose();
+    let a = rh.0;
+    // -[a]x [t]x - [t]x [a]x = 2 (a . t) 1 - a t^T - t a^T ; -m [t]x [t]x = m (|t|^2 1 - t t^T).
+    let at = a[0] * t[0] + a[1] * t[1] + a[2] * t[2];
+    let tt = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
+    let e = |i: usize, j: usize| {
+        let diag = if i == j {
+            (at + at) + mass * tt
+        } else {
+            S::zero()
+        };
+        rir.0[i][j] + diag - (a[i] * t[j] + t[i] * a[j]) - mass * (t[i] * t[j])
+    };
+    [
+        mass,
+        h.0[0],
+        h.0[1],
+        h.0[2],
+        e(0, 0),
+        e(0, 1),
+        e(1, 1),
+        e(0, 2),
+        e(1, 2),
+        e(2, 2),
+    ]
 }
 
 /// Forward dynamics: the accelerations `a` with `M(q) a + h(q, v) = tau` (dim
