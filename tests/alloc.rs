@@ -125,6 +125,7 @@ fn generated_functions_allocate_nothing() {
         vjp_calls!(figaroh_generated::tiago),
         controller_calls!(figaroh_generated::ur10),
         controller_calls!(figaroh_generated::staubli_tx40),
+        controller_calls!(figaroh_generated::staubli_tx40_identified),
         controller_calls!(figaroh_generated::panda),
     ] {
         assert_eq!(

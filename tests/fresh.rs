@@ -15,6 +15,7 @@ pub struct Entry {
     pub config: Option<PathBuf>,
     pub derivatives: bool,
     pub controller: bool,
+    pub parameters: Option<PathBuf>,
 }
 
 /// The entries of `generated/manifest.txt`.
@@ -32,12 +33,16 @@ pub fn manifest() -> Vec<Entry> {
                 config: None,
                 derivatives: false,
                 controller: false,
+                parameters: None,
             };
             while let Some(opt) = w.next() {
                 match opt {
                     "--free-flyer" => e.free_flyer = true,
                     "--derivatives" => e.derivatives = true,
                     "--controller" => e.controller = true,
+                    "--parameters" => {
+                        e.parameters = Some(repo().join(w.next().expect("--parameters FILE")))
+                    }
                     "--config" => e.config = Some(repo().join(w.next().expect("--config FILE"))),
                     other => panic!("generated/manifest.txt: unknown option {other}"),
                 }
@@ -79,6 +84,9 @@ fn generated_code_is_fresh() {
                 .module_name(module);
             if let Some(cfg) = &e.config {
                 c = c.project_yaml(cfg);
+            }
+            if let Some(p) = &e.parameters {
+                c = c.parameters(p);
             }
             let g = c.generate().unwrap_or_else(|err| panic!("{module}: {err}"));
             (

@@ -5,10 +5,12 @@
 use crate::algo::{forward_kinematics, frame_placement, Workspace, GRAVITY};
 use crate::base_params::{BaseParamOptions, BaseParams, RegressorKind};
 use crate::emit::{emit_function, runtime_module, Arg, Function, OpCounts, Output};
+use crate::identified::Identified;
 use crate::ir::{Expr, Graph, Stats};
 use crate::model::{FrameKind, LoadOptions, MimicPolicy, Model};
 use crate::params::{
-    regressor_into, torques_into, Extras, NameStyle, ParamLayout, RegressorWorkspace,
+    regressor_into, torques_into, Column, Extras, JointParam, MotorParam, NameStyle, ParamLayout,
+    RegressorWorkspace,
 };
 use crate::project::Project;
 use crate::scalar::Scalar;
@@ -30,6 +32,7 @@ pub struct Config {
     tip: Option<String>,
     derivatives: Option<bool>,
     controller: bool,
+    parameters: Option<PathBuf>,
     max_ops: usize,
 }
 
@@ -40,6 +43,7 @@ struct Selection<'a> {
     tip: Option<&'a str>,
     derivatives: bool,
     controller: bool,
+    identified: Option<&'a Identified>,
 }
 
 impl Default for Config {
@@ -58,6 +62,7 @@ impl Default for Config {
             tip: None,
             derivatives: None,
             controller: false,
+            parameters: None,
             max_ops: 2000,
         }
     }
@@ -133,6 +138,16 @@ impl Config {
         self.controller = yes;
         self
     }
+
+    /// Fold the results of an identification (`figaroh identify`'s `parameters.yaml`)
+    /// into the controller functions (which this turns on): `inverse_dynamics` from the
+    /// identified base parameters (friction, rotor inertia, offsets, coupled motors as
+    /// identified), the other functions from the physically consistent standard
+    /// parameters. The file's layout must be the one this URDF gives.
+    pub fn parameters(mut self, path: impl Into<PathBuf>) -> Self {
+        self.parameters = Some(path.into());
+        self
+    }
     /// Upper bound on the operations per emitted function.
     pub fn max_ops_per_function(mut self, n: usize) -> Self {
         self.max_ops = n.max(1);
@@ -151,6 +166,10 @@ impl Config {
             (None, None) => return Err(Error::msg("no URDF given").with_file("<config>")),
         };
         let model = Model::from_urdf_str(&text, &name, &self.load)?;
+        let identified = match &self.parameters {
+            Some(p) => Some(Identified::read(p, &model)?),
+            None => None,
+        };
         let mut extras = Extras::default();
         let mut frames = None;
         let mut tip = None;
@@ -199,8 +218,12 @@ impl Config {
         if derivatives {
             parts.push(b"derivatives");
         }
-        if self.controller {
+        let controller = self.controller || identified.is_some();
+        if controller {
             parts.push(b"controller");
+        }
+        if let Some(id) = &identified {
+            parts.push(id.text.as_bytes());
         }
         let hash = crate::model::fnv1a(&parts);
         let sel = Selection {
@@ -208,7 +231,8 @@ impl Config {
             frames: frames.as_deref(),
             tip: tip.as_deref(),
             derivatives,
-            controller: self.controller,
+            controller,
+            identified: identified.as_ref(),
         };
         let mut g = generate_module(
             &model,
@@ -415,7 +439,7 @@ fn generate_module(
         out.torques_vjp(model, &p.layout);
     }
     if sel.controller {
-        out.controller(model, tip);
+        out.controller(model, tip, sel.identified);
     }
 
     let sizes = size_constants(model, file_name, &p, frame_ids.len(), tip);
@@ -428,7 +452,10 @@ fn generate_module(
         items: all,
         functions: out.functions,
         trace_stats: out.trace_stats,
-        header: header_line(file_name, hash),
+        header: match sel.identified {
+            Some(id) => format!("{}\n{}", header_line(file_name, hash), identified_line(id)),
+            None => header_line(file_name, hash),
+        },
         model: model.clone(),
         layout: p.layout,
         base: p.base,
@@ -813,11 +840,14 @@ impl Emitted {
     /// rigid-body `inverse_dynamics` (no friction, rotor inertia or offsets), `gravity`,
     /// `nonlinear_effects`, `mass_matrix`, `coriolis_matrix` and the LOCAL
     /// `frame_jacobian` of frame `tip`, each traced through `crate::algo`.
-    fn controller(&mut self, model: &Model, tip: usize) {
+    fn controller(&mut self, model: &Model, tip: usize, identified: Option<&Identified>) {
         use crate::algo as a;
         let (nq, nv) = (model.nq, model.nv);
-        let std = model.std_params();
-        let nominal = "The URDF's inertial parameters are constants of this module.";
+        let std = identified.map_or_else(|| model.std_params(), |id| id.bodies.clone());
+        let nominal = match identified {
+            None => "The URDF's inertial parameters are constants of this module.",
+            Some(_) => "The identification's physically consistent rigid-body parameters are constants of this module.",
+        };
         let tip_doc = format!(
             "The LOCAL Jacobian of frame `{}` ([`KINEMATIC_FRAME`]): its spatial velocity",
             model.frames[tip].name
@@ -874,6 +904,11 @@ impl Emitted {
             ),
         ];
         for (name, doc, n_inputs, dims, trace) in functions {
+            if let Some(id) = identified {
+                if self.identified_function(model, id, name) {
+                    continue;
+                }
+            }
             let g = Graph::new();
             let (q, v, acc) = inputs_qva(&g, nq, nv);
             let params: Vec<Expr> = std.iter().map(|&c| Expr::from_f64(c)).collect();
@@ -892,6 +927,140 @@ impl Emitted {
             };
             self.emit(&f, &g);
         }
+    }
+}
+
+impl Emitted {
+    /// The controller functions that differ for an identified model, emitted here
+    /// (`true`), else `false` (the caller traces them from the identified bodies):
+    /// `inverse_dynamics` from the base parameters; `gravity` and `nonlinear_effects`
+    /// through the identification's layout with its physically consistent standard
+    /// parameters (offsets, friction and coupled motors included); `mass_matrix` the
+    /// bodies' plus the rotor inertias (`Ia` on the diagonal, `Iam c_r c_k` between the
+    /// joints of a coupled motor).
+    fn identified_function(&mut self, model: &Model, id: &Identified, name: &str) -> bool {
+        let (nq, nv) = (model.nq, model.nv);
+        let extras_doc = "The identification's physically consistent parameters are constants of this module (rigid".to_string();
+        match name {
+            "inverse_dynamics" => self.identified_inverse_dynamics(model, id),
+            "gravity" | "nonlinear_effects" => {
+                let g = Graph::new();
+                let (q, v, a) = inputs_qva(&g, nq, nv);
+                let z = vec![Expr::zero(); nv];
+                let p: Vec<Expr> = id.standard.iter().map(|&c| Expr::from_f64(c)).collect();
+                let mut rws = RegressorWorkspace::<Expr>::new(model);
+                let mut tau = vec![Expr::zero(); nv];
+                let vv = if name == "gravity" { &z } else { &v };
+                torques_into(
+                    model, &id.layout, &mut rws, &p, &q, vv, &z, GRAVITY, &mut tau,
+                );
+                let _ = a;
+                let (n_in, first) = if name == "gravity" {
+                    (1, "The torques that hold the identified robot still at `q`: gravity and the torque offsets.")
+                } else {
+                    (2, "`h(q, v)`: Coriolis, centrifugal and gravity torques, friction and offsets, as identified.")
+                };
+                let f = Function {
+                    name: name.into(),
+                    doc: vec![
+                        first.into(),
+                        extras_doc,
+                        "bodies, friction, offsets and coupled motors).".into(),
+                    ],
+                    args: args_qva(nq, nv)[..n_in].to_vec(),
+                    out: Output {
+                        name: "out",
+                        dims: vec![(nv, "NV")],
+                        values: tau,
+                    },
+                };
+                self.emit(&f, &g);
+            }
+            "mass_matrix" => {
+                let g = Graph::new();
+                let q = inputs(&g, "q", nq);
+                let p: Vec<Expr> = id.bodies.iter().map(|&c| Expr::from_f64(c)).collect();
+                let mut ws = Workspace::<Expr>::new(model);
+                let mut m = vec![Expr::zero(); nv * nv];
+                crate::algo::mass_matrix_into(model, &mut ws, &p, &q, &mut m);
+                for (c, col) in id.layout.columns.iter().enumerate() {
+                    let x = id.standard[c];
+                    match col {
+                        Column::Joint {
+                            joint,
+                            param: JointParam::Ia,
+                        } => {
+                            let r = model.joints[*joint].idx_v;
+                            m[r * nv + r] = m[r * nv + r] + Expr::from_f64(x);
+                        }
+                        Column::Motor {
+                            motor,
+                            param: MotorParam::Ia,
+                        } => {
+                            let joints = &id.layout.motors[*motor].joints;
+                            for &(jr, cr) in joints {
+                                for &(jk, ck) in joints {
+                                    if jr != jk {
+                                        let (r, k) =
+                                            (model.joints[jr].idx_v, model.joints[jk].idx_v);
+                                        m[r * nv + k] = m[r * nv + k] + Expr::from_f64(x * cr * ck);
+                                    }
+                                }
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+                let f = Function {
+                    name: "mass_matrix".into(),
+                    doc: vec![
+                        "The joint-space inertia matrix `M(q)` of the identified robot (symmetric; `out[i][j]`): the".into(),
+                        "bodies' (composite-rigid-body algorithm) plus the rotor inertias `Ia` on the diagonal and,".into(),
+                        "between the joints of a coupled motor, `Iam c_r c_k`.".into(),
+                        extras_doc,
+                        "bodies, rotor inertias).".into(),
+                    ],
+                    args: vec![arg_q(nq)],
+                    out: Output { name: "out", dims: vec![(nv, "NV"), (nv, "NV")], values: m },
+                };
+                self.emit(&f, &g);
+            }
+            _ => return false,
+        }
+        true
+    }
+
+    /// `inverse_dynamics` of the identified model, `Y_b beta` for its base parameters
+    /// `beta`: the layout's Newton-Euler torques (linear in the parameters) with `beta`
+    /// at the base columns and 0 at the others, which is `Y_b beta + Y_d 0`; cheaper than
+    /// tracing the regressor and summing its columns (TX40: 852 against 1362 flops).
+    fn identified_inverse_dynamics(&mut self, model: &Model, id: &Identified) {
+        let (nq, nv, np) = (model.nq, model.nv, id.layout.len());
+        let g = Graph::new();
+        let (q, v, a) = inputs_qva(&g, nq, nv);
+        let mut theta = vec![Expr::zero(); np];
+        for &(c, beta) in &id.base {
+            theta[c] = Expr::from_f64(beta);
+        }
+        let mut rws = RegressorWorkspace::<Expr>::new(model);
+        let mut tau = vec![Expr::zero(); nv];
+        torques_into(
+            model, &id.layout, &mut rws, &theta, &q, &v, &a, GRAVITY, &mut tau,
+        );
+        let f = Function {
+            name: "inverse_dynamics".into(),
+            doc: vec![
+                "Inverse dynamics of the identified robot: the identification's base regressor times its".into(),
+                format!(
+                    "{} base parameters (rigid bodies, and the friction, rotor inertia, offsets and coupled",
+                    id.base.len()
+                ),
+                "motors it identified), the values folded in as constants (see the file's header).".into(),
+            ],
+            args: args_qva(nq, nv),
+            out: Output { name: "out", dims: vec![(nv, "NV")], values: tau },
+        };
+        self.emit(&f, &g);
     }
 }
 
@@ -1171,6 +1340,25 @@ fn header_line(file_name: &str, hash: u64) -> String {
     format!(
         "// @generated by figaroh-codegen {} from {file_name} (input hash {hash:016x}) -- do not edit.\n// Regenerate with: figaroh-codegen {file_name} -o <this file> (see generated/README.md).",
         env!("CARGO_PKG_VERSION")
+    )
+}
+
+/// The header's line on the identified parameters a module carries.
+fn identified_line(id: &Identified) -> String {
+    // The file's last three path components: enough to find it, the same on every machine.
+    let parts: Vec<String> = id
+        .path
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    let shown = parts[parts.len().saturating_sub(3)..].join("/");
+    format!(
+        "// Identified parameters folded in (--parameters): {shown} (hash {:016x}; solver {}, status {}; {} base parameters, {} standard parameters).",
+        crate::model::fnv1a(&[id.text.as_bytes()]),
+        id.solver,
+        id.status,
+        id.base.len(),
+        id.layout.len()
     )
 }
 

@@ -16,6 +16,8 @@ mod compile;
 mod emit;
 mod error;
 #[cfg(feature = "compiler")]
+mod identified;
+#[cfg(feature = "compiler")]
 pub mod ir;
 pub mod model;
 pub mod params;

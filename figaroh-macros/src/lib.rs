@@ -13,7 +13,9 @@
 //! as `figaroh-codegen --config`), `reject_mimic`, `derivatives` (also the vector-Jacobian
 //! products `base_regressor_vjp`, `static_base_regressor_vjp`, `torques_vjp`), `controller`
 //! (also `inverse_dynamics`, `gravity`, `nonlinear_effects`, `mass_matrix`, `coriolis_matrix`,
-//! `frame_jacobian`, with the URDF's inertial parameters as constants). A missing file or a bad URDF is a
+//! `frame_jacobian`, with the URDF's inertial parameters as constants), `parameters =
+//! "parameters.yaml"` (an identification's results folded into those functions, as
+//! `figaroh-codegen --parameters`). A missing file or a bad URDF is a
 //! compile error on the macro call, with the reason. The expansion includes the input
 //! files with `include_str!`, so Cargo rebuilds when they change.
 //!
@@ -35,6 +37,7 @@ struct Input {
     controller: bool,
     name: Option<Ident>,
     config: Option<LitStr>,
+    parameters: Option<LitStr>,
 }
 
 impl Parse for Input {
@@ -48,6 +51,7 @@ impl Parse for Input {
             controller: false,
             name: None,
             config: None,
+            parameters: None,
         };
         while !input.is_empty() {
             input.parse::<Token![,]>()?;
@@ -68,10 +72,14 @@ impl Parse for Input {
                     input.parse::<Token![=]>()?;
                     out.config = Some(input.parse()?);
                 }
+                "parameters" => {
+                    input.parse::<Token![=]>()?;
+                    out.parameters = Some(input.parse()?);
+                }
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
-                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, name = ident, config = \"file\""),
+                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, name = ident, config = \"file\", parameters = \"file\""),
                     ))
                 }
             }
@@ -130,6 +138,11 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
     }
     if let Some(n) = &input.name {
         cfg = cfg.module_name(n.to_string());
+    }
+    if let Some(p) = &input.parameters {
+        let p = resolve(p)?;
+        tracked.push(p.display().to_string());
+        cfg = cfg.parameters(p);
     }
     let generated = cfg
         .generate()

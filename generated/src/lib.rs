@@ -14,6 +14,9 @@ pub mod ur10;
 #[cfg(feature = "staubli_tx40")]
 #[rustfmt::skip]
 pub mod staubli_tx40;
+#[cfg(feature = "staubli_tx40_identified")]
+#[rustfmt::skip]
+pub mod staubli_tx40_identified;
 #[cfg(feature = "panda")]
 #[rustfmt::skip]
 pub mod panda;

@@ -298,3 +298,182 @@ fn generated_controller_functions_match_pinocchio() {
         assert!(w.err < 1e-9, "{name}: {w:?}");
     }
 }
+
+/// The module generated from the shipped TX40 identification (`staubli_tx40_identified`,
+/// `figaroh-codegen --parameters models/staubli_tx40/results/parameters.yaml`): the
+/// shipped file is what `figaroh identify` gives on the shipped project today (its base
+/// values equal this run's to 1e-9), the module's `inverse_dynamics` is that
+/// identification's estimate `Y_b(q, v, a) beta` (the f64 path's base regressor times the
+/// fitted values, coupled wrist, friction and offsets included) to 1e-9, and its `mass_matrix`,
+/// `gravity` and `nonlinear_effects` are the identification's Newton-Euler torques with the
+/// physically consistent standard parameters (`M e_j = tau(q, 0, e_j) - tau(q, 0, 0)` without
+/// gravity: rotor inertias and the wrist's coupling through the layout's own columns).
+#[test]
+fn identified_tx40_module_reproduces_identify() {
+    use figaroh_codegen::params::{regressor_into, torques_into, RegressorWorkspace};
+    use figaroh_codegen::sampling::{random_configuration, random_vector, Rng};
+    use figaroh_generated::staubli_tx40_identified as g;
+    use figaroh_runtime::identification::{identify, IdentificationConfig};
+    let dir = figaroh_tests::models_dir().join("staubli_tx40");
+    let cfg = IdentificationConfig::load(&dir.join("identification.yaml")).unwrap();
+    let r = identify(&cfg, 2, &()).unwrap();
+    let (m, fit) = (&r.model, r.fit());
+    let doc: serde_yaml::Value = serde_yaml::from_str(
+        &std::fs::read_to_string(dir.join("results/parameters.yaml")).unwrap(),
+    )
+    .unwrap();
+    let base = doc["base_parameters"].as_sequence().unwrap();
+    assert_eq!(base.len(), m.n_base());
+    for (i, b) in base.iter().enumerate() {
+        assert_eq!(b["name"].as_str().unwrap(), m.base_name(i));
+        let x = b["value"].as_f64().unwrap();
+        assert!(
+            scaled_err(x, fit.phi[i]) < 1e-9,
+            "{}: shipped {x}, identify {}",
+            m.base_name(i),
+            fit.phi[i]
+        );
+    }
+    let std: Vec<f64> = doc["standard_parameters"]["parameters"]
+        .as_sequence()
+        .unwrap()
+        .iter()
+        .map(|p| p["value"].as_f64().unwrap())
+        .collect();
+    let (model, layout) = (&m.model, &m.layout);
+    let (n, np) = (model.nv, layout.len());
+    assert_eq!((n, np), (g::NV, std.len()));
+    let mut rws = RegressorWorkspace::<f64>::new(model);
+    let mut rng = Rng::new(17);
+    let (mut wid, mut wm, mut wgh) = (Worst::default(), Worst::default(), Worst::default());
+    let tau =
+        |rws: &mut RegressorWorkspace<f64>, q: &[f64], v: &[f64], a: &[f64], grav: [f64; 3]| {
+            let mut t = vec![0.0; n];
+            torques_into(model, layout, rws, &std, q, v, a, grav, &mut t);
+            t
+        };
+    let z = vec![0.0; n];
+    for s in 0..64 {
+        let q = random_configuration(model, &mut rng);
+        let (v, a) = (
+            random_vector(n, 2.0, &mut rng),
+            random_vector(n, 2.0, &mut rng),
+        );
+        let mut y = vec![0.0; n * np];
+        regressor_into(
+            model,
+            layout,
+            &mut rws,
+            &q,
+            &v,
+            &a,
+            [0.0, 0.0, -9.81],
+            &mut y,
+        );
+        let mut ours = [0.0; g::NV];
+        g::inverse_dynamics(
+            q.as_slice().try_into().unwrap(),
+            v.as_slice().try_into().unwrap(),
+            a.as_slice().try_into().unwrap(),
+            &mut ours,
+        );
+        for row in 0..n {
+            let est: f64 = m
+                .base
+                .independent
+                .iter()
+                .zip(&fit.phi)
+                .map(|(&c, b)| y[row * np + c] * b)
+                .sum();
+            wid.see(scaled_err(ours[row], est), || {
+                format!("state {s} tau[{row}]")
+            });
+        }
+        let mut mm = [[0.0; g::NV]; g::NV];
+        g::mass_matrix(q.as_slice().try_into().unwrap(), &mut mm);
+        let t0 = tau(&mut rws, &q, &z, &z, [0.0; 3]);
+        for j in 0..n {
+            let mut e = z.clone();
+            e[j] = 1.0;
+            let tj = tau(&mut rws, &q, &z, &e, [0.0; 3]);
+            for i in 0..n {
+                wm.see(scaled_err(mm[i][j], tj[i] - t0[i]), || {
+                    format!("state {s} M({i},{j})")
+                });
+            }
+        }
+        let (mut gg, mut hh) = ([0.0; g::NV], [0.0; g::NV]);
+        g::gravity(q.as_slice().try_into().unwrap(), &mut gg);
+        g::nonlinear_effects(
+            q.as_slice().try_into().unwrap(),
+            v.as_slice().try_into().unwrap(),
+            &mut hh,
+        );
+        let (gref, href) = (
+            tau(&mut rws, &q, &z, &z, [0.0, 0.0, -9.81]),
+            tau(&mut rws, &q, &v, &z, [0.0, 0.0, -9.81]),
+        );
+        for i in 0..n {
+            wgh.see(scaled_err(gg[i], gref[i]), || format!("state {s} g[{i}]"));
+            wgh.see(scaled_err(hh[i], href[i]), || format!("state {s} h[{i}]"));
+        }
+    }
+    eprintln!(
+        "staubli_tx40_identified: inverse_dynamics vs identify's Y_b beta {:.1e}, M {:.1e}, g and h {:.1e}",
+        wid.err, wm.err, wgh.err
+    );
+    assert!(
+        wid.err < 1e-9 && wm.err < 1e-9 && wgh.err < 1e-9,
+        "{wid:?} {wm:?} {wgh:?}"
+    );
+}
+
+/// `--parameters` refuses, naming the file and what was expected: another robot's
+/// results, a fit that did not solve, columns of another layout, a missing file.
+#[test]
+fn parameters_file_errors_name_the_file() {
+    use figaroh_codegen::Config;
+    let models = figaroh_tests::models_dir();
+    let shipped = models.join("staubli_tx40/results/parameters.yaml");
+    let tx40 = models.join("staubli_tx40/tx40_mdh_modified.urdf");
+    let text = std::fs::read_to_string(&shipped).unwrap();
+    let dir = std::env::temp_dir().join(format!("figaroh-params-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, t: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, t).unwrap();
+        p
+    };
+    let err = |urdf: &std::path::Path, p: &std::path::Path| {
+        Config::new()
+            .urdf(urdf)
+            .parameters(p)
+            .generate()
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let e = err(&models.join("ur10/ur10_robot.urdf"), &shipped);
+    assert!(
+        e.contains("parameters.yaml") && e.contains("robot: staubli_tx40"),
+        "{e}"
+    );
+    let p = write(
+        "almost.yaml",
+        &text.replace("\nstatus: solved", "\nstatus: almost solved"),
+    );
+    let e = err(&tx40, &p);
+    assert!(
+        e.contains("almost.yaml") && e.contains("did not solve"),
+        "{e}"
+    );
+    let p = write(
+        "columns.yaml",
+        &text.replacen("name: Iam6", "name: Iam5", 1),
+    );
+    let e = err(&tx40, &p);
+    assert!(e.contains("columns.yaml") && e.contains("column"), "{e}");
+    let e = err(&tx40, &dir.join("none.yaml"));
+    assert!(e.contains("none.yaml"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

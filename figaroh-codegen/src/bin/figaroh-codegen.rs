@@ -1,4 +1,5 @@
-//! `figaroh-codegen ROBOT.urdf [--config PROJECT.yaml] [--free-flyer] [--derivatives] [--controller] [-o out.rs]`:
+//! `figaroh-codegen ROBOT.urdf [--config PROJECT.yaml] [--free-flyer] [--derivatives] [--controller]
+//! [--parameters RESULTS/parameters.yaml] [-o out.rs]`:
 //! flags into a [`Config`], the generated module out. No logic here.
 
 use clap::Parser;
@@ -34,6 +35,10 @@ struct Cli {
     /// parameters as constants.
     #[arg(long)]
     controller: bool,
+    /// Fold an identification's results (`figaroh identify`'s parameters.yaml) into the
+    /// controller functions (implies --controller).
+    #[arg(long)]
+    parameters: Option<PathBuf>,
     /// Module name (default: the robot name).
     #[arg(long)]
     module_name: Option<String>,
@@ -69,6 +74,9 @@ fn main() -> ExitCode {
         cfg = cfg.derivatives(true);
     }
     cfg = cfg.controller(cli.controller);
+    if let Some(p) = &cli.parameters {
+        cfg = cfg.parameters(p);
+    }
     let generated = match cfg.generate() {
         Ok(g) => g,
         Err(e) => {

@@ -255,6 +255,12 @@ fn parameters_doc(
             "parameters": std_rows,
         },
         "non_physical_bodies": non_physical.iter().map(|(j, w)| json!({"joint": j, "reason": w})).collect::<Vec<_>>(),
+        // What the `Iam`/`fvm`/`fsm` columns stand for (figaroh-codegen --parameters
+        // rebuilds the layout from the columns' names and these).
+        "coupled_motors": m.layout.motors.iter().map(|c| json!({
+            "motor": c.number,
+            "joints": c.joints.iter().map(|&(j, ratio)| json!({"joint": m.model.joints[j].name, "ratio": ratio})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
         "bodies": r.physical.bodies.iter().map(|b| b.summary_json()).collect::<Vec<_>>(),
     })
 }
