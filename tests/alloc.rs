@@ -127,6 +127,7 @@ fn generated_functions_allocate_nothing() {
         controller_calls!(figaroh_generated::staubli_tx40),
         controller_calls!(figaroh_generated::staubli_tx40_identified),
         controller_calls!(figaroh_generated::panda),
+        controller_calls!(figaroh_generated::tiago),
     ] {
         assert_eq!(
             n, 0,

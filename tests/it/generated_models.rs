@@ -240,6 +240,7 @@ fn generated_controller_functions_match_pinocchio() {
         ("ur10", calls!(figaroh_generated::ur10)),
         ("staubli_tx40", calls!(figaroh_generated::staubli_tx40)),
         ("panda", calls!(figaroh_generated::panda)),
+        ("tiago", calls!(figaroh_generated::tiago)),
     ];
     for (name, ((id, grav, nle, mass, cor, jac), frame)) in modules {
         let fx = Fixture::load(name);

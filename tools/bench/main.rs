@@ -73,6 +73,6 @@ fn main() {
     robot!(ur10, "ur10", false, controller);
     robot!(staubli_tx40, "staubli_tx40", false, controller);
     robot!(panda, "panda", false, controller);
-    robot!(tiago, "tiago_no_hand", false);
+    robot!(tiago, "tiago_no_hand", false, controller);
     robot!(talos_full_v2, "talos_full_v2", true);
 }

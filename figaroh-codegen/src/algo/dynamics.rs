@@ -13,7 +13,7 @@ use super::{
 };
 use crate::model::{project, Model};
 use crate::scalar::Scalar;
-use crate::spatial::{Mat3, Motion, Se3, Vec3};
+use crate::spatial::{Force, Mat3, Motion, Se3, Vec3};
 
 /// `g(q)`: the torques that hold the robot still at `q` under standard gravity (dim
 /// `model.nv`, overwritten). `params`: every body's 10 standard parameters.
@@ -170,16 +170,19 @@ pub fn forward_dynamics(
 
 /// The Coriolis matrix `C(q, v)` (row-major `nv x nv` into `out`, overwritten) with
 /// `C(q, v) v + g(q) = h(q, v)` and `dM/dt - 2 C` skew-symmetric, as Pinocchio's
-/// `computeCoriolisMatrix`:
+/// `computeCoriolisMatrix`: `C = sum_b J_b^T (I_b dJ_b/dt + B_b J_b)`, `B_b s = (v_b x*
+/// I_b s - I_b (v_b x s) + s x* I_b v_b) / 2`.
 ///
-/// `C = sum_i J_i^T (I_i dJ_i/dt + B_i J_i)`, `B_i s = 1/2 (v_i x* I_i s - I_i (v_i x s)
-/// + s x* I_i v_i)`,
-///
-/// with `J_i` the support columns of body `i` and their time derivatives (`v_i x S` for
-/// its own joint's columns, carried down the tree like `J_i`), everything in body `i`'s
-/// frame. `B_i v_i = v_i x* I_i v_i` gives `C v` the Coriolis and centrifugal torques of
-/// RNEA; the last term of `B_i` is skew in its two motion arguments, which makes
-/// `dM/dt - 2C` skew. Overwrites `ws.li_m_i`, `ws.v`, `ws.a`, `ws.jac`.
+/// With composites over the subtree of body `m`: the inertia `Ic`, its time derivative
+/// `dIc = sum_b (v_b x* I_b - I_b v_b x)` (the derivative of a spatial inertia is of the
+/// same 10-parameter form, so it is carried to the parent like an inertia) and the
+/// momentum `hc = sum_b I_b v_b`, entry `(j, k)` of two columns on one chain is, at the
+/// deeper one's body `m`, `S_j . (Ic dS_k + dIc S_k / 2 + S_k x* hc / 2)`. For the columns
+/// `c` of body `m` that is `S_j . F_c` for every column `j` above (`F_c` carried up as in
+/// the composite-rigid-body algorithm), and for every column `k` above,
+/// `C(c, k) = dS_k . (Ic S_c) + S_k . (dIc S_c - S_c x* hc) / 2`, two more forces carried
+/// up. `dS = v x S` for a joint's own columns. O(n d) for depth `d`, like CRBA. Overwrites
+/// `ws.li_m_i`, `ws.v`, `ws.a`.
 ///
 /// # Arguments
 /// - `params`: every body's 10 standard parameters (dim `10 * model.n_bodies()`).
@@ -211,41 +214,100 @@ pub fn coriolis_matrix_into<S: Scalar>(
     check_len(F, "out", out.len(), "model.nv^2", n * n);
     out.iter_mut().for_each(|x| *x = S::zero());
     forward_pass(model, ws, q, v, &vec![S::zero(); n], [0.0; 3]);
-    // dJ_i/dt, in body i's frame, beside ws.jac[i].
-    let mut djac: Vec<Vec<Motion<S>>> = ws
-        .jac
-        .iter()
-        .map(|c| vec![Motion::zero(); c.len()])
-        .collect();
+    let nb = model.joints.len();
+    let body = |j: usize| -> [S; 10] { std::array::from_fn(|k| params[10 * j + k]) };
+    let mut ic: Vec<[S; 10]> = (0..nb).map(body).collect();
+    let mut dic: Vec<[S; 10]> = (0..nb).map(|j| inertia_rate(&body(j), &ws.v[j])).collect();
+    let mut hc: Vec<Force<S>> = (0..nb).map(|j| inertia_mul(&body(j), &ws.v[j])).collect();
     let half = S::from_f64(0.5);
-    for i in 0..model.joints.len() {
-        support_columns(model, ws, i);
+    let column = |joint: &crate::model::Joint, e: usize| {
+        let c = joint.kind.subspace_column(e);
+        Motion {
+            lin: Vec3::from_f64(c.lin.0),
+            ang: Vec3::from_f64(c.ang.0),
+        }
+    };
+    for i in (0..nb).rev() {
         let joint = &model.joints[i];
-        let n_parent = ws.jac[i].len() - joint.nv();
-        if let Some(p) = joint.parent {
-            let (before, after) = djac.split_at_mut(i);
-            let m = &ws.li_m_i[i];
-            for (dst, src) in after[0].iter_mut().zip(&before[p]) {
-                *dst = m.act_inv_motion(src);
-            }
-        }
-        let vi = ws.v[i];
         for d in 0..joint.nv() {
-            djac[i][n_parent + d] = vi.cross_motion(&ws.jac[i][n_parent + d].1);
-        }
-        let p = &params[10 * i..10 * i + 10];
-        let iv = inertia_mul(p, &vi);
-        let vh = vi.scale(half);
-        for (c, (k, s)) in ws.jac[i].iter().enumerate() {
-            // I dS + B S = I (dS - 1/2 v x S) + 1/2 (v x* I S + S x* I v).
-            let f = inertia_mul(p, &(djac[i][c] - vh.cross_motion(s)))
-                + vh.cross_force(&inertia_mul(p, s))
-                + s.scale(half).cross_force(&iv);
-            for (j, sj) in &ws.jac[i] {
-                out[j * n + k] = out[j * n + k] + sj.dot(&f);
+            let s = column(joint, d);
+            let sh = s.scale(half);
+            let c = joint.idx_v + d;
+            let mut f = inertia_mul(&ic[i], &ws.v[i].cross_motion(&s))
+                + inertia_mul(&dic[i], &sh)
+                + sh.cross_force(&hc[i]);
+            let mut g = inertia_mul(&ic[i], &s);
+            let mut k = inertia_mul(&dic[i], &sh) + s.scale(-half).cross_force(&hc[i]);
+            let mut j = i;
+            loop {
+                let jj = &model.joints[j];
+                for e in 0..jj.nv() {
+                    let r = jj.idx_v + e;
+                    let col = jj.kind.subspace_column(e);
+                    out[r * n + c] = project(&col, &f);
+                    if j != i {
+                        let ds = ws.v[j].cross_motion(&column(jj, e));
+                        out[c * n + r] = ds.dot(&g) + project(&col, &k);
+                    }
+                }
+                match jj.parent {
+                    Some(p) => {
+                        let m = &ws.li_m_i[j];
+                        f = m.act_force(&f);
+                        g = m.act_force(&g);
+                        k = m.act_force(&k);
+                        j = p;
+                    }
+                    None => break,
+                }
             }
+        }
+        if let Some(p) = joint.parent {
+            let m = &ws.li_m_i[i];
+            let (up, dup) = (inertia_to_parent(&ic[i], m), inertia_to_parent(&dic[i], m));
+            for x in 0..10 {
+                ic[p][x] = ic[p][x] + up[x];
+                dic[p][x] = dic[p][x] + dup[x];
+            }
+            hc[p] = hc[p] + m.act_force(&hc[i]);
         }
     }
+}
+
+/// The time derivative, in the world, of the spatial inertia of standard parameters `p`
+/// (`[m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, about the frame origin) of a body
+/// moving with spatial velocity `v` (its frame's, in its frame): `v x* I - I v x`, in the
+/// same 10-parameter form: `dm = 0`, `dh = w x h + m v_o`, `dI = 2 (h . v_o) 1 - v_o h^T -
+/// h v_o^T + [w]x I - I [w]x`.
+fn inertia_rate<S: Scalar>(p: &[S; 10], v: &Motion<S>) -> [S; 10] {
+    let (m, h) = (p[0], Vec3([p[1], p[2], p[3]]));
+    let (vo, w) = (&v.lin, &v.ang);
+    let dh = w.cross(&h) + vo.scale(m);
+    let i0 = Mat3([[p[4], p[5], p[7]], [p[5], p[6], p[8]], [p[7], p[8], p[9]]]);
+    let wx = Mat3([
+        [S::zero(), -w.0[2], w.0[1]],
+        [w.0[2], S::zero(), -w.0[0]],
+        [-w.0[1], w.0[0], S::zero()],
+    ]);
+    // [w]x I - I [w]x = A + A^T with A = [w]x I (I symmetric, [w]x skew).
+    let a = (wx * i0).0;
+    let hv = h.dot(vo);
+    let e = |i: usize, j: usize| {
+        let diag = if i == j { hv + hv } else { S::zero() };
+        diag - (vo.0[i] * h.0[j] + h.0[i] * vo.0[j]) + (a[i][j] + a[j][i])
+    };
+    [
+        S::zero(),
+        dh.0[0],
+        dh.0[1],
+        dh.0[2],
+        e(0, 0),
+        e(0, 1),
+        e(1, 1),
+        e(0, 2),
+        e(1, 2),
+        e(2, 2),
+    ]
 }
 
 /// The frame Jacobian of `frame` in its own (LOCAL) frame: the spatial velocity `[v;
