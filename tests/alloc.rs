@@ -94,6 +94,7 @@ macro_rules! controller_calls {
         let (q, v, a) = ([0.1; g::NQ], [0.3; g::NV], [-0.2; g::NV]);
         let (mut tau, mut gr, mut h) = ([0.0; g::NV], [0.0; g::NV], [0.0; g::NV]);
         let (mut m, mut c, mut j) = ([[0.0; g::NV]; g::NV], [[0.0; g::NV]; g::NV], [[0.0; g::NV]; 6]);
+        let (mut sl, mut slb) = (Box::new([[0.0; g::N_PARAMS]; g::NV]), Box::new([[0.0; g::N_BASE]; g::NV]));
         let before = ALLOCS.load(Ordering::SeqCst);
         for _ in 0..10 {
             g::inverse_dynamics(&q, &v, &a, &mut tau);
@@ -102,6 +103,8 @@ macro_rules! controller_calls {
             g::mass_matrix(&q, &mut m);
             g::coriolis_matrix(&q, &v, &mut c);
             g::frame_jacobian(&q, &mut j);
+            g::slotine_li_regressor(&q, &v, &v, &a, &mut sl);
+            g::slotine_li_base_regressor(&q, &v, &v, &a, &mut slb);
         }
         let n = ALLOCS.load(Ordering::SeqCst) - before;
         assert!(tau.iter().chain(&m[0]).chain(&c[0]).chain(&j[0]).all(|x| x.is_finite()));

@@ -440,6 +440,7 @@ fn generate_module(
     }
     if sel.controller {
         out.controller(model, tip, sel.identified);
+        out.slotine_li(model, &p);
     }
 
     let sizes = size_constants(model, file_name, &p, frame_ids.len(), tip);
@@ -1061,6 +1062,72 @@ impl Emitted {
             out: Output { name: "out", dims: vec![(nv, "NV")], values: tau },
         };
         self.emit(&f, &g);
+    }
+}
+
+impl Emitted {
+    /// `slotine_li_regressor` and `slotine_li_base_regressor` (one trace), for a layout
+    /// of rigid-body columns only (with extras nothing is emitted: their Slotine-Li form,
+    /// which of `v` and `v_r` friction multiplies, is a choice not made yet).
+    fn slotine_li(&mut self, model: &Model, p: &Params) {
+        let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
+        let pin: Option<Vec<usize>> = p
+            .layout
+            .columns
+            .iter()
+            .map(|c| match c {
+                Column::Std { body, param } => crate::params::StdParam::PINOCCHIO
+                    .iter()
+                    .position(|x| x == param)
+                    .map(|k| 10 * body + k),
+                _ => None,
+            })
+            .collect();
+        let Some(pin) = pin else { return };
+        let g = Graph::new();
+        let q = inputs(&g, "q", nq);
+        let v = inputs(&g, "v", nv);
+        let vr = inputs(&g, "v_ref", nv);
+        let ar = inputs(&g, "a_ref", nv);
+        let mut ws = Workspace::<Expr>::new(model);
+        let nstd = 10 * model.n_bodies();
+        let mut y = vec![Expr::zero(); nv * nstd];
+        crate::algo::slotine_li_regressor_into(model, &mut ws, &q, &v, &vr, &ar, GRAVITY, &mut y);
+        let yl: Vec<Expr> = (0..nv)
+            .flat_map(|r| pin.iter().map(move |&c| (r, c)))
+            .map(|(r, c)| y[r * nstd + c])
+            .collect();
+        let arg = |name: &'static str| Arg {
+            name,
+            len: nv,
+            len_const: "NV",
+        };
+        let args = vec![arg_q(nq), arg("v"), arg("v_ref"), arg("a_ref")];
+        let f = Function {
+            name: "slotine_li_regressor".into(),
+            doc: vec![
+                "The Slotine-Li regressor (adaptive control): `Y(q, v, v_ref, a_ref) * params = M(q) a_ref +".into(),
+                "C(q, v) v_ref + g(q)` with [`coriolis_matrix`]'s `C` (`dM/dt - 2C` skew); columns [`PARAM_NAMES`].".into(),
+                "At `v_ref = v`, `a_ref = a` it is [`regressor`].".into(),
+            ],
+            args: args.clone(),
+            out: Output { name: "out", dims: vec![(nv, "NV"), (np, "N_PARAMS")], values: yl.clone() },
+        };
+        self.emit(&f, &g);
+        let fb = Function {
+            name: "slotine_li_base_regressor".into(),
+            doc: vec![
+                "The columns [`BASE_COLUMNS`] of [`slotine_li_regressor`]: `tau = Y_b * base_params`, the".into(),
+                "base parameters of [`base_regressor`] (what an adaptive law estimates).".into(),
+            ],
+            args,
+            out: Output {
+                name: "out",
+                dims: vec![(nv, "NV"), (p.base.rank, "N_BASE")],
+                values: columns_of(&yl, np, &p.base.independent),
+            },
+        };
+        self.emit(&fb, &g);
     }
 }
 

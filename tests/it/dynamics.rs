@@ -169,3 +169,55 @@ fn coriolis_matrix_and_frame_jacobians_match_pinocchio() {
         );
     }
 }
+
+/// The Slotine-Li regressor: `Y(q, v, v_r, a_r) phi = M a_r + C v_r + g` with Pinocchio's
+/// `crba`, `computeCoriolisMatrix` and `computeGeneralizedGravity` at every fixture state
+/// (random `v_r`, `a_r`), and at `v_r = v`, `a_r = a` it is the joint torque regressor.
+#[test]
+fn slotine_li_regressor_matches_pinocchio() {
+    use figaroh_codegen::algo::{joint_torque_regressor, slotine_li_regressor_into};
+    use figaroh_codegen::sampling::{random_vector, Rng};
+    let mut rng = Rng::new(5);
+    for name in fixture_names() {
+        let fx = Fixture::load(&name);
+        let dynj = fx.dynamics();
+        let m = &fx.model;
+        let (n, np) = (m.nv, 10 * m.n_bodies());
+        let params = m.std_params();
+        let vmap = fx.v_map();
+        let mut ws = Workspace::<f64>::new(m);
+        let (mut wp, mut wy) = (Worst::default(), Worst::default());
+        let refs = dynj["states"].as_array().unwrap();
+        for (si, ((q, v, a, _), r)) in fx.states().into_iter().zip(refs).enumerate() {
+            let (vr, ar) = (
+                random_vector(n, 2.0, &mut rng),
+                random_vector(n, 2.0, &mut rng),
+            );
+            let mut y = vec![0.0; n * np];
+            slotine_li_regressor_into(m, &mut ws, &q, &v, &vr, &ar, [0.0, 0.0, -9.81], &mut y);
+            let (mr, cr, gr) = (
+                matf(&r["mass_matrix"]),
+                matf(&r["coriolis_matrix"]),
+                vecf(&r["gravity"]),
+            );
+            for i in 0..n {
+                let ours: f64 = (0..np).map(|c| y[i * np + c] * params[c]).sum();
+                let theirs: f64 = gr[vmap[i]]
+                    + (0..n)
+                        .map(|j| mr[vmap[i]][vmap[j]] * ar[j] + cr[vmap[i]][vmap[j]] * vr[j])
+                        .sum::<f64>();
+                wp.see(scaled_err(ours, theirs), || format!("state {si} row {i}"));
+            }
+            slotine_li_regressor_into(m, &mut ws, &q, &v, &v, &a, [0.0, 0.0, -9.81], &mut y);
+            let yt = joint_torque_regressor(m, &mut ws, &q, &v, &a);
+            for (k, (x, z)) in y.iter().zip(&yt).enumerate() {
+                wy.see(scaled_err(*x, *z), || format!("state {si} entry {k}"));
+            }
+        }
+        eprintln!(
+            "{name}: Slotine-Li Y phi vs Pinocchio's M a_r + C v_r + g {:.1e}; Y(q, v, v, a) vs the torque regressor {:.1e}",
+            wp.err, wy.err
+        );
+        assert!(wp.err < 1e-9 && wy.err < 1e-12, "{name}: {wp:?} {wy:?}");
+    }
+}

@@ -478,3 +478,58 @@ fn parameters_file_errors_name_the_file() {
     assert!(e.contains("none.yaml"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The generated `slotine_li_regressor` (and its base columns) against Pinocchio: `Y(q, v,
+/// v_r, a_r) * NOMINAL_PARAMS = M a_r + C v_r + g` with the fixture's `crba`,
+/// `computeCoriolisMatrix` and `computeGeneralizedGravity`; `Y_b * NOMINAL_BASE_PARAMS` the
+/// same; and `Y(q, v, v, a)` is the module's `regressor`.
+#[test]
+fn generated_slotine_li_regressor_matches_pinocchio() {
+    use figaroh_codegen::sampling::{random_vector, Rng};
+    macro_rules! check {
+        ($name:expr, $($m:ident)::+) => {{
+            use $($m)::+ as g;
+            let fx = Fixture::load($name);
+            let dynj = fx.dynamics();
+            let vmap = fx.v_map();
+            let n = g::NV;
+            let mut rng = Rng::new(9);
+            let mut w = Worst::default();
+            for (si, ((q, v, a, _), r)) in fx.states().into_iter().zip(dynj["states"].as_array().unwrap()).enumerate() {
+                let (vr, ar) = (random_vector(n, 2.0, &mut rng), random_vector(n, 2.0, &mut rng));
+                let q: [f64; g::NQ] = q.as_slice().try_into().unwrap();
+                let v: [f64; g::NV] = v.as_slice().try_into().unwrap();
+                let a: [f64; g::NV] = a.as_slice().try_into().unwrap();
+                let vr: [f64; g::NV] = vr.as_slice().try_into().unwrap();
+                let ar: [f64; g::NV] = ar.as_slice().try_into().unwrap();
+                let mut y = Box::new([[0.0; g::N_PARAMS]; g::NV]);
+                let mut yb = Box::new([[0.0; g::N_BASE]; g::NV]);
+                g::slotine_li_regressor(&q, &v, &vr, &ar, &mut y);
+                g::slotine_li_base_regressor(&q, &v, &vr, &ar, &mut yb);
+                let (mr, cr, gr) = (matf(&r["mass_matrix"]), matf(&r["coriolis_matrix"]), vecf(&r["gravity"]));
+                for i in 0..n {
+                    let theirs: f64 = gr[vmap[i]]
+                        + (0..n).map(|j| mr[vmap[i]][vmap[j]] * ar[j] + cr[vmap[i]][vmap[j]] * vr[j]).sum::<f64>();
+                    let ours: f64 = y[i].iter().zip(&g::NOMINAL_PARAMS).map(|(y, p)| y * p).sum();
+                    let base: f64 = yb[i].iter().zip(&g::NOMINAL_BASE_PARAMS).map(|(y, p)| y * p).sum();
+                    w.see(scaled_err(ours, theirs), || format!("state {si} Y phi [{i}]"));
+                    w.see(scaled_err(base, theirs), || format!("state {si} Y_b beta [{i}]"));
+                }
+                let mut yt = Box::new([[0.0; g::N_PARAMS]; g::NV]);
+                g::slotine_li_regressor(&q, &v, &v, &a, &mut y);
+                g::regressor(&q, &v, &a, &mut yt);
+                for i in 0..n {
+                    for c in 0..g::N_PARAMS {
+                        w.see(scaled_err(y[i][c], yt[i][c]), || format!("state {si} Y(q, v, v, a)[{i}][{c}]"));
+                    }
+                }
+            }
+            eprintln!("{}: generated Slotine-Li regressor, worst {:.1e} ({})", $name, w.err, w.at);
+            assert!(w.err < 1e-9, "{}: {w:?}", $name);
+        }};
+    }
+    check!("ur10", figaroh_generated::ur10);
+    check!("staubli_tx40", figaroh_generated::staubli_tx40);
+    check!("panda", figaroh_generated::panda);
+    check!("tiago", figaroh_generated::tiago);
+}

@@ -31,7 +31,9 @@ pub use kinematic_regressor::{
     action_matrix, frame_kinematic_regressor, frame_kinematic_regressor_into,
     relative_kinematic_regressor_into,
 };
-pub use regressor::{body_regressor, joint_torque_regressor, joint_torque_regressor_into};
+pub use regressor::{
+    body_regressor, joint_torque_regressor, joint_torque_regressor_into, slotine_li_regressor_into,
+};
 pub use rnea::{rnea, rnea_into};
 
 use crate::model::Model;

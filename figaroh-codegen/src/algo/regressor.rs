@@ -154,3 +154,91 @@ pub fn joint_torque_regressor<S: Scalar>(
     joint_torque_regressor_into(model, ws, q, v, a, super::GRAVITY, &mut y);
     y
 }
+
+/// The Slotine-Li regressor (adaptive control): `Y(q, v, v_r, a_r) phi = M(q) a_r +
+/// C(q, v) v_r + g(q)`, linear in the standard parameters `phi` (Pinocchio order per
+/// body), with `C` the Coriolis matrix of [`coriolis_matrix_into`](super::coriolis_matrix_into)
+/// (`dM/dt - 2C` skew, as Slotine and Li's proof needs). Body `i` contributes `J_i^T`
+/// times the columns of `phi_i -> I_i a_i^r + B_i(v_i) v_i^r`, where `v_i^r = J_i v_r`,
+/// `a_i^r = J_i a_r + dJ_i/dt v_r` (carried down the tree as RNEA carries `v`, `a`, with
+/// gravity folded into `a_0^r`) and `B s = (v x* I s - I (v x s) + s x* I v) / 2`. At `v_r
+/// = v`, `a_r = a` it is [`joint_torque_regressor_into`]. Overwrites `ws.li_m_i`, `ws.v`,
+/// `ws.a` (here `a_i^r`), `ws.jac`.
+///
+/// # Arguments
+/// - `q` (dim `model.nq`), `v`, `v_ref`, `a_ref` (dim `model.nv`).
+/// - `y`: row-major `model.nv x 10 * model.n_bodies()`, overwritten.
+///
+/// # Panics
+/// On a wrong dimension, or `ws` made for another model.
+#[allow(clippy::too_many_arguments)]
+pub fn slotine_li_regressor_into<S: Scalar>(
+    model: &Model,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    v: &[S],
+    v_ref: &[S],
+    a_ref: &[S],
+    gravity: [f64; 3],
+    y: &mut [S],
+) {
+    const F: &str = "slotine_li_regressor_into";
+    check_workspace(F, model, ws);
+    check_state(F, model, q, v, a_ref);
+    check_len(F, "v_ref", v_ref.len(), "model.nv", model.nv);
+    let ncols = 10 * model.joints.len();
+    check_len(
+        F,
+        "y",
+        y.len(),
+        "model.nv * 10 * model.n_bodies()",
+        model.nv * ncols,
+    );
+    y.iter_mut().for_each(|x| *x = S::zero());
+    super::joint_placements(model, ws, q);
+    let a0 = Motion {
+        lin: Vec3::from_f64(gravity.map(|g| -g)),
+        ang: Vec3::zero(),
+    };
+    let mut vr = vec![Motion::zero(); model.joints.len()];
+    let half = S::from_f64(0.5);
+    for (i, joint) in model.joints.iter().enumerate() {
+        let r = joint.idx_v..joint.idx_v + joint.nv();
+        let (vj, vrj, arj) = (
+            joint.kind.motion(&v[r.clone()]),
+            joint.kind.motion(&v_ref[r.clone()]),
+            joint.kind.motion(&a_ref[r]),
+        );
+        let m = &ws.li_m_i[i];
+        let (vp, vrp, arp) = match joint.parent {
+            Some(p) => (
+                m.act_inv_motion(&ws.v[p]),
+                m.act_inv_motion(&vr[p]),
+                m.act_inv_motion(&ws.a[p]),
+            ),
+            None => (Motion::zero(), Motion::zero(), m.act_inv_motion(&a0)),
+        };
+        let vi = vp + vj;
+        // dS/dt v_r for the joint's own columns: v_i x (S v_r).
+        ws.a[i] = arp + arj + vi.cross_motion(&vrj);
+        ws.v[i] = vi;
+        vr[i] = vrp + vrj;
+        support_columns(model, ws, i);
+        let (vh, vrh) = (vi.scale(half), vr[i].scale(half));
+        let acc = ws.a[i] - vh.cross_motion(&vr[i]);
+        let cols: [Force<S>; 10] = std::array::from_fn(|c| {
+            let mut p = [S::zero(); 10];
+            p[c] = S::one();
+            // I a^r + (v x* I v^r - I (v x v^r) + v^r x* I v) / 2.
+            super::rnea::inertia_mul(&p, &acc)
+                + vh.cross_force(&super::rnea::inertia_mul(&p, &vr[i]))
+                + vrh.cross_force(&super::rnea::inertia_mul(&p, &vi))
+        });
+        for (k, s) in &ws.jac[i] {
+            let row = &mut y[k * ncols + 10 * i..k * ncols + 10 * i + 10];
+            for c in 0..10 {
+                row[c] = s.dot(&cols[c]);
+            }
+        }
+    }
+}
