@@ -112,6 +112,20 @@ macro_rules! controller_calls {
     }};
 }
 
+/// `forward_dynamics` (articulated-body algorithm) of a module with the URDF's bodies.
+macro_rules! aba_calls {
+    ($($m:ident)::+) => {{
+        use $($m)::+ as g;
+        let (q, v, tau) = ([0.1; g::NQ], [0.3; g::NV], [-0.2; g::NV]);
+        let mut out = [0.0; g::NV];
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for _ in 0..10 {
+            g::forward_dynamics(&q, &v, &tau, &mut out);
+        }
+        (g::ROBOT, ALLOCS.load(Ordering::SeqCst) - before)
+    }};
+}
+
 #[test]
 fn generated_functions_allocate_nothing() {
     COUNTING.with(|c| c.set(true));
@@ -131,6 +145,10 @@ fn generated_functions_allocate_nothing() {
         controller_calls!(figaroh_generated::staubli_tx40_identified),
         controller_calls!(figaroh_generated::panda),
         controller_calls!(figaroh_generated::tiago),
+        aba_calls!(figaroh_generated::ur10),
+        aba_calls!(figaroh_generated::staubli_tx40),
+        aba_calls!(figaroh_generated::panda),
+        aba_calls!(figaroh_generated::tiago),
     ] {
         assert_eq!(
             n, 0,

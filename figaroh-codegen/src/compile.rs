@@ -928,6 +928,37 @@ impl Emitted {
             };
             self.emit(&f, &g);
         }
+        // The articulated-body algorithm, on the URDF's bodies only: an identification's
+        // rotor inertias of coupled motors tie joints of different branches, which no
+        // tree recursion carries.
+        if identified.is_none() {
+            let g = Graph::new();
+            let q = inputs(&g, "q", nq);
+            let v = inputs(&g, "v", nv);
+            let tau = inputs(&g, "tau", nv);
+            let params: Vec<Expr> = std.iter().map(|&c| Expr::from_f64(c)).collect();
+            let mut ws = Workspace::<Expr>::new(model);
+            let mut out = vec![Expr::zero(); nv];
+            a::aba_into(model, &mut ws, &params, &q, &v, &tau, &mut out);
+            let mut args = args_qva(nq, nv)[..2].to_vec();
+            args.push(Arg {
+                name: "tau",
+                len: nv,
+                len_const: "NV",
+            });
+            let f = Function {
+                name: "forward_dynamics".into(),
+                doc: vec![
+                    "Forward dynamics by the articulated-body algorithm (Pinocchio's `aba`): the accelerations".into(),
+                    "`out` with `M(q) out + h(q, v) = tau`. Not finite where `M` is singular (a moving body".into(),
+                    "without inertia).".into(),
+                    nominal.into(),
+                ],
+                args,
+                out: Output { name: "out", dims: vec![(nv, "NV")], values: out },
+            };
+            self.emit(&f, &g);
+        }
     }
 }
 

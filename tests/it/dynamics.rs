@@ -221,3 +221,45 @@ fn slotine_li_regressor_matches_pinocchio() {
         assert!(wp.err < 1e-9 && wy.err < 1e-12, "{name}: {wp:?} {wy:?}");
     }
 }
+
+/// The articulated-body algorithm against Pinocchio's `aba` at every fixture state (the
+/// state's torques): 1e-9; where Pinocchio's is NaN (the TX40's massless link_6) ours is
+/// not finite either.
+#[test]
+fn aba_matches_pinocchio() {
+    use figaroh_codegen::algo::aba_into;
+    for name in fixture_names() {
+        let fx = Fixture::load(&name);
+        let dynj = fx.dynamics();
+        let m = &fx.model;
+        let n = m.nv;
+        let params = m.std_params();
+        let vmap = fx.v_map();
+        let mut ws = Workspace::<f64>::new(m);
+        let mut w = Worst::default();
+        let refs = dynj["states"].as_array().unwrap();
+        for (si, ((q, v, _a, s), r)) in fx.states().into_iter().zip(refs).enumerate() {
+            let tau = fx.v_ours(&vecf(&s["tau"]));
+            let mut acc = vec![0.0; n];
+            aba_into(m, &mut ws, &params, &q, &v, &tau, &mut acc);
+            if r["aba"].is_null() {
+                assert!(
+                    acc.iter().any(|x| !x.is_finite()),
+                    "{name} state {si}: {acc:?}"
+                );
+                continue;
+            }
+            let aref = vecf(&r["aba"]);
+            for i in 0..n {
+                w.see(scaled_err(acc[i], aref[vmap[i]]), || {
+                    format!("state {si} aba[{i}]")
+                });
+            }
+        }
+        eprintln!(
+            "{name}: ABA against Pinocchio's aba {:.1e} ({})",
+            w.err, w.at
+        );
+        assert!(w.err < 1e-9, "{name}: {w:?}");
+    }
+}

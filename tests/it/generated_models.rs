@@ -533,3 +533,43 @@ fn generated_slotine_li_regressor_matches_pinocchio() {
     check!("panda", figaroh_generated::panda);
     check!("tiago", figaroh_generated::tiago);
 }
+
+/// The generated `forward_dynamics` (articulated-body algorithm) against Pinocchio's `aba`
+/// at every fixture state (the state's torques); not finite where Pinocchio's is NaN (the
+/// TX40's massless link_6).
+#[test]
+fn generated_forward_dynamics_matches_pinocchio() {
+    macro_rules! check {
+        ($name:expr, $($m:ident)::+) => {{
+            use $($m)::+ as g;
+            let fx = Fixture::load($name);
+            let dynj = fx.dynamics();
+            let vmap = fx.v_map();
+            let mut w = Worst::default();
+            for (si, ((q, v, _, s), r)) in fx.states().into_iter().zip(dynj["states"].as_array().unwrap()).enumerate() {
+                let tau = fx.v_ours(&vecf(&s["tau"]));
+                let mut acc = [0.0; g::NV];
+                g::forward_dynamics(
+                    q.as_slice().try_into().unwrap(),
+                    v.as_slice().try_into().unwrap(),
+                    tau.as_slice().try_into().unwrap(),
+                    &mut acc,
+                );
+                if r["aba"].is_null() {
+                    assert!(acc.iter().any(|x| !x.is_finite()), "{} state {si}: {acc:?}", $name);
+                    continue;
+                }
+                let aref = vecf(&r["aba"]);
+                for i in 0..g::NV {
+                    w.see(scaled_err(acc[i], aref[vmap[i]]), || format!("state {si} aba[{i}]"));
+                }
+            }
+            eprintln!("{}: generated forward_dynamics against Pinocchio's aba {:.1e} ({})", $name, w.err, w.at);
+            assert!(w.err < 1e-9, "{}: {w:?}", $name);
+        }};
+    }
+    check!("ur10", figaroh_generated::ur10);
+    check!("staubli_tx40", figaroh_generated::staubli_tx40);
+    check!("panda", figaroh_generated::panda);
+    check!("tiago", figaroh_generated::tiago);
+}

@@ -5,7 +5,7 @@
 // `--controller` (issue 17), under the keys Pinocchio's bench.cpp prints: crba_ns
 // (mass_matrix), gravity_ns, nle_ns, coriolis_ns, frame_jacobian_ns, and
 // inverse_dynamics_ns (the URDF's parameters folded in; Pinocchio's rnea_ns is the same
-// function).
+// function), aba_ns (forward_dynamics, with the states' accelerations as torques).
 use figaroh_generated as g;
 use std::hint::black_box;
 use std::time::Instant;
@@ -41,7 +41,8 @@ macro_rules! robot {
         let t_c = median_ns(|s| { r::coriolis_matrix(&$qs[s], &$vs[s], &mut m); black_box(&mut m); });
         let mut j = [[0.0f64; r::NV]; 6];
         let t_j = median_ns(|s| { r::frame_jacobian(&$qs[s], &mut j); black_box(&mut j); });
-        format!(",\"inverse_dynamics_ns\":{t_id:.1},\"gravity_ns\":{t_g:.1},\"nle_ns\":{t_h:.1},\"crba_ns\":{t_m:.1},\"coriolis_ns\":{t_c:.1},\"frame_jacobian_ns\":{t_j:.1}")
+        let t_a = median_ns(|s| { r::forward_dynamics(&$qs[s], &$vs[s], &$as[s], &mut tau); black_box(&mut tau); });
+        format!(",\"inverse_dynamics_ns\":{t_id:.1},\"gravity_ns\":{t_g:.1},\"nle_ns\":{t_h:.1},\"crba_ns\":{t_m:.1},\"coriolis_ns\":{t_c:.1},\"frame_jacobian_ns\":{t_j:.1},\"aba_ns\":{t_a:.1}")
     }};
     ($m:ident, $name:expr, $ff:expr, $kind:ident) => {{
         use g::$m as r;

@@ -352,3 +352,254 @@ pub fn frame_jacobian_into<S: Scalar>(
         }
     }
 }
+
+/// A 6x6 spatial matrix acting on `[lin; ang]` motions to give `[lin; ang]` forces.
+type Mat6<S> = [[S; 6]; 6];
+
+fn mat6_of_inertia<S: Scalar>(p: &[S]) -> Mat6<S> {
+    let mut m = [[S::zero(); 6]; 6];
+    // Columns: the force of a unit motion, by `inertia_mul` (structural zeros fold away).
+    for k in 0..6 {
+        let mut e = [S::zero(); 6];
+        e[k] = S::one();
+        let f = inertia_mul(p, &Motion::from_array(e)).to_array();
+        for (r, x) in f.into_iter().enumerate() {
+            m[r][k] = x;
+        }
+    }
+    m
+}
+
+fn mat6_mul<S: Scalar>(m: &Mat6<S>, v: &Motion<S>) -> Force<S> {
+    let x = v.to_array();
+    let f: [S; 6] =
+        std::array::from_fn(|r| (1..6).fold(m[r][0] * x[0], |acc, k| acc + m[r][k] * x[k]));
+    Force {
+        lin: Vec3([f[0], f[1], f[2]]),
+        ang: Vec3([f[3], f[4], f[5]]),
+    }
+}
+
+/// `X^T A X` for the child-to-parent placement `m` (`m.act_force(A m.act_inv_motion(v))`):
+/// a spatial matrix of the child's frame expressed in the parent's.
+fn mat6_to_parent<S: Scalar>(a: &Mat6<S>, m: &Se3<S>) -> Mat6<S> {
+    let mut out = [[S::zero(); 6]; 6];
+    for k in 0..6 {
+        let mut e = [S::zero(); 6];
+        e[k] = S::one();
+        let f = m
+            .act_force(&mat6_mul(a, &m.act_inv_motion(&Motion::from_array(e))))
+            .to_array();
+        for (r, x) in f.into_iter().enumerate() {
+            out[r][k] = x;
+        }
+    }
+    out
+}
+
+/// `D^-1 b` for a small symmetric positive definite `D` (LDL^T, no square roots, no
+/// pivoting: a joint's `S^T IA S`).
+fn solve_spd<S: Scalar>(d: &[Vec<S>], b: &[S]) -> Vec<S> {
+    let n = b.len();
+    let mut l = vec![vec![S::zero(); n]; n];
+    let mut dd = vec![S::zero(); n];
+    for j in 0..n {
+        let mut s = d[j][j];
+        for k in 0..j {
+            s = s - l[j][k] * l[j][k] * dd[k];
+        }
+        dd[j] = s;
+        for i in j + 1..n {
+            let mut s = d[i][j];
+            for k in 0..j {
+                s = s - l[i][k] * l[j][k] * dd[k];
+            }
+            l[i][j] = s / dd[j];
+        }
+    }
+    let mut y = b.to_vec();
+    for i in 0..n {
+        for k in 0..i {
+            y[i] = y[i] - l[i][k] * y[k];
+        }
+    }
+    for i in 0..n {
+        y[i] = y[i] / dd[i];
+    }
+    for i in (0..n).rev() {
+        for k in i + 1..n {
+            y[i] = y[i] - l[k][i] * y[k];
+        }
+    }
+    y
+}
+
+/// Forward dynamics by the articulated-body algorithm (Featherstone; Pinocchio's `aba`):
+/// the accelerations `a` (dim `model.nv`, into `out`) with `M(q) a + h(q, v) = tau`, under
+/// standard gravity. Three passes: velocities and bias accelerations down the tree,
+/// articulated inertias and bias forces up, accelerations down. A body without inertia
+/// on a moving joint makes a joint's `S^T IA S` zero: the result is then not finite, as
+/// Pinocchio's. Overwrites `ws.li_m_i`, `ws.v`, `ws.a` (the accelerations), `ws.f`.
+///
+/// # Arguments
+/// - `params`: every body's 10 standard parameters (dim `10 * model.n_bodies()`).
+/// - `q` (dim `model.nq`), `v`, `tau`, `out` (dim `model.nv`).
+///
+/// # Panics
+/// On a wrong dimension, or `ws` made for another model.
+pub fn aba_into<S: Scalar>(
+    model: &Model,
+    ws: &mut Workspace<S>,
+    params: &[S],
+    q: &[S],
+    v: &[S],
+    tau: &[S],
+    out: &mut [S],
+) {
+    const F: &str = "aba_into";
+    let n = model.nv;
+    check_workspace(F, model, ws);
+    check_len(
+        F,
+        "params",
+        params.len(),
+        "10 * model.n_bodies()",
+        10 * model.n_bodies(),
+    );
+    check_len(F, "q", q.len(), "model.nq", model.nq);
+    check_len(F, "v", v.len(), "model.nv", n);
+    check_len(F, "tau", tau.len(), "model.nv", n);
+    check_len(F, "out", out.len(), "model.nv", n);
+    forward_pass(model, ws, q, v, &vec![S::zero(); n], [0.0; 3]);
+    let nb = model.joints.len();
+    // The bias accelerations c_i = v_i x S v_i (the joint's own).
+    let c: Vec<Motion<S>> = model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| ws.v[i].cross_motion(&j.kind.motion(&v[j.idx_v..j.idx_v + j.nv()])))
+        .collect();
+    let mut ia: Vec<Mat6<S>> = (0..nb)
+        .map(|j| mat6_of_inertia(&params[10 * j..10 * j + 10]))
+        .collect();
+    for j in 0..nb {
+        let p = &params[10 * j..10 * j + 10];
+        ws.f[j] = ws.v[j].cross_force(&inertia_mul(p, &ws.v[j]));
+    }
+    // Per joint: U = IA S (columns), D^-1 (in `ds`) and u = tau - S^T pA, for the last pass.
+    let mut us: Vec<Vec<Force<S>>> = vec![Vec::new(); nb];
+    let mut ds: Vec<Vec<Vec<S>>> = vec![Vec::new(); nb];
+    let mut uu: Vec<Vec<S>> = vec![Vec::new(); nb];
+    let column = |joint: &crate::model::Joint, e: usize| {
+        let c = joint.kind.subspace_column(e);
+        Motion {
+            lin: Vec3::from_f64(c.lin.0),
+            ang: Vec3::from_f64(c.ang.0),
+        }
+    };
+    for i in (0..nb).rev() {
+        let joint = &model.joints[i];
+        let k = joint.nv();
+        let u: Vec<Force<S>> = (0..k)
+            .map(|e| mat6_mul(&ia[i], &column(joint, e)))
+            .collect();
+        let d: Vec<Vec<S>> = (0..k)
+            .map(|r| {
+                (0..k)
+                    .map(|c| project(&joint.kind.subspace_column(r), &u[c]))
+                    .collect()
+            })
+            .collect();
+        let ui: Vec<S> = (0..k)
+            .map(|e| tau[joint.idx_v + e] - project(&joint.kind.subspace_column(e), &ws.f[i]))
+            .collect();
+        // D^-1, once (one division for a joint of one degree of freedom).
+        let dinv: Vec<Vec<S>> = if k == 1 {
+            vec![vec![S::one() / d[0][0]]]
+        } else {
+            let cols: Vec<Vec<S>> = (0..k)
+                .map(|e| {
+                    let mut b = vec![S::zero(); k];
+                    b[e] = S::one();
+                    solve_spd(&d, &b)
+                })
+                .collect();
+            (0..k)
+                .map(|r| (0..k).map(|c| cols[c][r]).collect())
+                .collect()
+        };
+        let dmul = |x: &[S]| -> Vec<S> {
+            (0..k)
+                .map(|r| (1..k).fold(dinv[r][0] * x[0], |acc, c| acc + dinv[r][c] * x[c]))
+                .collect()
+        };
+        if let Some(p) = joint.parent {
+            // Ia = IA - U D^-1 U^T, pa = pA + Ia c + U D^-1 u.
+            let mut a = ia[i];
+            let dinv_ut: Vec<Vec<S>> = (0..6)
+                .map(|col| {
+                    let ucol: Vec<S> = u.iter().map(|f| f.to_array()[col]).collect();
+                    dmul(&ucol)
+                })
+                .collect();
+            for r in 0..6 {
+                for col in 0..6 {
+                    let mut s = a[r][col];
+                    for e in 0..k {
+                        s = s - u[e].to_array()[r] * dinv_ut[col][e];
+                    }
+                    a[r][col] = s;
+                }
+            }
+            let du = dmul(&ui);
+            let mut pa = ws.f[i] + mat6_mul(&a, &c[i]);
+            for e in 0..k {
+                pa = pa + scale_force(&u[e], du[e]);
+            }
+            let m = &ws.li_m_i[i];
+            let up = mat6_to_parent(&a, m);
+            for r in 0..6 {
+                for col in 0..6 {
+                    ia[p][r][col] = ia[p][r][col] + up[r][col];
+                }
+            }
+            ws.f[p] = ws.f[p] + m.act_force(&pa);
+        }
+        us[i] = u;
+        ds[i] = dinv;
+        uu[i] = ui;
+    }
+    let a0 = Motion {
+        lin: Vec3::from_f64(super::GRAVITY.map(|g| -g)),
+        ang: Vec3::zero(),
+    };
+    for i in 0..nb {
+        let joint = &model.joints[i];
+        let m = &ws.li_m_i[i];
+        let ap = match joint.parent {
+            Some(p) => m.act_inv_motion(&ws.a[p]),
+            None => m.act_inv_motion(&a0),
+        } + c[i];
+        // qdd = D^-1 (u - U^T a').
+        let rhs: Vec<S> = (0..joint.nv())
+            .map(|e| uu[i][e] - ap.dot(&us[i][e]))
+            .collect();
+        let k = joint.nv();
+        let qdd: Vec<S> = (0..k)
+            .map(|r| (1..k).fold(ds[i][r][0] * rhs[0], |acc, c| acc + ds[i][r][c] * rhs[c]))
+            .collect();
+        let mut acc = ap;
+        for (e, &x) in qdd.iter().enumerate() {
+            acc = acc + column(joint, e).scale(x);
+            out[joint.idx_v + e] = x;
+        }
+        ws.a[i] = acc;
+    }
+}
+
+fn scale_force<S: Scalar>(f: &Force<S>, s: S) -> Force<S> {
+    Force {
+        lin: f.lin.scale(s),
+        ang: f.ang.scale(s),
+    }
+}

@@ -23,8 +23,8 @@ mod regressor;
 mod rnea;
 
 pub use dynamics::{
-    coriolis_matrix_into, forward_dynamics, frame_jacobian_into, gravity_into, mass_matrix_into,
-    nonlinear_effects_into,
+    aba_into, coriolis_matrix_into, forward_dynamics, frame_jacobian_into, gravity_into,
+    mass_matrix_into, nonlinear_effects_into,
 };
 pub use fk::{forward_kinematics, frame_placement, frame_placements};
 pub use kinematic_regressor::{
