@@ -145,10 +145,12 @@ fn generated_functions_allocate_nothing() {
         controller_calls!(figaroh_generated::staubli_tx40_identified),
         controller_calls!(figaroh_generated::panda),
         controller_calls!(figaroh_generated::tiago),
+        controller_calls!(figaroh_generated::talos_full_v2),
         aba_calls!(figaroh_generated::ur10),
         aba_calls!(figaroh_generated::staubli_tx40),
         aba_calls!(figaroh_generated::panda),
         aba_calls!(figaroh_generated::tiago),
+        aba_calls!(figaroh_generated::talos_full_v2),
     ] {
         assert_eq!(
             n, 0,

@@ -241,6 +241,7 @@ fn generated_controller_functions_match_pinocchio() {
         ("staubli_tx40", calls!(figaroh_generated::staubli_tx40)),
         ("panda", calls!(figaroh_generated::panda)),
         ("tiago", calls!(figaroh_generated::tiago)),
+        ("talos_full_v2", calls!(figaroh_generated::talos_full_v2)),
     ];
     for (name, ((id, grav, nle, mass, cor, jac), frame)) in modules {
         let fx = Fixture::load(name);
@@ -532,6 +533,7 @@ fn generated_slotine_li_regressor_matches_pinocchio() {
     check!("staubli_tx40", figaroh_generated::staubli_tx40);
     check!("panda", figaroh_generated::panda);
     check!("tiago", figaroh_generated::tiago);
+    check!("talos_full_v2", figaroh_generated::talos_full_v2);
 }
 
 /// The generated `forward_dynamics` (articulated-body algorithm) against Pinocchio's `aba`
@@ -572,4 +574,5 @@ fn generated_forward_dynamics_matches_pinocchio() {
     check!("staubli_tx40", figaroh_generated::staubli_tx40);
     check!("panda", figaroh_generated::panda);
     check!("tiago", figaroh_generated::tiago);
+    check!("talos_full_v2", figaroh_generated::talos_full_v2);
 }

@@ -75,5 +75,5 @@ fn main() {
     robot!(staubli_tx40, "staubli_tx40", false, controller);
     robot!(panda, "panda", false, controller);
     robot!(tiago, "tiago_no_hand", false, controller);
-    robot!(talos_full_v2, "talos_full_v2", true);
+    robot!(talos_full_v2, "talos_full_v2", true, controller);
 }
