@@ -53,15 +53,7 @@ pub fn mass_matrix_into<S: Scalar>(
 ) {
     const F: &str = "mass_matrix_into";
     let n = model.nv;
-    check_workspace(F, model, ws);
-    check_len(
-        F,
-        "params",
-        params.len(),
-        "10 * model.n_bodies()",
-        10 * model.n_bodies(),
-    );
-    check_len(F, "q", q.len(), "model.nq", model.nq);
+    check_body_args(F, model, ws, params, q);
     check_len(F, "out", out.len(), "model.nv^2", n * n);
     joint_placements(model, ws, q);
     let mut ic: Vec<[S; 10]> = (0..model.joints.len())
@@ -70,12 +62,7 @@ pub fn mass_matrix_into<S: Scalar>(
     for i in (0..model.joints.len()).rev() {
         let joint = &model.joints[i];
         for d in 0..joint.nv() {
-            let col = joint.kind.subspace_column(d);
-            let s = Motion {
-                lin: Vec3::from_f64(col.lin.0),
-                ang: Vec3::from_f64(col.ang.0),
-            };
-            let mut f = inertia_mul(&ic[i], &s);
+            let mut f = inertia_mul(&ic[i], &column(joint, d));
             let r = joint.idx_v + d;
             // Up the chain: joint i's own columns, then every ancestor's.
             let mut j = i;
@@ -201,15 +188,7 @@ pub fn coriolis_matrix_into<S: Scalar>(
 ) {
     const F: &str = "coriolis_matrix_into";
     let n = model.nv;
-    check_workspace(F, model, ws);
-    check_len(
-        F,
-        "params",
-        params.len(),
-        "10 * model.n_bodies()",
-        10 * model.n_bodies(),
-    );
-    check_len(F, "q", q.len(), "model.nq", model.nq);
+    check_body_args(F, model, ws, params, q);
     check_len(F, "v", v.len(), "model.nv", n);
     check_len(F, "out", out.len(), "model.nv^2", n * n);
     out.iter_mut().for_each(|x| *x = S::zero());
@@ -220,13 +199,6 @@ pub fn coriolis_matrix_into<S: Scalar>(
     let mut dic: Vec<[S; 10]> = (0..nb).map(|j| inertia_rate(&body(j), &ws.v[j])).collect();
     let mut hc: Vec<Force<S>> = (0..nb).map(|j| inertia_mul(&body(j), &ws.v[j])).collect();
     let half = S::from_f64(0.5);
-    let column = |joint: &crate::model::Joint, e: usize| {
-        let c = joint.kind.subspace_column(e);
-        Motion {
-            lin: Vec3::from_f64(c.lin.0),
-            ang: Vec3::from_f64(c.ang.0),
-        }
-    };
     for i in (0..nb).rev() {
         let joint = &model.joints[i];
         for d in 0..joint.nv() {
@@ -458,15 +430,7 @@ pub fn aba_into<S: Scalar>(
 ) {
     const F: &str = "aba_into";
     let n = model.nv;
-    check_workspace(F, model, ws);
-    check_len(
-        F,
-        "params",
-        params.len(),
-        "10 * model.n_bodies()",
-        10 * model.n_bodies(),
-    );
-    check_len(F, "q", q.len(), "model.nq", model.nq);
+    check_body_args(F, model, ws, params, q);
     check_len(F, "v", v.len(), "model.nv", n);
     check_len(F, "tau", tau.len(), "model.nv", n);
     check_len(F, "out", out.len(), "model.nv", n);
@@ -490,13 +454,6 @@ pub fn aba_into<S: Scalar>(
     let mut us: Vec<Vec<Force<S>>> = vec![Vec::new(); nb];
     let mut ds: Vec<Vec<Vec<S>>> = vec![Vec::new(); nb];
     let mut uu: Vec<Vec<S>> = vec![Vec::new(); nb];
-    let column = |joint: &crate::model::Joint, e: usize| {
-        let c = joint.kind.subspace_column(e);
-        Motion {
-            lin: Vec3::from_f64(c.lin.0),
-            ang: Vec3::from_f64(c.ang.0),
-        }
-    };
     for i in (0..nb).rev() {
         let joint = &model.joints[i];
         let k = joint.nv();
@@ -601,5 +558,23 @@ fn scale_force<S: Scalar>(f: &Force<S>, s: S) -> Force<S> {
     Force {
         lin: f.lin.scale(s),
         ang: f.ang.scale(s),
+    }
+}
+
+/// The checks of the algorithms over the bodies' parameters and a configuration.
+#[track_caller]
+fn check_body_args<S>(f: &str, model: &Model, ws: &Workspace<S>, params: &[S], q: &[S]) {
+    check_workspace(f, model, ws);
+    let n = 10 * model.n_bodies();
+    check_len(f, "params", params.len(), "10 * model.n_bodies()", n);
+    check_len(f, "q", q.len(), "model.nq", model.nq);
+}
+
+/// Column `e` of `joint`'s motion subspace as a motion of the scalar.
+fn column<S: Scalar>(joint: &crate::model::Joint, e: usize) -> Motion<S> {
+    let c = joint.kind.subspace_column(e);
+    Motion {
+        lin: Vec3::from_f64(c.lin.0),
+        ang: Vec3::from_f64(c.ang.0),
     }
 }
