@@ -977,7 +977,8 @@ impl Emitted {
             "inverse_dynamics" => self.identified_inverse_dynamics(model, id),
             "gravity" | "nonlinear_effects" => {
                 let g = Graph::new();
-                let (q, v, a) = inputs_qva(&g, nq, nv);
+                let q = inputs(&g, "q", nq);
+                let v = inputs(&g, "v", nv);
                 let z = vec![Expr::zero(); nv];
                 let p: Vec<Expr> = id.standard.iter().map(|&c| Expr::from_f64(c)).collect();
                 let mut rws = RegressorWorkspace::<Expr>::new(model);
@@ -986,7 +987,6 @@ impl Emitted {
                 torques_into(
                     model, &id.layout, &mut rws, &p, &q, vv, &z, GRAVITY, &mut tau,
                 );
-                let _ = a;
                 let (n_in, first) = if name == "gravity" {
                     (1, "The torques that hold the identified robot still at `q`: gravity and the torque offsets.")
                 } else {

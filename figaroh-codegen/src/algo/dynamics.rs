@@ -84,11 +84,17 @@ pub fn mass_matrix_into<S: Scalar>(
             }
         }
         if let Some(p) = joint.parent {
-            let up = inertia_to_parent(&ic[i], &ws.li_m_i[i]);
-            for k in 0..10 {
-                ic[p][k] = ic[p][k] + up[k];
-            }
+            carry_to_parent(&mut ic, i, p, &ws.li_m_i[i]);
         }
+    }
+}
+
+/// `c[p] += c[i]` expressed in the parent's frame (`m = p_m_i`): a subtree composite of
+/// the 10-parameter form carried up one joint.
+fn carry_to_parent<S: Scalar>(c: &mut [[S; 10]], i: usize, p: usize, m: &Se3<S>) {
+    let up = inertia_to_parent(&c[i], m);
+    for (x, u) in c[p].iter_mut().zip(up) {
+        *x = *x + u;
     }
 }
 
@@ -236,11 +242,8 @@ pub fn coriolis_matrix_into<S: Scalar>(
         }
         if let Some(p) = joint.parent {
             let m = &ws.li_m_i[i];
-            let (up, dup) = (inertia_to_parent(&ic[i], m), inertia_to_parent(&dic[i], m));
-            for x in 0..10 {
-                ic[p][x] = ic[p][x] + up[x];
-                dic[p][x] = dic[p][x] + dup[x];
-            }
+            carry_to_parent(&mut ic, i, p, m);
+            carry_to_parent(&mut dic, i, p, m);
             hc[p] = hc[p] + m.act_force(&hc[i]);
         }
     }
