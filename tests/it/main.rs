@@ -11,6 +11,7 @@ mod excite_motion;
 mod figaroh_configs;
 mod figaroh_projects;
 mod generated_models;
+mod human_tpose;
 mod identification_errors;
 mod identification_pinocchio;
 mod identification_truth;

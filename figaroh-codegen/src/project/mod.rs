@@ -25,6 +25,7 @@ pub mod codegen;
 pub mod excitation;
 pub mod identification;
 pub mod physical;
+pub mod tpose;
 mod unified;
 
 use crate::Error;
@@ -37,6 +38,7 @@ pub use codegen::CodegenSection;
 pub use excitation::ExcitationSection;
 pub use identification::{IdentificationSection, ProblemParams};
 pub use physical::PhysicalConfig;
+pub use tpose::TposeSection;
 pub use unified::Origin;
 
 /// The whole file, as written.
@@ -53,6 +55,8 @@ pub struct ProjectFile {
     pub codegen: Option<CodegenSection>,
     /// `excitation:` (ours: `figaroh excite postures`).
     pub excitation: Option<ExcitationSection>,
+    /// `tpose:` (ours: `figaroh calibrate` of a human from a static T-pose).
+    pub tpose: Option<TposeSection>,
 }
 
 /// `robot:`.

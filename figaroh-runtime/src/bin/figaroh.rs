@@ -261,6 +261,22 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 solver,
                 mimic_independent,
             };
+            if figaroh_runtime::commands::calibrate::is_tpose_project(&project) {
+                let out = figaroh_runtime::commands::calibrate::tpose_command(
+                    &project,
+                    urdf.as_deref(),
+                    &output,
+                    force,
+                    &o,
+                )?;
+                out!("{}", out.report);
+                wrote(&out.files);
+                return Ok(if out.report.contains("warning:") {
+                    ExitCode::from(EXIT_WARNING)
+                } else {
+                    ExitCode::SUCCESS
+                });
+            }
             let bar = BarProgress::new();
             let out = calibrate_command_with(&project, urdf.as_deref(), &output, force, &o, &bar);
             bar.finish();

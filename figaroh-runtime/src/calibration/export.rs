@@ -27,6 +27,22 @@ fn num(x: f64) -> String {
     }
 }
 
+/// Where text can be inserted before the closing `</robot>` of `doc` (of `text`).
+pub(crate) fn robot_close(doc: &roxmltree::Document, text: &str) -> usize {
+    let end = doc.root_element().range().end;
+    text[..end].rfind("</robot>").unwrap_or(end)
+}
+
+/// `text` with every byte range of `edits` (not overlapping) replaced by its text.
+pub(crate) fn apply_edits(text: &str, mut edits: Vec<(std::ops::Range<usize>, String)>) -> String {
+    edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
+    let mut out = text.to_string();
+    for (r, s) in edits {
+        out.replace_range(r, &s);
+    }
+    out
+}
+
 fn fmt6(x: &[f64; 6]) -> (String, String) {
     (
         format!("{} {} {}", num(x[0]), num(x[1]), num(x[2])),
@@ -206,16 +222,10 @@ impl CalibrationResult {
                     k + 1
                 ));
             }
-            let end = doc.root_element().range().end;
-            let close = text[..end].rfind("</robot>").unwrap_or(end);
+            let close = robot_close(&doc, &text);
             edits.push((close..close, extra));
         }
-        edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
-        let mut out = text.clone();
-        for (r, s) in edits {
-            out.replace_range(r, &s);
-        }
-        Ok(out)
+        Ok(apply_edits(&text, edits))
     }
 
     /// Reloads `urdf_text` and returns the largest difference (translation [m] or

@@ -38,6 +38,7 @@ pub(crate) mod plots {
 }
 pub(crate) mod results;
 pub(crate) mod solve;
+pub mod tpose;
 
 pub use config::{CalibLevel, CalibrationConfig, MarkerConfig, MeasurementKind, SolverKind};
 pub use data::Posture;

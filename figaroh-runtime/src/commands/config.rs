@@ -41,7 +41,18 @@ pub fn config_report(path: &Path, print: bool) -> Result<String, Error> {
         let check = CalibrationConfig::from_project(&project, None).map(|_| ());
         let _ = writeln!(s, "# calibration: {}", verdict(check));
     }
-    if f.identification.is_none() && f.calibration.is_none() {
+    if let Some(t) = &f.tpose {
+        let check = match (&f.robot, f.calibration.is_some()) {
+            (_, true) => Err(Error::in_file(path, "has both calibration: and tpose:")),
+            (None, _) => Err(Error::in_file(path, "robot.urdf: missing")),
+            (Some(r), _) => {
+                crate::calibration::tpose::TposeConfig::new(path, project.resolve(&r.urdf), t)
+                    .map(|_| ())
+            }
+        };
+        let _ = writeln!(s, "# tpose (human calibration): {}", verdict(check));
+    }
+    if f.identification.is_none() && f.calibration.is_none() && f.tpose.is_none() {
         let _ = writeln!(s, "# no identification or calibration section");
     }
     if print {
