@@ -87,7 +87,15 @@ fn shipped_tpose_calibration() {
             .count(),
         35
     );
-    assert!(dir.join("summary.json").exists());
+    for f in [
+        "summary.json",
+        "tpose_residuals.png",
+        "tpose_residuals.svg",
+        "segment_lengths.png",
+        "segment_lengths.svg",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
 }
 
 /// Nothing is replaced without `force`.

@@ -35,6 +35,17 @@ pub(crate) mod plots {
     pub(crate) fn write_plots(_: &CalibrationResult, _: &Path) -> Result<Vec<PathBuf>, Error> {
         Ok(Vec::new())
     }
+    /// No plot stems.
+    pub(crate) fn tpose_plot_stems() -> Vec<&'static str> {
+        Vec::new()
+    }
+    /// Writes nothing.
+    pub(crate) fn write_tpose_plots(
+        _: &super::tpose::TposeResult,
+        _: &Path,
+    ) -> Result<Vec<PathBuf>, Error> {
+        Ok(Vec::new())
+    }
 }
 pub(crate) mod results;
 pub(crate) mod solve;

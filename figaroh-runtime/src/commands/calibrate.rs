@@ -201,7 +201,10 @@ pub fn tpose_command(
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "human".into());
-    let names = [format!("{stem}_scaled.urdf"), "summary.json".to_string()];
+    let mut names = vec![format!("{stem}_scaled.urdf"), "summary.json".to_string()];
+    for f in plots::tpose_plot_stems() {
+        names.extend(["png", "svg"].map(|ext| format!("{f}.{ext}")));
+    }
     refuse_existing(out_dir, &names, force)?;
     let result = calibrate_tpose(&cfg)?;
     let urdf_text = result.scaled_urdf()?;
@@ -222,7 +225,9 @@ pub fn tpose_command(
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
     write_new(&summary_out, text.as_bytes(), true)?;
-    let files = stage.commit(&[urdf_out, summary_out], force)?;
+    let mut written = vec![urdf_out, summary_out];
+    written.extend(plots::write_tpose_plots(&result, &tmp)?);
+    let files = stage.commit(&written, force)?;
     // The terminal report.
     let mut report = format!(
         "T-pose calibration of {} ({} fit frames{}); subject {:.2} kg ({}), table {:.2} kg\n",
