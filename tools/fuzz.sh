@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 secs=60
 if [[ "${1:-}" == "--brief" ]]; then secs=20; shift; elif [[ "${1:-}" =~ ^[0-9]+$ ]]; then secs=$1; shift; fi
 targets=("$@")
-[[ ${#targets[@]} -eq 0 ]] && targets=(urdf project csv states candidates calibration_record)
+[[ ${#targets[@]} -eq 0 ]] && targets=(urdf project csv states candidates calibration_record tpose_markers)
 if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
     echo "fuzz: skipped (needs the nightly toolchain and cargo-fuzz: cargo install cargo-fuzz)"
     exit 0
@@ -26,6 +26,7 @@ seed() {
         csv|calibration_record) for f in models/*/*.csv tests/fixtures/identification_truth/*.csv; do
                 head -c 20000 "$f" > "$d/$(echo "$f" | tr / _)"; done ;;
         states) find tests/fixtures -maxdepth 1 -name '*.json' -size -200k -exec cp {} "$d/" \; ;;
+        tpose_markers) for f in models/human/Calib0*.csv; do head -c 30000 "$f" > "$d/$(basename "$f")"; done ;;
         candidates) cp models/tiago/tiago_calibration_joint_configurations_500_pmb2_hey5.yaml "$d/" 2>/dev/null || true
                     head -c 5000 models/ur10/calibration.csv > "$d/ur10_calibration.csv" ;;
     esac

@@ -63,3 +63,22 @@ pub fn calibration_record(data: &[u8]) -> Result<usize, Error> {
 pub fn calibration_config(project: &Project) -> Result<(), Error> {
     crate::calibration::CalibrationConfig::from_project(project, None).map(|_| ())
 }
+
+/// A T-pose marker file (`tpose.fit`, millimetres): how many frames, after the side
+/// check and the joint centres of every frame (finite, or an error naming the line).
+pub fn tpose_markers(data: &[u8]) -> Result<usize, Error> {
+    use crate::calibration::tpose::{centres_of, read_markers, Widths};
+    let path = scratch("csv", data);
+    let spec = figaroh_codegen::project::tpose::MarkerFileSpec {
+        file: path.display().to_string(),
+        swap: Vec::new(),
+    };
+    let m = read_markers(&path, &spec, 1e-3, "tpose.fit", Path::new("fuzz.yaml"))?;
+    let w = Widths {
+        knee: 0.1075,
+        ankle: 0.0925,
+        elbow: 0.0625,
+        wrist: 0.0725,
+    };
+    Ok(centres_of(&m, &w)?.len())
+}

@@ -208,6 +208,35 @@ fn marker_file_errors_name_the_line() {
             src.lines().next().unwrap().to_string(),
             "no marker frame",
         ),
+        (
+            // RASI on LASI in the third frame: no pelvis axes, no centres.
+            "coincident",
+            {
+                let mut lines: Vec<String> = src.lines().map(str::to_string).collect();
+                let names: Vec<String> = lines[0]
+                    .split(',')
+                    .map(|c| {
+                        c.trim_matches(|c| "'\u{2018}\u{2019}".contains(c))
+                            .to_string()
+                    })
+                    .collect();
+                let mut cells: Vec<String> = lines[3].split(',').map(str::to_string).collect();
+                for ax in ["x", "y", "z"] {
+                    let l = names
+                        .iter()
+                        .position(|n| *n == format!("LASI{ax}"))
+                        .unwrap();
+                    let r = names
+                        .iter()
+                        .position(|n| *n == format!("RASI{ax}"))
+                        .unwrap();
+                    cells[r] = cells[l].clone();
+                }
+                lines[3] = cells.join(",");
+                lines.join("\n")
+            },
+            "Calib01.csv:4: the joint centres of this frame are undefined",
+        ),
     ] {
         let p = project_with(&format!("csv-{name}"), &|t| {
             t.replace(

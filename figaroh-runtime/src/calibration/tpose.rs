@@ -84,6 +84,8 @@ pub struct MarkerFrames {
     pub frames: Vec<[Vector3<f64>; 35]>,
     /// Per frame, the plate's vertical force `Fz0` [N], when the file has it.
     pub fz: Option<Vec<f64>>,
+    /// Per frame, its line in the file (1-based).
+    pub lines: Vec<u32>,
     /// The label pairs exchanged (the project's `swap`).
     pub swapped: Vec<[String; 2]>,
 }
@@ -141,6 +143,7 @@ pub fn read_markers(
     let fz_col = col("Fz0").or_else(|| col("Fz"));
     let mut frames = Vec::new();
     let mut fz = Vec::new();
+    let mut line_numbers = Vec::new();
     for (i, line) in lines {
         let cells: Vec<&str> = line.split(',').collect();
         let num = |c: usize| -> Result<f64, Error> {
@@ -168,6 +171,7 @@ pub fn read_markers(
             fz.push(num(c)?);
         }
         frames.push(f);
+        line_numbers.push(i as u32 + 1);
     }
     if frames.is_empty() {
         return Err(Error::in_file(path, "has a header but no marker frame"));
@@ -193,6 +197,7 @@ pub fn read_markers(
         path: path.to_path_buf(),
         frames,
         fz: fz_col.map(|_| fz),
+        lines: line_numbers,
         swapped: spec.swap.clone(),
     };
     side_check(&out, key)?;
@@ -356,6 +361,33 @@ pub fn joint_centres(f: &[Vector3<f64>; 35], w: &Widths) -> Centres {
         wrist,
         axes: Matrix3::from_columns(&[fwd, up, right]),
     }
+}
+
+/// The joint centres of every frame of `m`; a frame whose centres are not all finite
+/// (coincident or aligned markers, coordinates that overflow) is an error naming its
+/// line.
+pub fn centres_of(m: &MarkerFrames, w: &Widths) -> Result<Vec<Centres>, Error> {
+    m.frames
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let c = joint_centres(f, w);
+            let finite = centre_list(&c)
+                .iter()
+                .all(|x| x.iter().all(|v| v.is_finite()))
+                && c.axes.iter().all(|v| v.is_finite());
+            if finite {
+                Ok(c)
+            } else {
+                Err(Error::at_line(
+                    &m.path,
+                    m.lines[k],
+                    "the joint centres of this frame are undefined (markers that coincide or \
+                     line up, or coordinates too large): leave the frame out",
+                ))
+            }
+        })
+        .collect()
 }
 
 /// A scaled segment: what it measures, the joints whose origins it moves.
@@ -1545,11 +1577,10 @@ pub fn calibrate_tpose(cfg: &TposeConfig) -> Result<TposeResult, Error> {
             ))
         }
     };
-    let centres: Vec<Centres> = fit_file
-        .frames
-        .iter()
-        .map(|f| joint_centres(f, &cfg.widths))
-        .collect();
+    let centres = centres_of(&fit_file, &cfg.widths)?;
+    if let Some(h) = &heldout_file {
+        centres_of(h, &cfg.widths)?;
+    }
     let mut segments = segment_lengths(&nominal, &centres)?;
     let lengths_only = scaled_model(&nominal, &segments)?;
     let lambda = cfg.regularisation;
