@@ -1,15 +1,19 @@
 //! Geometric calibration of a human from a static T-pose (`tpose:` projects of
 //! `figaroh calibrate`): Plug-in-Gait markers -> joint centres -> the model's segment
-//! lengths scaled to them -> the T-pose fitted by inverse kinematics -> every marker
-//! located in its segment; the anthropometric table's masses and inertias rescaled to
-//! the subject (the prior of the force-plate identification).
+//! lengths scaled to them -> the joint origins identified with the fit frames' poses
+//! (a bundle adjustment) -> every marker located in its segment; the anthropometric
+//! table's masses and inertias rescaled to the subject (a prior for the force-plate
+//! identification).
 //!
 //! Stages, each a function: [`read_markers`] (the CSV, its labels checked for swapped
-//! sides), [`joint_centres`] (per frame), [`segment_lengths`] and [`scaled_model`],
-//! [`inverse_kinematics`] (per frame, Levenberg-Marquardt on the joint centres),
-//! [`locate_markers`] (interquartile filter, mean), [`evaluate`] (marker residuals on
-//! any frames), and [`calibrate_tpose`] which runs them in order on the fit frames and
-//! evaluates on the held-out ones, for the scaled model and for the nominal one.
+//! sides), [`joint_centres`] and [`centres_of`] (per frame), [`segment_lengths`] and
+//! [`scaled_model`] (lengths only, FIGAROH's way), [`adjust_origins`] (the bundle
+//! adjustment), [`inverse_kinematics`] and [`fit_pose`] (per frame), [`scaled_bodies`],
+//! [`locate_markers`] (interquartile filter, mean), [`evaluate`] (centre and marker
+//! residuals on any frames), and [`calibrate_tpose`] which runs them in order on the
+//! fit frames and evaluates the calibrated, the lengths-only and the table's model on
+//! the fit and the held-out frames. Both least-squares problems run on one projected
+//! Levenberg-Marquardt (angles held at their limits when the step would leave them).
 //!
 //! Conventions of the human model (FIGAROH's ISB model, `models/human/human.urdf`):
 //! segment axes x forward, y up, z right; the T-pose is the zero configuration with
@@ -544,7 +548,8 @@ pub fn segment_lengths(model: &Model, fit: &[Centres]) -> Result<Vec<Segment>, E
             ("left_hip_Z".into(), Some(2)),
             ("right_hip_Z".into(), Some(2)),
         ],
-        bodies: vec!["middle_pelvis".into()],
+        // The pelvis' mass properties keep their shape: its width is not its length.
+        bodies: vec![],
     });
     let per_frame: Vec<f64> = fit.iter().map(|c| (c.thorax - c.pelvis).norm()).collect();
     out.push(Segment {
@@ -606,12 +611,7 @@ pub fn scaled_bodies(
     let mut kl = vec![1.0; model.joints.len()];
     for s in segments {
         for b in &s.bodies {
-            let j = if b == "middle_pelvis" {
-                0
-            } else {
-                joint(model, b)?
-            };
-            kl[j] = s.calibrated_ratio();
+            kl[joint(model, b)?] = s.calibrated_ratio();
         }
     }
     Ok(model
