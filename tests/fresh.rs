@@ -15,6 +15,7 @@ pub struct Entry {
     pub config: Option<PathBuf>,
     pub derivatives: bool,
     pub controller: bool,
+    pub base_wrench: bool,
     pub parameters: Option<PathBuf>,
 }
 
@@ -33,6 +34,7 @@ pub fn manifest() -> Vec<Entry> {
                 config: None,
                 derivatives: false,
                 controller: false,
+                base_wrench: false,
                 parameters: None,
             };
             while let Some(opt) = w.next() {
@@ -40,6 +42,7 @@ pub fn manifest() -> Vec<Entry> {
                     "--free-flyer" => e.free_flyer = true,
                     "--derivatives" => e.derivatives = true,
                     "--controller" => e.controller = true,
+                    "--base-wrench" => e.base_wrench = true,
                     "--parameters" => {
                         e.parameters = Some(repo().join(w.next().expect("--parameters FILE")))
                     }
@@ -81,6 +84,7 @@ fn generated_code_is_fresh() {
                 .free_flyer(e.free_flyer)
                 .derivatives(e.derivatives)
                 .controller(e.controller)
+                .base_wrench(e.base_wrench)
                 .module_name(module);
             if let Some(cfg) = &e.config {
                 c = c.project_yaml(cfg);

@@ -32,6 +32,7 @@ pub struct Config {
     tip: Option<String>,
     derivatives: Option<bool>,
     controller: bool,
+    base_wrench: bool,
     parameters: Option<PathBuf>,
     max_ops: usize,
 }
@@ -43,6 +44,7 @@ struct Selection<'a> {
     tip: Option<&'a str>,
     derivatives: bool,
     controller: bool,
+    base_wrench: bool,
     identified: Option<&'a Identified>,
 }
 
@@ -62,6 +64,7 @@ impl Default for Config {
             tip: None,
             derivatives: None,
             controller: false,
+            base_wrench: false,
             parameters: None,
             max_ops: 2000,
         }
@@ -136,6 +139,14 @@ impl Config {
     /// with the URDF's inertial parameters folded in as constants (default: no).
     pub fn controller(mut self, yes: bool) -> Self {
         self.controller = yes;
+        self
+    }
+
+    /// Also emit `base_wrench_regressor` (a free flyer's six regressor rows in the
+    /// world frame, about the world origin: what a force plate measures). Needs
+    /// [`Config::free_flyer`].
+    pub fn base_wrench(mut self, yes: bool) -> Self {
+        self.base_wrench = yes;
         self
     }
 
@@ -225,6 +236,16 @@ impl Config {
         if let Some(id) = &identified {
             parts.push(id.text.as_bytes());
         }
+        if self.base_wrench {
+            if !self.load.free_flyer {
+                return Err(Error::new(ErrorKind::Invalid(
+                    "the base wrench regressor (--base-wrench, base_wrench) needs a free flyer \
+                     (--free-flyer, free_flyer)"
+                        .into(),
+                )));
+            }
+            parts.push(b"base_wrench");
+        }
         let hash = crate::model::fnv1a(&parts);
         let sel = Selection {
             extras,
@@ -232,6 +253,7 @@ impl Config {
             tip: tip.as_deref(),
             derivatives,
             controller,
+            base_wrench: self.base_wrench,
             identified: identified.as_ref(),
         };
         let mut g = generate_module(
@@ -428,7 +450,7 @@ fn generate_module(
     let frame_ids = frame_selection(model, sel.frames, source)?;
 
     let mut out = Emitted::new(max_ops);
-    out.regressors(model, &p);
+    out.regressors(model, &p, sel.base_wrench);
     out.static_base_regressor(model, &p);
     out.torques(model, &p.layout);
     out.frame_placements(model, &frame_ids);
@@ -668,11 +690,13 @@ impl Emitted {
         self.trace_stats.push((f.name.clone(), g.stats()));
     }
 
-    /// `regressor` and `base_regressor`, from one trace.
-    fn regressors(&mut self, model: &Model, p: &Params) {
+    /// `regressor` and `base_regressor` (and `base_wrench_regressor` if `wrench`), from
+    /// one trace.
+    fn regressors(&mut self, model: &Model, p: &Params, wrench: bool) {
         let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
-        let y = trace_regressor(&g, model, p).out;
+        let t = trace_regressor(&g, model, p);
+        let y = t.out.clone();
         let f = Function {
             name: "regressor".into(),
             doc: vec![
@@ -709,6 +733,31 @@ impl Emitted {
         let g_stats_before = g.stats();
         self.emit(&fb, &g);
         debug_assert_eq!(g.stats(), g_stats_before);
+        if wrench {
+            let mut rows = y[..6 * np].to_vec();
+            crate::params::root_rows_to_world(&t.q, np, &mut rows);
+            self.items.extend(quote! {
+                /// Rows of [`base_wrench_regressor`]: `fx fy fz nx ny nz`.
+                pub const N_WRENCH: usize = 6;
+            });
+            let fw = Function {
+                name: "base_wrench_regressor".into(),
+                doc: vec![
+                    "The free flyer's six rows of [`regressor`] in the world frame, about the world".into(),
+                    "origin (rows `fx fy fz nx ny nz`, columns [`PARAM_NAMES`]): `w = out * params` is the".into(),
+                    "wrench the root needs, with no actuation there the contacts' (what a force plate".into(),
+                    "measures), the root's placement from `q[0..3]` and the unit quaternion `q[3..7]`".into(),
+                    "(`[x y z w]`). The joint rows are not computed. `out` is fully overwritten.".into(),
+                ],
+                args: args_qva(nq, nv),
+                out: Output {
+                    name: "out",
+                    dims: vec![(6, "N_WRENCH"), (np, "N_PARAMS")],
+                    values: rows,
+                },
+            };
+            self.emit(&fw, &g);
+        }
     }
 
     /// `static_base_regressor`: the regressor at `v = a = 0`, static base columns.

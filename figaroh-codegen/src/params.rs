@@ -477,6 +477,47 @@ pub fn regressor_into<S: Scalar>(
     }
 }
 
+/// A free flyer's six regressor rows (`rows[r * n + c]`, `r` in `fx fy fz nx ny nz`,
+/// the wrench the root needs in its own frame about its origin: the first six rows of
+/// [`regressor_into`] for a model whose joint 0 is the free flyer) turned, in place,
+/// into the world frame about the world origin: with the root's placement `R` (from
+/// the quaternion `q[3..7] = [x y z w]`, normalised) and `p = q[0..3]`, `f_w = R f`,
+/// `n_w = R n + p x f_w`, column by column. A force plate measures this wrench (plus
+/// the weight's, which the regressor's gravity term already holds).
+///
+/// # Panics
+/// If `q.len() < 7` or `rows.len() != 6 n`.
+pub fn root_rows_to_world<S: Scalar>(q: &[S], n: usize, rows: &mut [S]) {
+    const F: &str = "root_rows_to_world";
+    check_len(F, "rows", rows.len(), "6 * n", 6 * n);
+    assert!(
+        q.len() >= 7,
+        "{F}: q has {} values, expected a free flyer's 7 first",
+        q.len()
+    );
+    let norm = (q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]).sqrt();
+    let r = crate::spatial::quat_to_matrix([q[3] / norm, q[4] / norm, q[5] / norm, q[6] / norm]).0;
+    let p = [q[0], q[1], q[2]];
+    for c in 0..n {
+        let f: [S; 3] = std::array::from_fn(|i| rows[i * n + c]);
+        let m: [S; 3] = std::array::from_fn(|i| rows[(3 + i) * n + c]);
+        let rot = |v: &[S; 3]| -> [S; 3] {
+            std::array::from_fn(|i| r[i][0] * v[0] + r[i][1] * v[1] + r[i][2] * v[2])
+        };
+        let fw = rot(&f);
+        let rm = rot(&m);
+        let pxf = [
+            p[1] * fw[2] - p[2] * fw[1],
+            p[2] * fw[0] - p[0] * fw[2],
+            p[0] * fw[1] - p[1] * fw[0],
+        ];
+        for i in 0..3 {
+            rows[i * n + c] = fw[i];
+            rows[(3 + i) * n + c] = rm[i] + pxf[i];
+        }
+    }
+}
+
 /// Selected entries of the regressor of `layout` at `q`, `v`, `a`:
 /// `out[k] = Y[entries[k].0][entries[k].1]` (row = velocity index, column of the
 /// layout), the values [`regressor_into`] would give, without filling the whole matrix.

@@ -15,7 +15,8 @@
 //! (also `inverse_dynamics`, `gravity`, `nonlinear_effects`, `mass_matrix`, `coriolis_matrix`,
 //! `frame_jacobian`, with the URDF's inertial parameters as constants), `parameters =
 //! "parameters.yaml"` (an identification's results folded into those functions, as
-//! `figaroh-codegen --parameters`). A missing file or a bad URDF is a
+//! `figaroh-codegen --parameters`), `base_wrench` (also `base_wrench_regressor`, the free
+//! flyer's six rows in the world frame; with `free_flyer`). A missing file or a bad URDF is a
 //! compile error on the macro call, with the reason. The expansion includes the input
 //! files with `include_str!`, so Cargo rebuilds when they change.
 //!
@@ -35,6 +36,7 @@ struct Input {
     reject_mimic: bool,
     derivatives: bool,
     controller: bool,
+    base_wrench: bool,
     name: Option<Ident>,
     config: Option<LitStr>,
     parameters: Option<LitStr>,
@@ -49,6 +51,7 @@ impl Parse for Input {
             reject_mimic: false,
             derivatives: false,
             controller: false,
+            base_wrench: false,
             name: None,
             config: None,
             parameters: None,
@@ -64,6 +67,7 @@ impl Parse for Input {
                 "reject_mimic" => out.reject_mimic = true,
                 "derivatives" => out.derivatives = true,
                 "controller" => out.controller = true,
+                "base_wrench" => out.base_wrench = true,
                 "name" => {
                     input.parse::<Token![=]>()?;
                     out.name = Some(input.parse()?);
@@ -79,7 +83,7 @@ impl Parse for Input {
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
-                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, name = ident, config = \"file\", parameters = \"file\""),
+                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, base_wrench, name = ident, config = \"file\", parameters = \"file\""),
                     ))
                 }
             }
@@ -132,6 +136,7 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
         cfg = cfg.derivatives(true);
     }
     cfg = cfg.controller(input.controller);
+    cfg = cfg.base_wrench(input.base_wrench);
     let mut tracked = vec![urdf.display().to_string()];
     if let Some(c) = &input.config {
         cfg = cfg.project_yaml(resolve(c)?);

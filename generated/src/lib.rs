@@ -26,3 +26,6 @@ pub mod tiago;
 #[cfg(feature = "talos_full_v2")]
 #[rustfmt::skip]
 pub mod talos_full_v2;
+#[cfg(feature = "double_pendulum_ff")]
+#[rustfmt::skip]
+pub mod double_pendulum_ff;

@@ -576,3 +576,57 @@ fn generated_forward_dynamics_matches_pinocchio() {
     check!("tiago", figaroh_generated::tiago);
     check!("talos_full_v2", figaroh_generated::talos_full_v2);
 }
+
+/// `figaroh-codegen --free-flyer --base-wrench` (the shipped `double_pendulum_ff`): the
+/// generated `base_wrench_regressor` against the force-plate identification's `f64`
+/// rows (`wrench_rows` with the plate at the world origin; they are checked against
+/// Pinocchio on the human in `wrench.rs`), at random states.
+#[test]
+fn base_wrench_regressor_matches_the_wrench_rows() {
+    use figaroh_codegen::params::{NameStyle, RegressorWorkspace};
+    use figaroh_codegen::sampling::{random_configuration, random_vector, Rng};
+    use figaroh_generated::double_pendulum_ff as g;
+    let model = figaroh_codegen::Model::from_urdf_file(
+        figaroh_tests::fixture_dir().join("urdf/double_pendulum.urdf"),
+        &figaroh_codegen::LoadOptions {
+            free_flyer: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // The generated module's columns: Pinocchio's order (no extra columns).
+    let layout = ParamLayout::pinocchio(&model);
+    assert_eq!(
+        layout.names(&model, NameStyle::Pinocchio),
+        g::PARAM_NAMES.to_vec()
+    );
+    let np = layout.len();
+    let mut rws = RegressorWorkspace::<f64>::new(&model);
+    let plate = (nalgebra::Matrix3::identity(), nalgebra::Vector3::zeros());
+    let mut rng = Rng::new(5);
+    let mut w = Worst::default();
+    for _ in 0..20 {
+        let q = random_configuration(&model, &mut rng);
+        let v = random_vector(model.nv, 2.0, &mut rng);
+        let a = random_vector(model.nv, 2.0, &mut rng);
+        let mut want = vec![0.0; 6 * np];
+        figaroh_runtime::identification::wrench_rows(
+            &model, &layout, &mut rws, &q, &v, &a, &plate, &mut want,
+        );
+        let mut out = [[0.0; g::N_PARAMS]; g::N_WRENCH];
+        g::base_wrench_regressor(
+            q.as_slice().try_into().unwrap(),
+            v.as_slice().try_into().unwrap(),
+            a.as_slice().try_into().unwrap(),
+            &mut out,
+        );
+        for r in 0..6 {
+            for c in 0..np {
+                w.see(scaled_err(out[r][c], want[r * np + c]), || {
+                    format!("row {r} column {c}")
+                });
+            }
+        }
+    }
+    assert!(w.err < 1e-12, "{w:?}");
+}

@@ -1,5 +1,5 @@
 //! `figaroh-codegen ROBOT.urdf [--config PROJECT.yaml] [--free-flyer] [--derivatives] [--controller]
-//! [--parameters RESULTS/parameters.yaml] [-o out.rs]`:
+//! [--base-wrench] [--parameters RESULTS/parameters.yaml] [-o out.rs]`:
 //! flags into a [`Config`], the generated module out. No logic here.
 
 use clap::Parser;
@@ -35,6 +35,10 @@ struct Cli {
     /// parameters as constants.
     #[arg(long)]
     controller: bool,
+    /// Also emit base_wrench_regressor: the free flyer's six regressor rows in the world
+    /// frame (a force plate's model; needs --free-flyer).
+    #[arg(long)]
+    base_wrench: bool,
     /// Fold an identification's results (`figaroh identify`'s parameters.yaml) into the
     /// controller functions (implies --controller).
     #[arg(long)]
@@ -74,6 +78,7 @@ fn main() -> ExitCode {
         cfg = cfg.derivatives(true);
     }
     cfg = cfg.controller(cli.controller);
+    cfg = cfg.base_wrench(cli.base_wrench);
     if let Some(p) = &cli.parameters {
         cfg = cfg.parameters(p);
     }

@@ -240,13 +240,13 @@ impl RowBuffers {
         let np = layout.len();
         let local = &mut self.local;
         regressor_entries_into(model, layout, rws, q, v, a, GRAVITY, &self.entries, local);
-        let (r, p) = root_pose(q);
+        // In the world (the generated `base_wrench_regressor`'s arithmetic), then in the
+        // plate's frame about its origin.
+        figaroh_codegen::params::root_rows_to_world(q, np, local);
         let (rp, pp) = plate;
         for c in 0..np {
-            let f = Vector3::new(local[c], local[np + c], local[2 * np + c]);
-            let m = Vector3::new(local[3 * np + c], local[4 * np + c], local[5 * np + c]);
-            let fw = r * f;
-            let mw = r * m + p.cross(&fw);
+            let fw = Vector3::new(local[c], local[np + c], local[2 * np + c]);
+            let mw = Vector3::new(local[3 * np + c], local[4 * np + c], local[5 * np + c]);
             let fp = rp.transpose() * fw;
             let mp = rp.transpose() * (mw - pp.cross(&fw));
             for i in 0..3 {
