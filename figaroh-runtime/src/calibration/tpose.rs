@@ -394,11 +394,42 @@ pub fn centres_of(m: &MarkerFrames, w: &Widths) -> Result<Vec<Centres>, Error> {
         .collect()
 }
 
+/// How a segment's length is read off a model (the same rule for the table's and the
+/// calibrated model).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Measure {
+    /// The norm of this joint's origin (a limb: the next joint along the segment; a
+    /// shoulder: the `*_shoulder_Y` offset).
+    Origin(&'static str),
+    /// The lateral (z) spacing of the two `*_hip_Z` origins.
+    HipSpacing,
+    /// The thoracic and cervical origins' norms, summed (pelvis -> thorax centre).
+    Trunk,
+}
+
+impl Measure {
+    /// The length in `model` [m].
+    pub fn length(self, model: &Model) -> Result<f64, Error> {
+        let tr = |n: &str| -> Result<Vector3<f64>, Error> {
+            Ok(Vector3::from(
+                model.joints[joint(model, n)?].placement.trans.0,
+            ))
+        };
+        Ok(match self {
+            Measure::Origin(j) => tr(j)?.norm(),
+            Measure::HipSpacing => (tr("left_hip_Z")?[2] - tr("right_hip_Z")?[2]).abs(),
+            Measure::Trunk => tr("middle_thoracic_Z")?.norm() + tr("middle_cervical_Z")?.norm(),
+        })
+    }
+}
+
 /// A scaled segment: what it measures, the joints whose origins it moves.
 #[derive(Clone, Debug)]
 pub struct Segment {
     /// Its name (`left_thigh`, ...).
     pub name: String,
+    /// How its length is read off a model.
+    pub measure: Measure,
     /// The model's length [m] (at the T-pose, between the joints the centres match).
     pub nominal: f64,
     /// The median over the fit frames of the joint-centre distance [m].
@@ -416,6 +447,35 @@ pub struct Segment {
 }
 
 impl Segment {
+    /// The segment `name` of `model` measured by `measure`, its centre distance `per_frame`
+    /// on the fit frames; an error unless both lengths are positive and finite.
+    fn new(
+        model: &Model,
+        name: String,
+        measure: Measure,
+        per_frame: Vec<f64>,
+        joints: Vec<(String, Option<usize>)>,
+        bodies: Vec<String>,
+    ) -> Result<Segment, Error> {
+        let nominal = measure.length(model)?;
+        let measured = median(&per_frame);
+        if !(nominal > 0.0 && measured.is_finite() && measured > 0.0) {
+            return Err(Error::msg(format!(
+                "segment {name}: the model's length is {nominal} m and the markers' {measured} m: cannot scale"
+            )));
+        }
+        Ok(Segment {
+            name,
+            measure,
+            nominal,
+            measured,
+            calibrated: measured,
+            per_frame,
+            joints,
+            bodies,
+        })
+    }
+
     /// `measured / nominal`.
     pub fn ratio(&self) -> f64 {
         self.measured / self.nominal
@@ -429,21 +489,6 @@ impl Segment {
 
 /// The weight [1/m^2] of the bundle adjustment's pull towards the scaled origins.
 const ORIGIN_PULL: f64 = 1.0;
-
-/// The length of `s` in `model`, measured as [`segment_lengths`] measures the
-/// nominal one.
-pub fn length_in(model: &Model, s: &Segment) -> Result<f64, Error> {
-    let tr = |n: &str| -> Result<Vector3<f64>, Error> {
-        Ok(Vector3::from(
-            model.joints[joint(model, n)?].placement.trans.0,
-        ))
-    };
-    Ok(match s.name.as_str() {
-        "hip_width" => (tr("left_hip_Z")?[2] - tr("right_hip_Z")?[2]).abs(),
-        "trunk" => tr("middle_thoracic_Z")?.norm() + tr("middle_cervical_Z")?.norm(),
-        _ => tr(&s.joints[0].0)?.norm(),
-    })
-}
 
 fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
@@ -479,86 +524,87 @@ fn joint(model: &Model, name: &str) -> Result<usize, Error> {
 /// the thoracic and cervical origins, the clavicles'). FIGAROH scales the limbs and
 /// the shoulders' lateral offset; the trunk and hips are ours.
 pub fn segment_lengths(model: &Model, fit: &[Centres]) -> Result<Vec<Segment>, Error> {
-    let tr = |name: &str| -> Result<Vector3<f64>, Error> {
-        let t = model.joints[joint(model, name)?].placement.trans.0;
-        Ok(Vector3::new(t[0], t[1], t[2]))
+    let distances = |a: &dyn Fn(&Centres) -> Vector3<f64>, b: &dyn Fn(&Centres) -> Vector3<f64>| {
+        fit.iter()
+            .map(|c| (a(c) - b(c)).norm())
+            .collect::<Vec<f64>>()
     };
     let mut out = Vec::new();
-    for (s, side) in ["left", "right"].iter().enumerate() {
+    for (s, side) in [(0, "left"), (1, "right")] {
         let j = |n: &str| format!("{side}_{n}");
-        let limb = |name: &str,
-                    next: &str,
-                    body: &str,
-                    a: &dyn Fn(&Centres) -> Vector3<f64>,
-                    b: &dyn Fn(&Centres) -> Vector3<f64>|
-         -> Result<Segment, Error> {
-            let per_frame: Vec<f64> = fit.iter().map(|c| (a(c) - b(c)).norm()).collect();
-            Ok(Segment {
-                name: format!("{side}_{name}"),
-                nominal: tr(&j(next))?.norm(),
-                measured: median(&per_frame),
-                calibrated: median(&per_frame),
-                per_frame,
-                joints: vec![(j(next), None)],
-                bodies: vec![j(body)],
-            })
-        };
-        out.push(limb("thigh", "knee", "hip_Y", &|c| c.knee[s], &|c| {
-            c.hip[s]
-        })?);
-        out.push(limb("shank", "ankle_Z", "knee", &|c| c.ankle[s], &|c| {
-            c.knee[s]
-        })?);
-        out.push(limb(
-            "upper_arm",
-            "elbow_Z",
-            "shoulder_Z",
-            &|c| c.elbow[s],
-            &|c| c.shoulder[s],
-        )?);
-        out.push(limb(
-            "forearm",
-            "wrist_Z",
-            "elbow_Y",
-            &|c| c.wrist[s],
-            &|c| c.elbow[s],
-        )?);
-        let per_frame: Vec<f64> = fit
-            .iter()
-            .map(|c| (c.shoulder[s] - c.thorax).norm())
-            .collect();
-        out.push(Segment {
-            name: format!("{side}_shoulder"),
-            nominal: tr(&j("shoulder_Y"))?.norm(),
-            measured: median(&per_frame),
-            calibrated: median(&per_frame),
-            per_frame,
-            joints: vec![(j("shoulder_Y"), None)],
-            bodies: vec![],
-        });
+        // name, the joint at its far end, the body it carries, its two centres.
+        type Ends = fn(&Centres, usize) -> Vector3<f64>;
+        let limbs: [(&str, &'static [&'static str; 2], &str, Ends, Ends); 5] = [
+            (
+                "thigh",
+                &["left_knee", "right_knee"],
+                "hip_Y",
+                |c, s| c.knee[s],
+                |c, s| c.hip[s],
+            ),
+            (
+                "shank",
+                &["left_ankle_Z", "right_ankle_Z"],
+                "knee",
+                |c, s| c.ankle[s],
+                |c, s| c.knee[s],
+            ),
+            (
+                "upper_arm",
+                &["left_elbow_Z", "right_elbow_Z"],
+                "shoulder_Z",
+                |c, s| c.elbow[s],
+                |c, s| c.shoulder[s],
+            ),
+            (
+                "forearm",
+                &["left_wrist_Z", "right_wrist_Z"],
+                "elbow_Y",
+                |c, s| c.wrist[s],
+                |c, s| c.elbow[s],
+            ),
+            (
+                "shoulder",
+                &["left_shoulder_Y", "right_shoulder_Y"],
+                "",
+                |c, s| c.shoulder[s],
+                |c, _| c.thorax,
+            ),
+        ];
+        for (name, far, body, a, b) in limbs {
+            out.push(Segment::new(
+                model,
+                format!("{side}_{name}"),
+                Measure::Origin(far[s]),
+                distances(&|c| a(c, s), &|c| b(c, s)),
+                vec![(far[s].to_string(), None)],
+                // A shoulder's offset carries no body of its own.
+                if body.is_empty() {
+                    vec![]
+                } else {
+                    vec![j(body)]
+                },
+            )?);
+        }
     }
-    let per_frame: Vec<f64> = fit.iter().map(|c| (c.hip[0] - c.hip[1]).norm()).collect();
-    out.push(Segment {
-        name: "hip_width".into(),
-        nominal: (tr("left_hip_Z")?[2] - tr("right_hip_Z")?[2]).abs(),
-        measured: median(&per_frame),
-        calibrated: median(&per_frame),
-        per_frame,
-        joints: vec![
+    out.push(Segment::new(
+        model,
+        "hip_width".into(),
+        Measure::HipSpacing,
+        distances(&|c| c.hip[0], &|c| c.hip[1]),
+        vec![
             ("left_hip_Z".into(), Some(2)),
             ("right_hip_Z".into(), Some(2)),
         ],
         // The pelvis' mass properties keep their shape: its width is not its length.
-        bodies: vec![],
-    });
-    let per_frame: Vec<f64> = fit.iter().map(|c| (c.thorax - c.pelvis).norm()).collect();
-    out.push(Segment {
-        name: "trunk".into(),
-        nominal: tr("middle_thoracic_Z")?.norm() + tr("middle_cervical_Z")?.norm(),
-        measured: median(&per_frame),
-        calibrated: median(&per_frame),
-        per_frame,
-        joints: [
+        vec![],
+    )?);
+    out.push(Segment::new(
+        model,
+        "trunk".into(),
+        Measure::Trunk,
+        distances(&|c| c.thorax, &|c| c.pelvis),
+        [
             "middle_thoracic_Z",
             "middle_cervical_Z",
             "left_clavicle_joint_X",
@@ -567,16 +613,8 @@ pub fn segment_lengths(model: &Model, fit: &[Centres]) -> Result<Vec<Segment>, E
         .iter()
         .map(|n| (n.to_string(), None))
         .collect(),
-        bodies: vec!["middle_lumbar_X".into(), "middle_thoracic_Y".into()],
-    });
-    for s in &out {
-        if !(s.nominal > 0.0 && s.measured.is_finite() && s.measured > 0.0) {
-            return Err(Error::msg(format!(
-                "segment {}: the model's length is {} m and the markers' {} m: cannot scale",
-                s.name, s.nominal, s.measured
-            )));
-        }
-    }
+        vec!["middle_lumbar_X".into(), "middle_thoracic_Y".into()],
+    )?);
     Ok(out)
 }
 
@@ -719,10 +757,6 @@ pub fn adjust_origins(
     let sr = rho.sqrt();
     // The objective, and (if asked) the gradient and Gauss-Newton matrix.
     let objective = |m: &Model, poses: &[Pose], origins: &[[f64; 3]], want: bool| -> Quadratic {
-        let kin = Kin {
-            model: m,
-            ..Kin::new(m, lambda).expect("checked")
-        };
         let mut ws = Workspace::<f64>::new(m);
         let rows = 3 * 14 + kin.nj();
         let (mut jp, mut jo) = (DMatrix::zeros(rows, np), DMatrix::zeros(rows, no));
@@ -733,6 +767,7 @@ pub fn adjust_origins(
         for f in 0..nf {
             let r = if want {
                 kin.terms(
+                    m,
                     &mut ws,
                     &targets[f],
                     &supports,
@@ -742,7 +777,16 @@ pub fn adjust_origins(
                     Some(&mut jo),
                 )
             } else {
-                kin.terms(&mut ws, &targets[f], &supports, &poses[f], None, &[], None)
+                kin.terms(
+                    m,
+                    &mut ws,
+                    &targets[f],
+                    &supports,
+                    &poses[f],
+                    None,
+                    &[],
+                    None,
+                )
             };
             cost += r.norm_squared();
             if want {
@@ -788,14 +832,6 @@ pub fn adjust_origins(
             let mut m = s.0.clone();
             set_origins(&mut m, &origins);
             (m, poses, origins)
-        },
-        &|s: &State, g: &DVector<f64>| {
-            let mut hold = vec![false; n];
-            for f in 0..nf {
-                let hf = kin.held(&s.1[f], &g.as_slice()[f * np..(f + 1) * np]);
-                hold[f * np..(f + 1) * np].copy_from_slice(&hf);
-            }
-            hold
         },
         &|s: &State, dx: &DVector<f64>, hold: &mut [bool]| {
             let mut more = false;
@@ -935,9 +971,8 @@ pub struct Target {
 const IK_MAX_ITERATIONS: usize = 200;
 
 /// What the pose fits share: the model's joint axes and limits, the T-pose and its
-/// pull.
-struct Kin<'a> {
-    model: &'a Model,
+/// pull (the same for every model whose origins the bundle adjustment moves).
+struct Kin {
     axes: Vec<[f64; 3]>,
     lim: Vec<(f64, f64)>,
     qt: Vec<f64>,
@@ -945,9 +980,9 @@ struct Kin<'a> {
     sl: f64,
 }
 
-impl<'a> Kin<'a> {
+impl Kin {
     /// Every joint but the free flyer must be a bounded revolute.
-    fn new(model: &'a Model, lambda: f64) -> Result<Self, Error> {
+    fn new(model: &Model, lambda: f64) -> Result<Self, Error> {
         if !matches!(
             model.joints.first().map(|j| &j.kind),
             Some(JointKind::FreeFlyer)
@@ -971,7 +1006,6 @@ impl<'a> Kin<'a> {
             lim.push((jt.limits.lower[0], jt.limits.upper[0]));
         }
         Ok(Kin {
-            model,
             axes,
             lim,
             qt: t_pose(model),
@@ -983,12 +1017,14 @@ impl<'a> Kin<'a> {
         self.qt.len()
     }
 
-    /// The residuals of `targets` at `p` (their distances, then the T-pose pull) and,
-    /// into `jac` (`rows x (6 + nj)`), their Jacobian in the pose; into `origins` (the
-    /// columns of the joint origins of `groups`, 3 per group) their Jacobian in those.
+    /// The residuals of `targets` at `p` in `model` (their distances, then the T-pose
+    /// pull) and, into `jac` (`rows x (6 + nj)`), their Jacobian in the pose; into
+    /// `origins` (the columns of the joint origins of `groups`, 3 per group) their
+    /// Jacobian in those.
     #[allow(clippy::too_many_arguments)]
     fn terms(
         &self,
+        model: &Model,
         ws: &mut Workspace<f64>,
         targets: &[Target],
         supports: &[Vec<usize>],
@@ -997,7 +1033,6 @@ impl<'a> Kin<'a> {
         groups: &[Vec<usize>],
         mut origins: Option<&mut DMatrix<f64>>,
     ) -> DVector<f64> {
-        let model = self.model;
         let nj = self.nj();
         let pl = placements(model, ws, p);
         let nt = targets.len();
@@ -1072,19 +1107,6 @@ impl<'a> Kin<'a> {
         }
         more
     }
-
-    /// The pose variables held this step: angles at a limit that the gradient `g`
-    /// (of the pose's `6 + nj` variables) pushes beyond.
-    fn held(&self, p: &Pose, g: &[f64]) -> Vec<bool> {
-        (0..6 + self.nj())
-            .map(|i| {
-                i >= 6 && {
-                    let (q, (lo, hi)) = (p.joints[i - 6], self.lim[i - 6]);
-                    (q <= lo && g[i] > 0.0) || (q >= hi && g[i] < 0.0)
-                }
-            })
-            .collect()
-    }
 }
 
 /// `a + mu diag(a)`, held variables' rows and columns replaced by the identity's.
@@ -1119,9 +1141,9 @@ struct LmOutcome<S> {
 /// Levenberg-Marquardt (Marquardt's scaling) over a state `S` with bounds on some
 /// variables: `full(s)` gives the objective, its gradient and Gauss-Newton matrix,
 /// `cost(s)` the objective alone, `step(s, dx)` the state moved (and clamped);
-/// `held(s, g)` marks the variables at a bound that the gradient pushes beyond, and
-/// `outward(s, dx, held)` marks (returning whether it marked any) those the step `dx`
-/// would move beyond: held variables keep their value this step. Stops when no
+/// `outward(s, dx, held)` marks (returning whether it marked any) the variables at a
+/// bound that `dx` would move beyond: held variables keep their value this step (those
+/// the steepest descent `-g` pushes out first, then those the step would). Stops when no
 /// damping decreases the objective, when a step moves no variable by 1e-10 or
 /// decreases the objective by at most 1e-8 of itself, or at `max_iterations`.
 fn projected_lm<S>(
@@ -1130,7 +1152,6 @@ fn projected_lm<S>(
     full: &mut dyn FnMut(&S) -> Quadratic,
     cost: &mut dyn FnMut(&S) -> f64,
     step: &dyn Fn(&S, &DVector<f64>) -> S,
-    held: &dyn Fn(&S, &DVector<f64>) -> Vec<bool>,
     outward: Outward<S>,
 ) -> LmOutcome<S> {
     let mut state = start;
@@ -1141,7 +1162,8 @@ fn projected_lm<S>(
     let (mut it, mut converged) = (0, false);
     while it < max_iterations && !converged {
         it += 1;
-        let mut hold = held(&state, &g);
+        let mut hold = vec![false; n];
+        outward(&state, &-&g, &mut hold);
         let masked = |g: &DVector<f64>, hold: &[bool]| {
             DVector::from_fn(n, |i, _| if hold[i] { 0.0 } else { g[i] })
         };
@@ -1213,7 +1235,16 @@ pub fn fit_pose(
         kin.step(start, &vec![0.0; n]),
         IK_MAX_ITERATIONS,
         &mut |p| {
-            let r = kin.terms(&mut ws, targets, &supports, p, Some(&mut jac), &[], None);
+            let r = kin.terms(
+                model,
+                &mut ws,
+                targets,
+                &supports,
+                p,
+                Some(&mut jac),
+                &[],
+                None,
+            );
             (
                 r.norm_squared(),
                 jac.transpose() * &r,
@@ -1221,14 +1252,22 @@ pub fn fit_pose(
             )
         },
         &mut |p| {
-            kin.terms(&mut ws2, targets, &supports, p, None, &[], None)
+            kin.terms(model, &mut ws2, targets, &supports, p, None, &[], None)
                 .norm_squared()
         },
         &|p, dx| kin.step(p, dx.as_slice()),
-        &|p, g| kin.held(p, g.as_slice()),
         &|p, dx, hold| kin.hold_outward(p, dx.as_slice(), hold),
     );
-    let r = kin.terms(&mut ws, targets, &supports, &out.state, None, &[], None);
+    let r = kin.terms(
+        model,
+        &mut ws,
+        targets,
+        &supports,
+        &out.state,
+        None,
+        &[],
+        None,
+    );
     let rmse = (r.rows(0, 3 * targets.len()).norm_squared() / targets.len() as f64).sqrt();
     Ok(IkResult {
         pose: out.state,
@@ -1336,13 +1375,14 @@ pub struct Evaluation {
 }
 
 /// Tracks every frame with the located markers, as a user of the calibrated model
-/// would: the pose fitted to the joint centres ([`inverse_kinematics`]), then to the
-/// joint centres and the markers together; the residuals are the markers' distances to
-/// their located points at that pose.
+/// would: from `first`, its pose fitted to its joint centres `centres`
+/// ([`inverse_kinematics`]), the pose fitted to the centres and the markers together;
+/// the residuals are the markers' distances to their located points at that pose.
 pub fn evaluate(
     model: &Model,
     frames: &[[Vector3<f64>; 35]],
-    widths: &Widths,
+    centres: &[Centres],
+    first: &[IkResult],
     lambda: f64,
     local: &[(Vector3<f64>, usize)],
 ) -> Result<Evaluation, Error> {
@@ -1355,10 +1395,8 @@ pub fn evaluate(
     let mut centre = 0.0;
     let (mut not_converged, mut max_it) = (0, 0);
     let mut poses = Vec::new();
-    for f in frames {
-        let c = joint_centres(f, widths);
-        let first = inverse_kinematics(model, &c, lambda)?;
-        let mut targets = centre_targets(model, &c)?;
+    for ((f, c), first) in frames.iter().zip(centres).zip(first) {
+        let mut targets = centre_targets(model, c)?;
         let nc = targets.len();
         targets.extend((0..35).map(|k| Target {
             joint: links[k],
@@ -1578,29 +1616,36 @@ pub fn calibrate_tpose(cfg: &TposeConfig) -> Result<TposeResult, Error> {
         }
     };
     let centres = centres_of(&fit_file, &cfg.widths)?;
-    if let Some(h) = &heldout_file {
-        centres_of(h, &cfg.widths)?;
-    }
+    let held_centres = heldout_file
+        .as_ref()
+        .map(|h| centres_of(h, &cfg.widths))
+        .transpose()?;
     let mut segments = segment_lengths(&nominal, &centres)?;
     let lengths_only = scaled_model(&nominal, &segments)?;
     let lambda = cfg.regularisation;
     let (scaled, adjustment) = adjust_origins(&lengths_only, &centres, lambda, ORIGIN_PULL)?;
     for s in &mut segments {
-        s.calibrated = length_in(&scaled, s)?;
+        s.calibrated = s.measure.length(&scaled)?;
     }
     let bodies = scaled_bodies(&nominal, &segments, subject_mass.0)?;
     type Run = (Vec<(Vector3<f64>, usize)>, Evaluation, Option<Evaluation>);
+    let centre_fits = |model: &Model, cs: &[Centres]| -> Result<Vec<IkResult>, Error> {
+        cs.iter()
+            .map(|c| inverse_kinematics(model, c, lambda))
+            .collect()
+    };
     let run = |model: &Model| -> Result<Run, Error> {
-        let poses: Vec<Pose> = centres
-            .iter()
-            .map(|c| inverse_kinematics(model, c, lambda).map(|r| r.pose))
-            .collect::<Result<_, _>>()?;
+        let first = centre_fits(model, &centres)?;
+        let poses: Vec<Pose> = first.iter().map(|r| r.pose.clone()).collect();
         let local = locate_markers(model, &fit_file.frames, &poses)?;
-        let fit = evaluate(model, &fit_file.frames, &cfg.widths, lambda, &local)?;
-        let held = heldout_file
-            .as_ref()
-            .map(|h| evaluate(model, &h.frames, &cfg.widths, lambda, &local))
-            .transpose()?;
+        let fit = evaluate(model, &fit_file.frames, &centres, &first, lambda, &local)?;
+        let held = match (&heldout_file, &held_centres) {
+            (Some(h), Some(hc)) => {
+                let first = centre_fits(model, hc)?;
+                Some(evaluate(model, &h.frames, hc, &first, lambda, &local)?)
+            }
+            _ => None,
+        };
         Ok((local, fit, held))
     };
     let (markers, fit, heldout) = run(&scaled)?;
@@ -1653,15 +1698,9 @@ impl TposeResult {
         let doc = roxmltree::Document::parse(&text)
             .map_err(|e| Error::in_file(path, format!("not XML: {e}")))?;
         let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
-        let mut names: Vec<&str> = self
-            .segments
-            .iter()
-            .flat_map(|s| s.joints.iter().map(|(n, _)| n.as_str()))
-            .chain(ADJUSTED.iter().flat_map(|g| g.iter().copied()))
-            .collect();
-        names.sort_unstable();
-        names.dedup();
-        for name in names {
+        // The calibrated model differs from the table's in these origins only (the
+        // segments scale a subset of them).
+        for &name in ADJUSTED.iter().flat_map(|g| g.iter()) {
             let j = joint(&self.scaled, name)?;
             let t = self.scaled.joints[j].placement.trans.0;
             let node = doc
@@ -1893,6 +1932,7 @@ mod tests {
             DMatrix::zeros(rows, 3 * groups.len()),
         );
         kin.terms(
+            &model,
             &mut ws,
             &targets,
             &supports,
@@ -1905,6 +1945,7 @@ mod tests {
         let mut worst: f64 = 0.0;
         let mut at = |d: &[f64]| {
             kin.terms(
+                &model,
                 &mut ws,
                 &targets,
                 &supports,
@@ -1930,9 +1971,8 @@ mod tests {
                     for &j in g {
                         m.joints[j].placement.trans.0[c] += e;
                     }
-                    let k = Kin::new(&m, lambda).unwrap();
                     let mut w = Workspace::<f64>::new(&m);
-                    k.terms(&mut w, &targets, &supports, &p, None, &[], None)
+                    kin.terms(&m, &mut w, &targets, &supports, &p, None, &[], None)
                 };
                 let fd = (shifted(h) - shifted(-h)) / (2.0 * h);
                 worst = worst.max((fd - jo.column(3 * gi + c)).amax());
