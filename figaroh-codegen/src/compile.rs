@@ -695,8 +695,7 @@ impl Emitted {
     fn regressors(&mut self, model: &Model, p: &Params, wrench: bool) {
         let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
-        let t = trace_regressor(&g, model, p);
-        let y = t.out.clone();
+        let Trace { q, out: y, .. } = trace_regressor(&g, model, p);
         let f = Function {
             name: "regressor".into(),
             doc: vec![
@@ -735,7 +734,7 @@ impl Emitted {
         debug_assert_eq!(g.stats(), g_stats_before);
         if wrench {
             let mut rows = y[..6 * np].to_vec();
-            crate::params::root_rows_to_world(&t.q, np, &mut rows);
+            crate::params::root_rows_to_world(&q, np, &mut rows);
             self.items.extend(quote! {
                 /// Rows of [`base_wrench_regressor`]: `fx fy fz nx ny nz`.
                 pub const N_WRENCH: usize = 6;

@@ -38,8 +38,10 @@ fn shipped() -> &'static (TposeOutcome, PathBuf) {
 fn shipped_tpose_calibration() {
     let (o, dir) = shipped();
     let r = &o.result;
-    eprintln!("{}", o.report);
+    eprintln!("{}", o.result.text_report());
     assert!(r.adjustment.converged);
+    assert!(r.warnings().is_empty(), "{:?}", r.warnings());
+    assert_eq!(o.summary["warnings"].as_array().unwrap().len(), 0);
     let (h, l, n) = (
         r.heldout.as_ref().unwrap(),
         r.lengths_only_heldout.as_ref().unwrap(),

@@ -269,9 +269,9 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     force,
                     &o,
                 )?;
-                out!("{}", out.report);
+                out!("{}", out.result.text_report());
                 wrote(&out.files);
-                return Ok(if out.report.contains("warning:") {
+                return Ok(if !out.result.warnings().is_empty() {
                     ExitCode::from(EXIT_WARNING)
                 } else {
                     ExitCode::SUCCESS

@@ -1517,6 +1517,38 @@ impl TposeConfig {
         })
     }
 
+    /// The `tpose:` section of `project` (its URDF `robot.urdf`, or `urdf`); an error
+    /// naming the file when it has none, when it has a `calibration:` section too, or
+    /// when no URDF is named.
+    pub fn from_project(
+        project: &figaroh_codegen::project::Project,
+        urdf: Option<&Path>,
+    ) -> Result<Self, Error> {
+        let path = &project.path;
+        let section = project
+            .file
+            .tpose
+            .as_ref()
+            .ok_or_else(|| Error::in_file(path, "has no tpose: section"))?;
+        if project.file.calibration.is_some() {
+            return Err(Error::in_file(
+                path,
+                "has both calibration: and tpose:; give one calibration per project",
+            ));
+        }
+        let urdf = match (urdf, &project.file.robot) {
+            (Some(u), _) => u.to_path_buf(),
+            (None, Some(r)) => project.resolve(&r.urdf),
+            (None, None) => {
+                return Err(Error::in_file(
+                    path,
+                    "robot.urdf: missing (the human model; or give --urdf)",
+                ))
+            }
+        };
+        TposeConfig::new(path, urdf, section)
+    }
+
     fn resolve(&self, file: &str) -> PathBuf {
         let p = Path::new(file);
         if p.is_absolute() {
@@ -1789,6 +1821,89 @@ impl TposeResult {
         Ok((worst, m.total_mass() - self.subject_mass.0))
     }
 
+    /// What a user must not miss: a solver that stopped at its cap.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        if !self.adjustment.converged {
+            w.push(format!(
+                "the bundle adjustment stopped at its iteration cap ({ADJUST_MAX_ITERATIONS}) before converging"
+            ));
+        }
+        let nc = self.fit.not_converged + self.heldout.as_ref().map_or(0, |h| h.not_converged);
+        if nc > 0 {
+            w.push(format!(
+                "the inverse kinematics of {nc} frames stopped at the iteration cap ({IK_MAX_ITERATIONS})"
+            ));
+        }
+        w
+    }
+
+    /// The terminal report: the subject, the segments, the bundle adjustment, the
+    /// residuals of the three models, the warnings.
+    pub fn text_report(&self) -> String {
+        let mut report = format!(
+            "T-pose calibration of {} ({} fit frames{}); subject {:.2} kg ({}), table {:.2} kg\n",
+            self.config.urdf.display(),
+            self.fit.frames,
+            self.heldout
+                .as_ref()
+                .map_or(String::new(), |h| format!(", {} held out", h.frames)),
+            self.subject_mass.0,
+            self.subject_mass.1,
+            self.nominal.total_mass()
+        );
+        report += "segment          nominal [m]  joint centres [m]  calibrated [m]  ratio\n";
+        for s in &self.segments {
+            report += &format!(
+                "{:<16} {:>11.4} {:>18.4} {:>15.4} {:>6.3}\n",
+                s.name,
+                s.nominal,
+                s.measured,
+                s.calibrated,
+                s.calibrated_ratio()
+            );
+        }
+        report += &format!(
+            "bundle adjustment (every fit frame's pose and the joint origins): {} iterations{}, objective {:.4e} -> {:.4e}\n",
+            self.adjustment.iterations,
+            if self.adjustment.converged { "" } else { " (stopped at the cap: not converged)" },
+            self.adjustment.cost.first().copied().unwrap_or(f64::NAN),
+            self.adjustment.cost.last().copied().unwrap_or(f64::NAN)
+        );
+        let row = |what: &str, e: &Evaluation| {
+            format!(
+                "{what:<22} {:>7.1} {:>7.1}  {}\n",
+                1e3 * e.centre_rmse,
+                1e3 * e.marker_rmse,
+                e.group_rmse
+                    .iter()
+                    .map(|x| format!("{:>5.1}", 1e3 * x))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            )
+        };
+        report += &format!(
+            "RMSE [mm]              centres markers  {}\n",
+            GROUPS.map(|g| &g[..g.len().min(5)]).join(" ")
+        );
+        report += &row("fit, calibrated", &self.fit);
+        report += &row("fit, lengths only", &self.lengths_only_fit);
+        report += &row("fit, nominal", &self.nominal_fit);
+        if let (Some(h), Some(l), Some(n)) = (
+            &self.heldout,
+            &self.lengths_only_heldout,
+            &self.nominal_heldout,
+        ) {
+            report += &row("held out, calibrated", h);
+            report += &row("held out, lengths only", l);
+            report += &row("held out, nominal", n);
+        }
+        for w in self.warnings() {
+            report += &format!("warning: {w} (summary.json)\n");
+        }
+        report
+    }
+
     /// `summary.json`'s content.
     pub fn summary(&self, wall_time_s: f64, check: (f64, f64)) -> serde_json::Value {
         use serde_json::json;
@@ -1829,6 +1944,7 @@ impl TposeResult {
             "lengths_only": {"fit": ev(&self.lengths_only_fit), "heldout": self.lengths_only_heldout.as_ref().map(ev)},
             "residuals": "markers located in their segments on the fit frames; every frame tracked by inverse kinematics on its joint centres and markers; marker_rmse = RMS of the distance measured - model",
             "urdf_check": {"max_marker_difference_m": check.0, "total_mass_minus_subject_kg": check.1},
+            "warnings": self.warnings(),
             "wall_time_s": wall_time_s,
         })
     }

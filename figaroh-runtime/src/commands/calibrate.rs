@@ -142,21 +142,21 @@ pub fn is_tpose_project(path: &Path) -> bool {
 
 /// What `figaroh calibrate` did on a T-pose project.
 pub struct TposeOutcome {
-    /// The calibration.
+    /// The calibration ([`crate::calibration::tpose::TposeResult::text_report`] is the
+    /// terminal's report, `warnings` what it must not hide).
     pub result: crate::calibration::tpose::TposeResult,
     /// `summary.json`'s content.
     pub summary: Value,
-    /// The terminal report.
-    pub report: String,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
 
 /// `figaroh calibrate` on a `tpose:` project: the human's segments scaled to the joint
-/// centres of the fit frames' markers, the markers located, both models (scaled and
-/// nominal) evaluated on the held-out frames; writes the scaled URDF (re-checked by
-/// reloading it) and `summary.json` into `out_dir` (refusing to replace files unless
-/// `force`). `overrides` of a joint-offset calibration are refused.
+/// centres of the fit frames' markers, the origins adjusted, the markers located, the
+/// calibrated, lengths-only and table's models evaluated on the fit and held-out
+/// frames; writes the scaled URDF (re-checked by reloading it), `summary.json` and the
+/// plots into `out_dir` (refusing to replace files unless `force`). `overrides` of a
+/// joint-offset calibration are refused.
 pub fn tpose_command(
     project: &Path,
     urdf: Option<&Path>,
@@ -164,7 +164,7 @@ pub fn tpose_command(
     force: bool,
     overrides: &Overrides,
 ) -> Result<TposeOutcome, Error> {
-    use crate::calibration::tpose::{calibrate_tpose, TposeConfig, GROUPS};
+    use crate::calibration::tpose::{calibrate_tpose, TposeConfig};
     let t0 = Instant::now();
     if overrides.holdout_every.is_some() || overrides.solver.is_some() {
         return Err(Error::in_file(
@@ -173,29 +173,7 @@ pub fn tpose_command(
              names its held-out frames in tpose.heldout",
         ));
     }
-    let p = figaroh_codegen::project::Project::read(project)?;
-    if p.file.calibration.is_some() {
-        return Err(Error::in_file(
-            project,
-            "has both calibration: and tpose:; give one calibration per project",
-        ));
-    }
-    let section = p
-        .file
-        .tpose
-        .as_ref()
-        .ok_or_else(|| Error::in_file(project, "has no tpose: section"))?;
-    let urdf_path = match (urdf, &p.file.robot) {
-        (Some(u), _) => u.to_path_buf(),
-        (None, Some(r)) => p.resolve(&r.urdf),
-        (None, None) => {
-            return Err(Error::in_file(
-                project,
-                "robot.urdf: missing (the human model; or give --urdf)",
-            ))
-        }
-    };
-    let cfg = TposeConfig::new(project, urdf_path, section)?;
+    let cfg = TposeConfig::from_project(&figaroh_codegen::project::Project::read(project)?, urdf)?;
     let stem = cfg
         .urdf
         .file_stem()
@@ -228,78 +206,9 @@ pub fn tpose_command(
     let mut written = vec![urdf_out, summary_out];
     written.extend(plots::write_tpose_plots(&result, &tmp)?);
     let files = stage.commit(&written, force)?;
-    // The terminal report.
-    let mut report = format!(
-        "T-pose calibration of {} ({} fit frames{}); subject {:.2} kg ({}), table {:.2} kg\n",
-        cfg.urdf.display(),
-        result.fit.frames,
-        result
-            .heldout
-            .as_ref()
-            .map_or(String::new(), |h| format!(", {} held out", h.frames)),
-        result.subject_mass.0,
-        result.subject_mass.1,
-        result.nominal.total_mass()
-    );
-    report += "segment          nominal [m]  joint centres [m]  calibrated [m]  ratio\n";
-    for s in &result.segments {
-        report += &format!(
-            "{:<16} {:>11.4} {:>18.4} {:>15.4} {:>6.3}\n",
-            s.name,
-            s.nominal,
-            s.measured,
-            s.calibrated,
-            s.calibrated_ratio()
-        );
-    }
-    report += &format!(
-        "bundle adjustment (every fit frame's pose and the joint origins): {} iterations{}, objective {:.4e} -> {:.4e}\n",
-        result.adjustment.iterations,
-        if result.adjustment.converged { "" } else { " (stopped at the cap: not converged)" },
-        result.adjustment.cost.first().copied().unwrap_or(f64::NAN),
-        result.adjustment.cost.last().copied().unwrap_or(f64::NAN)
-    );
-    let row = |what: &str, e: &crate::calibration::tpose::Evaluation| {
-        format!(
-            "{what:<22} {:>7.1} {:>7.1}  {}\n",
-            1e3 * e.centre_rmse,
-            1e3 * e.marker_rmse,
-            e.group_rmse
-                .iter()
-                .map(|x| format!("{:>5.1}", 1e3 * x))
-                .collect::<Vec<_>>()
-                .join(" ")
-        )
-    };
-    report += &format!(
-        "RMSE [mm]              centres markers  {}\n",
-        GROUPS.map(|g| &g[..g.len().min(5)]).join(" ")
-    );
-    report += &row("fit, calibrated", &result.fit);
-    report += &row("fit, lengths only", &result.lengths_only_fit);
-    report += &row("fit, nominal", &result.nominal_fit);
-    if let (Some(h), Some(l), Some(n)) = (
-        &result.heldout,
-        &result.lengths_only_heldout,
-        &result.nominal_heldout,
-    ) {
-        report += &row("held out, calibrated", h);
-        report += &row("held out, lengths only", l);
-        report += &row("held out, nominal", n);
-    }
-    if !result.adjustment.converged {
-        report += "warning: the bundle adjustment stopped at its iteration cap before converging (summary.json)\n";
-    }
-    let nc = result.fit.not_converged + result.heldout.as_ref().map_or(0, |h| h.not_converged);
-    if nc > 0 {
-        report += &format!(
-            "warning: the inverse kinematics of {nc} frames stopped at the iteration cap (summary.json)\n"
-        );
-    }
     Ok(TposeOutcome {
         result,
         summary,
-        report,
         files,
     })
 }

@@ -41,15 +41,9 @@ pub fn config_report(path: &Path, print: bool) -> Result<String, Error> {
         let check = CalibrationConfig::from_project(&project, None).map(|_| ());
         let _ = writeln!(s, "# calibration: {}", verdict(check));
     }
-    if let Some(t) = &f.tpose {
-        let check = match (&f.robot, f.calibration.is_some()) {
-            (_, true) => Err(Error::in_file(path, "has both calibration: and tpose:")),
-            (None, _) => Err(Error::in_file(path, "robot.urdf: missing")),
-            (Some(r), _) => {
-                crate::calibration::tpose::TposeConfig::new(path, project.resolve(&r.urdf), t)
-                    .map(|_| ())
-            }
-        };
+    if f.tpose.is_some() {
+        let check =
+            crate::calibration::tpose::TposeConfig::from_project(&project, None).map(|_| ());
         let _ = writeln!(s, "# tpose (human calibration): {}", verdict(check));
     }
     if f.identification.is_none() && f.calibration.is_none() && f.tpose.is_none() {
