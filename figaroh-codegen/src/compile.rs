@@ -4,7 +4,7 @@
 
 use crate::algo::{forward_kinematics, frame_placement, Workspace, GRAVITY};
 use crate::base_params::{BaseParamOptions, BaseParams, RegressorKind};
-use crate::emit::{emit_function, runtime_module, Arg, Function, OpCounts, Output};
+use crate::emit::{emit_function, emit_scatter, runtime_module, Arg, Function, OpCounts, Output};
 use crate::identified::Identified;
 use crate::ir::{Expr, Graph, Stats};
 use crate::model::{FrameKind, LoadOptions, MimicPolicy, Model};
@@ -710,7 +710,7 @@ impl Emitted {
                 values: y.clone(),
             },
         };
-        self.emit(&f, &g);
+        self.regressor_nonzeros(&g, &f, &y, nq, nv, np);
         let yb = columns_of(&y, np, &p.base.independent);
         let mut doc = vec![
             "The base regressor: the columns [`BASE_COLUMNS`] of [`regressor`], so that".into(),
@@ -756,6 +756,72 @@ impl Emitted {
                 },
             };
             self.emit(&fw, &g);
+        }
+    }
+
+    /// `regressor_nonzeros`: the structurally non-zero entries of the regressor `y`
+    /// (`nv x np`, row-major) in row-major order, and their places `REGRESSOR_NZ`. The
+    /// regressor of a tree is sparse (TALOS: 4595 of 22 500 entries): a caller that
+    /// keeps the pattern writes a fifth of the dense output and no zeros.
+    ///
+    /// If that function is split into parts (a large tree), the dense `regressor` (`f`)
+    /// calls it and copies its entries into place ([`emit_scatter`]); otherwise `f` is
+    /// emitted on its own (one part: every entry stored once, measured faster).
+    fn regressor_nonzeros(
+        &mut self,
+        g: &Graph,
+        f: &Function<'_>,
+        y: &[Expr<'_>],
+        nq: usize,
+        nv: usize,
+        np: usize,
+    ) {
+        let nz: Vec<usize> = (0..y.len())
+            .filter(|&k| y[k].as_const() != Some(0.0))
+            .collect();
+        let nnz = nz.len();
+        let places = nz.iter().map(|&k| {
+            let (r, c) = (
+                Literal::usize_unsuffixed(k / np),
+                Literal::usize_unsuffixed(k % np),
+            );
+            quote!((#r, #c))
+        });
+        let nnz_lit = Literal::usize_unsuffixed(nnz);
+        self.items.extend(quote! {
+            /// Structurally non-zero entries of [`regressor`] (at every state).
+            pub const REGRESSOR_NNZ: usize = #nnz_lit;
+            /// `(row, column)` in [`regressor`] of each entry of [`regressor_nonzeros`],
+            /// row-major; every other entry of the regressor is zero at every state.
+            pub const REGRESSOR_NZ: [(usize, usize); REGRESSOR_NNZ] = [#(#places),*];
+        });
+        let fnz = Function {
+            name: "regressor_nonzeros".into(),
+            doc: vec![
+                "The structurally non-zero entries of [`regressor`]: `out[k]` is the entry at"
+                    .into(),
+                "`REGRESSOR_NZ[k]` (row, column), every other entry being zero; bitwise the same"
+                    .into(),
+                "values as [`regressor`]. `out` is fully overwritten.".into(),
+            ],
+            args: args_qva(nq, nv),
+            out: Output {
+                name: "out",
+                dims: vec![(nnz, "REGRESSOR_NNZ")],
+                values: nz.iter().map(|&k| y[k]).collect(),
+            },
+        };
+        self.emit(&fnz, g);
+        let counts = self.functions.last().expect("just emitted").1;
+        if counts.parts > 1 {
+            self.items
+                .extend(emit_scatter(f, "regressor_nonzeros", "REGRESSOR_NNZ", &nz));
+            let mut c = counts;
+            c.nonzero_outputs = nnz;
+            self.functions.push((f.name.clone(), c));
+            self.trace_stats.push((f.name.clone(), g.stats()));
+        } else {
+            self.emit(f, g);
         }
     }
 

@@ -153,6 +153,87 @@ pub const NOMINAL_STATIC_BASE_PARAMS: [f64; N_BASE_STATIC] = [
 pub const FRAME_NAMES: [&str; N_FRAMES] = ["base_link", "link1", "link2"];
 /// A placement `[R | t]`: 3 rows of `[r0, r1, r2, t]`.
 pub type Placement = [[f64; 4]; 3];
+/// Structurally non-zero entries of [`regressor`] (at every state).
+pub const REGRESSOR_NNZ: usize = 10;
+/// `(row, column)` in [`regressor`] of each entry of [`regressor_nonzeros`],
+/// row-major; every other entry of the regressor is zero at every state.
+pub const REGRESSOR_NZ: [(usize, usize); REGRESSOR_NNZ] = [
+    (0, 2),
+    (0, 3),
+    (0, 4),
+    (0, 10),
+    (0, 12),
+    (0, 13),
+    (0, 14),
+    (1, 12),
+    (1, 13),
+    (1, 14),
+];
+///The structurally non-zero entries of [`regressor`]: `out[k]` is the entry at
+///`REGRESSOR_NZ[k]` (row, column), every other entry being zero; bitwise the same
+///values as [`regressor`]. `out` is fully overwritten.
+///
+///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
+#[allow(unused_variables)]
+pub fn regressor_nonzeros(
+    q: &[f64; NQ],
+    v: &[f64; NV],
+    a: &[f64; NV],
+    out: &mut [f64; REGRESSOR_NNZ],
+) {
+    out[2] = a[0];
+    let (x6, x7) = rt::sin_cos(q[0]);
+    let (x9, x10) = rt::sin_cos(q[1]);
+    let x13 = x6 * 9.81;
+    let x14 = x7 * 9.81;
+    out[0] = x14;
+    let x16 = v[0] * 0.1;
+    let x18 = x10 * x16;
+    let x20 = x9 * x16;
+    let x22 = a[0] * 0.1;
+    let x23 = x13 - x22;
+    let x24 = x10 * x23;
+    let x25 = x9 * x14;
+    let x26 = x24 + x25;
+    let x27 = x9 * x23;
+    let x29 = x10 * x14;
+    let x30 = x29 - x27;
+    let x31 = v[0] + v[1];
+    let x32 = a[0] + a[1];
+    out[6] = x32;
+    out[9] = x32;
+    let x33 = v[1] * x20;
+    let x34 = v[1] * x18;
+    let x36 = x26 + x33;
+    let x37 = x30 + x34;
+    let x43 = -x13;
+    out[1] = x43;
+    let x45 = x10 * -0.1;
+    let x46 = x9 * -0.1;
+    let x48 = x20 * x31;
+    let x50 = x18 * x31;
+    let x52 = x36 - x48;
+    let x53 = x37 - x50;
+    out[7] = x53;
+    let x55 = x31 * x31;
+    let x59 = x48 - x36;
+    out[8] = x59;
+    let x60 = x45 * x52;
+    let x61 = x46 * x53;
+    let x63 = x60 - x61;
+    out[3] = x63;
+    let x64 = x45 * x55;
+    let x65 = -x64;
+    let x66 = x32 * x46;
+    let x68 = x65 - x66;
+    let x69 = x53 + x68;
+    out[4] = x69;
+    let x70 = x32 * x45;
+    let x72 = x46 * x55;
+    let x74 = x72 - x70;
+    let x75 = x59 + x74;
+    out[5] = x75;
+}
 ///The joint torque regressor `Y(q, v, a)`: `tau = Y * params`, rows = velocity
 ///coordinates, columns = [`PARAM_NAMES`]. `out` is fully overwritten.
 ///
@@ -199,6 +280,7 @@ pub fn regressor(
     let (x9, x10) = rt::sin_cos(q[1]);
     let x13 = x6 * 9.81;
     let x14 = x7 * 9.81;
+    out[0][2] = x14;
     let x16 = v[0] * 0.1;
     let x18 = x10 * x16;
     let x20 = x9 * x16;
@@ -212,40 +294,39 @@ pub fn regressor(
     let x30 = x29 - x27;
     let x31 = v[0] + v[1];
     let x32 = a[0] + a[1];
+    out[0][14] = x32;
+    out[1][14] = x32;
     let x33 = v[1] * x20;
     let x34 = v[1] * x18;
     let x36 = x26 + x33;
     let x37 = x30 + x34;
     let x43 = -x13;
+    out[0][3] = x43;
     let x45 = x10 * -0.1;
     let x46 = x9 * -0.1;
     let x48 = x20 * x31;
     let x50 = x18 * x31;
     let x52 = x36 - x48;
     let x53 = x37 - x50;
+    out[1][12] = x53;
     let x55 = x31 * x31;
     let x59 = x48 - x36;
+    out[1][13] = x59;
     let x60 = x45 * x52;
     let x61 = x46 * x53;
     let x63 = x60 - x61;
+    out[0][10] = x63;
     let x64 = x45 * x55;
     let x65 = -x64;
     let x66 = x32 * x46;
     let x68 = x65 - x66;
     let x69 = x53 + x68;
+    out[0][12] = x69;
     let x70 = x32 * x45;
     let x72 = x46 * x55;
     let x74 = x72 - x70;
     let x75 = x59 + x74;
-    out[0][2] = x14;
-    out[0][3] = x43;
-    out[0][10] = x63;
-    out[0][12] = x69;
     out[0][13] = x75;
-    out[0][14] = x32;
-    out[1][12] = x53;
-    out[1][13] = x59;
-    out[1][14] = x32;
 }
 ///The base regressor: the columns [`BASE_COLUMNS`] of [`regressor`], so that
 ///`tau = base_regressor * base_params` with the base parameters:
@@ -273,6 +354,7 @@ pub fn base_regressor(
     let (x9, x10) = rt::sin_cos(q[1]);
     let x13 = x6 * 9.81;
     let x14 = x7 * 9.81;
+    out[0][0] = x14;
     let x16 = v[0] * 0.1;
     let x18 = x10 * x16;
     let x20 = x9 * x16;
@@ -286,35 +368,34 @@ pub fn base_regressor(
     let x30 = x29 - x27;
     let x31 = v[0] + v[1];
     let x32 = a[0] + a[1];
+    out[0][5] = x32;
+    out[1][5] = x32;
     let x33 = v[1] * x20;
     let x34 = v[1] * x18;
     let x36 = x26 + x33;
     let x37 = x30 + x34;
     let x43 = -x13;
+    out[0][1] = x43;
     let x45 = x10 * -0.1;
     let x46 = x9 * -0.1;
     let x48 = x20 * x31;
     let x50 = x18 * x31;
     let x53 = x37 - x50;
+    out[1][3] = x53;
     let x55 = x31 * x31;
     let x59 = x48 - x36;
+    out[1][4] = x59;
     let x64 = x45 * x55;
     let x65 = -x64;
     let x66 = x32 * x46;
     let x68 = x65 - x66;
     let x69 = x53 + x68;
+    out[0][3] = x69;
     let x70 = x32 * x45;
     let x72 = x46 * x55;
     let x74 = x72 - x70;
     let x75 = x59 + x74;
-    out[0][0] = x14;
-    out[0][1] = x43;
-    out[0][3] = x69;
     out[0][4] = x75;
-    out[0][5] = x32;
-    out[1][3] = x53;
-    out[1][4] = x59;
-    out[1][5] = x32;
 }
 ///The static (gravity-only) base regressor, `v = a = 0`: columns [`STATIC_BASE_COLUMNS`]
 ///of [`regressor`], base parameters:
@@ -333,19 +414,19 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     let (x5, x6) = rt::sin_cos(q[1]);
     let x9 = x2 * 9.81;
     let x10 = x3 * 9.81;
+    out[0][0] = x10;
     let x11 = x6 * x9;
     let x12 = x5 * x10;
     let x13 = x11 + x12;
     let x14 = x5 * x9;
     let x16 = x6 * x10;
     let x17 = x16 - x14;
-    let x19 = -x9;
-    let x25 = -x13;
-    out[0][0] = x10;
-    out[0][1] = x19;
     out[0][2] = x17;
-    out[0][3] = x25;
     out[1][2] = x17;
+    let x19 = -x9;
+    out[0][1] = x19;
+    let x25 = -x13;
+    out[0][3] = x25;
     out[1][3] = x25;
 }
 ///Inverse dynamics with the given parameters (order of [`PARAM_NAMES`]): rigid bodies
@@ -413,6 +494,7 @@ pub fn torques(
     let x146 = x103 - x136;
     let x147 = x104 + x138;
     let x148 = x111 + x142;
+    out[1] = x148;
     let x151 = x30 * x146;
     let x152 = x29 * x147;
     let x154 = x151 - x152;
@@ -420,7 +502,6 @@ pub fn torques(
     let x171 = x148 - x165;
     let x176 = x74 + x171;
     out[0] = x176;
-    out[1] = x148;
 }
 ///World placements of the frames [`FRAME_NAMES`] at `q`: `out[k]` is `[R | t]` (3 x 4,
 ///row-major), mapping frame coordinates to world coordinates: `p_world = R p + t`.
@@ -455,29 +536,29 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[2][0][0] = 1.0;
     out[2][0][3] = 0.0290872;
     let (x2, x3) = rt::sin_cos(q[0]);
+    out[1][1][1] = x3;
+    out[1][2][2] = x3;
+    out[1][2][1] = x2;
     let x4 = -x2;
+    out[1][1][2] = x4;
     let (x5, x6) = rt::sin_cos(q[1]);
     let x8 = x3 * x6;
     let x9 = x2 * x5;
     let x11 = x8 - x9;
+    out[2][1][1] = x11;
+    out[2][2][2] = x11;
     let x12 = x3 * x5;
     let x13 = -x12;
     let x14 = x2 * x6;
     let x16 = x13 - x14;
+    out[2][1][2] = x16;
     let x17 = x12 + x14;
+    out[2][2][1] = x17;
     let x19 = x2 * 0.1;
     let x20 = -x19;
+    out[2][1][3] = x20;
     let x21 = x3 * 0.1;
     let x23 = x21 + 0.035;
-    out[1][1][1] = x3;
-    out[1][1][2] = x4;
-    out[1][2][1] = x2;
-    out[1][2][2] = x3;
-    out[2][1][1] = x11;
-    out[2][1][2] = x16;
-    out[2][1][3] = x20;
-    out[2][2][1] = x17;
-    out[2][2][2] = x11;
     out[2][2][3] = x23;
 }
 ///The LOCAL kinematic (calibration) regressor of frame `link2` ([`KINEMATIC_FRAME`]): with every
@@ -537,11 +618,19 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     let x8 = x3 * x6;
     let x9 = x2 * x5;
     let x11 = x8 - x9;
+    out[1][1] = x11;
+    out[2][2] = x11;
+    out[4][4] = x11;
+    out[5][5] = x11;
     let x12 = x3 * x5;
     let x13 = -x12;
     let x14 = x2 * x6;
     let x16 = x13 - x14;
+    out[2][1] = x16;
+    out[5][4] = x16;
     let x17 = x12 + x14;
+    out[1][2] = x17;
+    out[4][5] = x17;
     let x19 = x2 * 0.1;
     let x21 = x3 * 0.1;
     let x23 = x21 + 0.035;
@@ -557,65 +646,57 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     let x35 = x11 * 0.035;
     let x36 = x32 + x34;
     let x37 = x33 + x35;
+    out[1][3] = x37;
     let x38 = -x36;
+    out[2][3] = x38;
     let x39 = x16 * x36;
     let x40 = x11 * x37;
     let x41 = x39 - x40;
+    out[0][4] = x41;
     let x43 = x16 * -0.023;
     let x44 = -x43;
+    out[1][4] = x44;
     let x45 = x11 * -0.023;
+    out[2][4] = x45;
     let x46 = x11 * x36;
     let x47 = x17 * x37;
     let x48 = x46 - x47;
+    out[0][5] = x48;
     let x49 = -x45;
+    out[1][5] = x49;
     let x50 = x17 * -0.023;
+    out[2][5] = x50;
     let x51 = x3 * x11;
     let x52 = x2 * x17;
     let x53 = x51 + x52;
+    out[1][7] = x53;
+    out[4][10] = x53;
     let x54 = x2 * x11;
     let x56 = x3 * x17;
     let x57 = x56 - x54;
+    out[1][8] = x57;
+    out[4][11] = x57;
     let x58 = x3 * x16;
     let x59 = x54 + x58;
+    out[2][7] = x59;
+    out[5][10] = x59;
     let x60 = x2 * x16;
     let x62 = x51 - x60;
+    out[2][8] = x62;
+    out[5][11] = x62;
     let x63 = x27 + x32;
     let x64 = x31 + x33;
+    out[1][9] = x64;
     let x65 = -x63;
+    out[2][9] = x65;
     let x66 = x59 * x63;
     let x67 = x53 * x64;
     let x68 = x66 - x67;
+    out[0][10] = x68;
     let x69 = x62 * x63;
     let x70 = x57 * x64;
     let x71 = x69 - x70;
-    out[0][4] = x41;
-    out[0][5] = x48;
-    out[0][10] = x68;
     out[0][11] = x71;
-    out[1][1] = x11;
-    out[1][2] = x17;
-    out[1][3] = x37;
-    out[1][4] = x44;
-    out[1][5] = x49;
-    out[1][7] = x53;
-    out[1][8] = x57;
-    out[1][9] = x64;
-    out[2][1] = x16;
-    out[2][2] = x11;
-    out[2][3] = x38;
-    out[2][4] = x45;
-    out[2][5] = x50;
-    out[2][7] = x59;
-    out[2][8] = x62;
-    out[2][9] = x65;
-    out[4][4] = x11;
-    out[4][5] = x17;
-    out[4][10] = x53;
-    out[4][11] = x57;
-    out[5][4] = x16;
-    out[5][5] = x11;
-    out[5][10] = x59;
-    out[5][11] = x62;
 }
 /// Length of the derivatives with respect to the state `[q; v; a]`: `NQ + 2 NV`.
 pub const N_STATE: usize = 6;
@@ -662,6 +743,7 @@ pub fn base_regressor_vjp(
     let x98 = ybar[3] + ybar[9];
     let x100 = x46 * ybar[3];
     let x102 = x95 - x100;
+    out[5] = x102;
     let x103 = x32 * ybar[3];
     let x105 = x91 - x103;
     let x106 = x55 * ybar[3];
@@ -685,6 +767,7 @@ pub fn base_regressor_vjp(
     let x136 = x121 - x134;
     let x137 = ybar[2] + x102;
     let x138 = x123 + x133;
+    out[3] = x138;
     let x139 = x14 * x98;
     let x140 = x126 + x139;
     let x141 = x10 * x98;
@@ -705,6 +788,7 @@ pub fn base_regressor_vjp(
     let x161 = x146 + x157;
     let x162 = 0.1 * x161;
     let x163 = x137 + x162;
+    out[4] = x163;
     let x165 = x16 * x136;
     let x166 = x150 + x165;
     let x167 = x9 * x136;
@@ -714,20 +798,17 @@ pub fn base_regressor_vjp(
     let x171 = x167 + x170;
     let x172 = 0.1 * x171;
     let x173 = x123 + x172;
+    out[2] = x173;
     let x176 = 9.81 * x153;
     let x178 = 9.81 * x160;
     let x181 = x9 * x169;
     let x183 = x10 * x166;
     let x184 = x183 - x181;
+    out[1] = x184;
     let x185 = x6 * x176;
     let x187 = x7 * x178;
     let x188 = x187 - x185;
     out[0] = x188;
-    out[1] = x184;
-    out[2] = x173;
-    out[3] = x138;
-    out[4] = x163;
-    out[5] = x102;
 }
 ///The vector-Jacobian product of [`static_base_regressor`]: the gradient over `q` of
 ///`sum_ij ybar[i * N_BASE_STATIC + j] * static_base_regressor(q)[i][j]`. `out` (length `NQ`)
@@ -767,11 +848,11 @@ pub fn static_base_regressor_vjp(
     let x68 = x5 * x59;
     let x70 = x6 * x53;
     let x71 = x70 - x68;
+    out[1] = x71;
     let x72 = x2 * x63;
     let x74 = x3 * x65;
     let x75 = x74 - x72;
     out[0] = x75;
-    out[1] = x71;
 }
 ///The vector-Jacobian product of [`torques`]: the gradient of `sum_i taubar[i] * tau[i]` with
 ///respect to `q`, `v`, `a` at the given parameters (for torque limits in a motion design).
@@ -863,6 +944,7 @@ pub fn torques_vjp(
     let x247 = x227 - x245;
     let x249 = params[14] * x181;
     let x250 = x237 + x249;
+    out[5] = x250;
     let x253 = params[3] * taubar[0];
     let x256 = params[2] * taubar[0];
     let x257 = params[4] * taubar[0];
@@ -875,6 +957,7 @@ pub fn torques_vjp(
     let x265 = x218 + x264;
     let x266 = x250 + x257;
     let x267 = x215 + x263;
+    out[3] = x267;
     let x269 = x34 * x241;
     let x270 = x269 - x189;
     let x271 = x30 * x241;
@@ -894,6 +977,7 @@ pub fn torques_vjp(
     let x287 = x276 - x284;
     let x288 = 0.1 * x287;
     let x289 = x266 + x288;
+    out[4] = x289;
     let x292 = x36 * x265;
     let x293 = x279 + x292;
     let x294 = x29 * x265;
@@ -903,20 +987,17 @@ pub fn torques_vjp(
     let x298 = x294 + x297;
     let x299 = 0.1 * x298;
     let x300 = x215 + x299;
+    out[2] = x300;
     let x303 = 9.81 * x281;
     let x305 = 9.81 * x286;
     let x308 = x29 * x296;
     let x310 = x30 * x293;
     let x311 = x310 - x308;
+    out[1] = x311;
     let x312 = x26 * x303;
     let x314 = x27 * x305;
     let x315 = x314 - x312;
     out[0] = x315;
-    out[1] = x311;
-    out[2] = x300;
-    out[3] = x267;
-    out[4] = x289;
-    out[5] = x250;
 }
 /// Numeric helpers (`core` only): `sin_cos`, `sign`, `sqrt`.
 #[allow(dead_code, clippy::excessive_precision, clippy::approx_constant)]

@@ -12,6 +12,9 @@ figaroh_runtime::generated_model!(struct Panda => figaroh_generated::panda);
 figaroh_runtime::generated_model!(struct Tiago => figaroh_generated::tiago);
 figaroh_runtime::generated_model!(struct Talos => figaroh_generated::talos_full_v2);
 
+/// A function of `(q, v, a)` into a dense row-major matrix.
+type StateFn = fn(&[f64], &[f64], &[f64], &mut Vec<f64>);
+
 /// Per-module functions the trait does not cover.
 struct Extra {
     frames: &'static [&'static str],
@@ -21,6 +24,8 @@ struct Extra {
     static_regressor: fn(&[f64], &mut Vec<f64>),
     kinematic_frame: &'static str,
     kinematic_regressor: fn(&[f64], &mut Vec<f64>),
+    /// `regressor_nonzeros` scattered by `REGRESSOR_NZ` into a dense `nv x n_params`.
+    sparse_regressor: StateFn,
 }
 
 macro_rules! extra {
@@ -45,6 +50,19 @@ macro_rules! extra {
                 let mut o = [[0.0; g::N_KINEMATIC_PARAMS]; 6];
                 g::kinematic_regressor(q.try_into().unwrap(), &mut o);
                 *out = o.iter().flatten().copied().collect();
+            },
+            sparse_regressor: |q, v, a, out| {
+                let mut nz = vec![0.0; g::REGRESSOR_NNZ];
+                g::regressor_nonzeros(
+                    q.try_into().unwrap(),
+                    v.try_into().unwrap(),
+                    a.try_into().unwrap(),
+                    (&mut nz[..]).try_into().unwrap(),
+                );
+                *out = vec![0.0; g::NV * g::N_PARAMS];
+                for (k, &(r, c)) in g::REGRESSOR_NZ.iter().enumerate() {
+                    out[r * g::N_PARAMS + c] = nz[k];
+                }
             },
         }
     }};
@@ -98,6 +116,18 @@ fn generated_code_matches_pinocchio_and_the_f64_path() {
         for (si, (q, v, a, s)) in fx.states().into_iter().enumerate() {
             gm.regressor(&q, &v, &a, &mut y_g);
             num.regressor(&q, &v, &a, &mut y_n);
+            // The sparse form: bitwise the dense one, zero off its pattern.
+            let mut y_s = Vec::new();
+            (ex.sparse_regressor)(&q, &v, &a, &mut y_s);
+            for k in 0..y_g.len() {
+                assert_eq!(
+                    y_s[k].to_bits(),
+                    y_g[k].to_bits(),
+                    "{name}: regressor_nonzeros at state {si}, entry {k} ({} x {})",
+                    k / np,
+                    k % np
+                );
+            }
             gm.base_regressor(&q, &v, &a, &mut b_g);
             num.base_regressor(&q, &v, &a, &mut b_n);
             gm.torques(&q, &v, &a, &nominal, &mut t_g);

@@ -18,3 +18,18 @@ cp -r "$ANCHORS_DIR" "$W/bench"
 ln -s "$(pwd)/tests/fixtures" "$W/fixtures"
 cp tools/bench/main.rs "$W/bench/generated/main.rs"
 bash "$W/bench/compare.sh"
+# The sparse form against CasADi's regressor (CasADi times one function, with a dense output).
+python3 - "${FIGAROH_ANCHORS:-${TMPDIR:-/tmp}/figaroh-anchors}/compare.jsonl" <<'PY'
+import json, sys, statistics as st
+acc = {}
+for line in open(sys.argv[1]):
+    r = json.loads(line)
+    for k in ("regressor_ns", "regressor_nonzeros_ns"):
+        if k in r:
+            acc.setdefault((r["robot"], r["impl"], k), []).append(r[k])
+for robot in sorted({k[0] for k in acc}):
+    c, d, s = (acc.get((robot, i, k)) for i, k in (("casadi", "regressor_ns"), ("figaroh-rs", "regressor_ns"), ("figaroh-rs", "regressor_nonzeros_ns")))
+    if c and d and s:
+        c, d, s = st.median(c), st.median(d), st.median(s)
+        print(f"{robot}: ours / CasADi's regressor: dense {d / c:.2f}, regressor_nonzeros {s / c:.2f} (CasADi {c:.1f} ns)")
+PY

@@ -3,7 +3,8 @@
 // bench.cpp: NSTATES states cycled per batch, NBATCH batches, median ns per call, warm
 // cache), extended with the controller functions of the modules generated with
 // `--controller` (issue 17), under the keys Pinocchio's bench.cpp prints: crba_ns
-// (mass_matrix), gravity_ns, nle_ns, coriolis_ns, frame_jacobian_ns, and
+// (mass_matrix), gravity_ns, nle_ns, coriolis_ns, frame_jacobian_ns, regressor_nonzeros_ns
+// (the regressor's structurally non-zero entries only, issue 16), and
 // inverse_dynamics_ns (the URDF's parameters folded in; Pinocchio's rnea_ns is the same
 // function), aba_ns (forward_dynamics, with the states' accelerations as torques).
 use figaroh_generated as g;
@@ -60,13 +61,15 @@ macro_rules! robot {
         }
         let mut y = Box::new([[0.0f64; r::N_PARAMS]; r::NV]);
         let t_reg = median_ns(|s| { r::regressor(&qs[s], &vs[s], &as_[s], &mut y); black_box(&mut y); });
+        let mut nz = Box::new([0.0f64; r::REGRESSOR_NNZ]);
+        let t_nz = median_ns(|s| { r::regressor_nonzeros(&qs[s], &vs[s], &as_[s], &mut nz); black_box(&mut nz); });
         let mut yb = Box::new([[0.0f64; r::N_BASE]; r::NV]);
         let t_base = median_ns(|s| { r::base_regressor(&qs[s], &vs[s], &as_[s], &mut yb); black_box(&mut yb); });
         let p = r::NOMINAL_PARAMS;
         let mut tau = [0.0f64; r::NV];
         let t_tau = median_ns(|s| { r::torques(&qs[s], &vs[s], &as_[s], &p, &mut tau); black_box(&mut tau); });
         let extra = robot!(@extra $m, $kind, qs, vs, as_);
-        println!("{{\"impl\":\"figaroh-rs\",\"robot\":\"{}\",\"nv\":{},\"regressor_ns\":{:.1},\"base_regressor_ns\":{:.1},\"rnea_ns\":{:.1}{}}}", $name, r::NV, t_reg, t_base, t_tau, extra);
+        println!("{{\"impl\":\"figaroh-rs\",\"robot\":\"{}\",\"nv\":{},\"regressor_ns\":{:.1},\"regressor_nonzeros_ns\":{:.1},\"base_regressor_ns\":{:.1},\"rnea_ns\":{:.1}{}}}", $name, r::NV, t_reg, t_nz, t_base, t_tau, extra);
     }};
 }
 

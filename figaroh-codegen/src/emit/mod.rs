@@ -4,16 +4,20 @@
 //! are the graph's inputs, in order) and one output array. The emitter keeps the nodes
 //! reachable from the outputs, in arena order (a topological order), binds each
 //! operation to a `let`, pairs `sin`/`cos` of one argument into one `rt::sin_cos`
-//! call, and writes the non-zero outputs after zero-filling the output array.
+//! call, and stores each output entry right after the operation that makes it (so the
+//! value need not stay live to the end of its function).
 //!
 //! Large functions are split into parts of at most `max_ops` operations, each an
 //! `#[inline(never)]` function; values computed in one part and used in a later one
-//! go through a stack array `t`. This keeps every function `rustc` sees small.
+//! go through a stack array `t`, whose slots are reused once the parts reading them
+//! are done (TALOS regressor: 827 slots instead of 1753). This keeps every function
+//! `rustc` sees small.
 //!
 //! A function of one part stores every output entry exactly once (its structural
 //! zeros as explicit `0.0` stores: measured 9% faster than clearing the array first
-//! for the UR10 base regressor); a split function clears its output first (for TALOS
-//! the two cost the same, and the clearing keeps the file small).
+//! for the UR10 base regressor); a split function clears its output first, unless
+//! every entry is stored. [`emit_scatter`] writes a dense function as a call of the
+//! function of its non-zero entries (the large regressors).
 //!
 //! The emitter only reads the IR; it never changes it. Its output is deterministic:
 //! it iterates the arena, never a hash map.
@@ -128,6 +132,10 @@ struct Emitter<'a> {
     home: Vec<Home>,
     /// For a `Sin`/`Cos` node, its partner of the same argument if live.
     partner: Vec<Option<NodeId>>,
+    /// The live operations in the order they are emitted (see [`schedule`]).
+    order: Vec<NodeId>,
+    /// Each node's position in `order` (`u32::MAX` if not scheduled).
+    pos: Vec<u32>,
 }
 
 /// `x` as a Rust literal (NaN and infinities as `f64` constants).
@@ -189,11 +197,13 @@ impl Emitter<'_> {
         }
     }
 
-    /// The `let` statements of part `part`.
-    fn part_body(&self, part: usize) -> TokenStream {
+    /// The `let` statements of part `part`, each value's output stores right after it
+    /// (`stores[node]`).
+    fn part_body(&self, part: usize, stores: &[TokenStream]) -> TokenStream {
         let mut out = TokenStream::new();
-        for (i, n) in self.nodes.iter().enumerate() {
-            let id = NodeId(i as u32);
+        for &id in &self.order {
+            let i = id.0 as usize;
+            let n = &self.nodes[i];
             let Home::Op { part: p, slot } = self.home[i] else {
                 continue;
             };
@@ -234,7 +244,8 @@ impl Emitter<'_> {
                 Node::Sin(a) | Node::Cos(a) => {
                     let is_sin = matches!(n, Node::Sin(_));
                     match self.partner[i] {
-                        Some(other) if other.0 < id.0 => continue, // bound with its partner
+                        // Bound with its partner (stored after it, as it).
+                        Some(other) if self.pos[other.0 as usize] < self.pos[i] => continue,
                         Some(other) => {
                             let (s, c) = if is_sin {
                                 (ident(id), ident(other))
@@ -243,12 +254,13 @@ impl Emitter<'_> {
                             };
                             let a = r(a);
                             let mut st = quote!(let (#s, #c) = rt::sin_cos(#a););
-                            // The partner may need its own slot too.
+                            // The partner may need its own slot and stores too.
                             if let Home::Op { slot: Some(ps), .. } = self.home[other.0 as usize] {
                                 let ps = Literal::usize_unsuffixed(ps);
                                 let o = ident(other);
                                 st.extend(quote!(t[#ps] = #o;));
                             }
+                            st.extend(stores[other.0 as usize].clone());
                             st
                         }
                         None => {
@@ -268,6 +280,7 @@ impl Emitter<'_> {
                 let s = Literal::usize_unsuffixed(s);
                 out.extend(quote!(t[#s] = #x;));
             }
+            out.extend(stores[i].clone());
         }
         out
     }
@@ -282,10 +295,15 @@ pub(crate) fn emit_function(
     let nodes = g.nodes();
     let live = liveness(&nodes, &f.out.values);
     let partner = sin_cos_partners(&nodes, &live);
-    let (mut home, mut counts) = assign_parts(&nodes, &live, &partner, max_ops);
+    let order = schedule(&nodes, &live);
+    let mut pos = vec![u32::MAX; nodes.len()];
+    for (k, id) in order.iter().enumerate() {
+        pos[id.0 as usize] = k as u32;
+    }
+    let (mut home, mut counts) = assign_parts(&nodes, &order, &pos, &partner, max_ops);
     counts.depth = critical_path(&nodes, &live);
     let n_slots = if counts.parts > 1 {
-        assign_slots(&nodes, &mut home)
+        assign_slots(&nodes, &order, &mut home)
     } else {
         0
     };
@@ -294,14 +312,16 @@ pub(crate) fn emit_function(
         args: &f.args,
         home,
         partner,
+        order,
+        pos,
     };
     let sig = Signature::of(f);
-    let stores = em.output_stores(&f.out, &sig.out_name, counts.parts);
+    let stores = em.output_stores(&f.out, &sig.out_name);
     counts.nonzero_outputs = stores.nonzero;
     let tokens = if counts.parts == 1 {
         em.single_part_fn(&sig, &stores)
     } else {
-        em.split_fn(f, &sig, &stores, n_slots)
+        em.split_fn(f, &sig, &stores, counts.parts, n_slots)
     };
     (tokens, counts)
 }
@@ -323,6 +343,19 @@ fn liveness(nodes: &[Node], outputs: &[Expr<'_>]) -> Vec<bool> {
         }
     }
     live
+}
+
+/// The order the live operations are emitted in: the arena's (the tracer's, a
+/// topological order). Measured on the TALOS regressor, mass and Coriolis matrices
+/// and articulated-body algorithm, a depth-first order from the outputs (as CasADi
+/// sorts its algorithm, row- or column-major) executed 2-27% more instructions than
+/// this order: LLVM's own scheduling within a part does better from the tracer's
+/// body-by-body order (docs/benchmarks.md).
+fn schedule(nodes: &[Node], live: &[bool]) -> Vec<NodeId> {
+    (0..nodes.len())
+        .filter(|&i| live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_)))
+        .map(|i| NodeId(i as u32))
+        .collect()
 }
 
 /// For each live `Sin`/`Cos` node, the live `Cos`/`Sin` of the same argument.
@@ -357,19 +390,18 @@ fn sin_cos_partners(nodes: &[Node], live: &[bool]) -> Vec<Option<NodeId>> {
 /// its first node's part), and the operations counted by kind, with the parts.
 fn assign_parts(
     nodes: &[Node],
-    live: &[bool],
+    order: &[NodeId],
+    pos: &[u32],
     partner: &[Option<NodeId>],
     max_ops: usize,
 ) -> (Vec<Home>, OpCounts) {
     let mut counts = OpCounts::default();
     let mut home = vec![Home::Dead; nodes.len()];
     let (mut part, mut in_part) = (0usize, 0usize);
-    for i in 0..nodes.len() {
-        if !live[i] || matches!(nodes[i], Node::Const(_) | Node::Input(_)) {
-            continue;
-        }
+    for &id in order {
+        let i = id.0 as usize;
         if let Some(p) = partner[i] {
-            if (p.0 as usize) < i {
+            if pos[p.0 as usize] < pos[i] {
                 // Bound together with its partner.
                 let Home::Op { part: pp, .. } = home[p.0 as usize] else {
                     unreachable!()
@@ -421,28 +453,59 @@ fn critical_path(nodes: &[Node], live: &[bool]) -> usize {
 }
 
 /// Gives a slot of `t` to every value read in a later part than its own; returns the
-/// number of slots.
-fn assign_slots(nodes: &[Node], home: &mut [Home]) -> usize {
-    let mut n_slots = 0;
-    for i in 0..nodes.len() {
-        let Home::Op { part: pu, .. } = home[i] else {
+/// number of slots. A slot is reused by a value defined in a part after the last part
+/// that reads the slot's previous value, so `t` stays as small as the values live
+/// across a part boundary at once (and in the first-level cache).
+fn assign_slots(nodes: &[Node], order: &[NodeId], home: &mut [Home]) -> usize {
+    let part_of = |h: Home| match h {
+        Home::Op { part, .. } => Some(part),
+        Home::Dead => None,
+    };
+    // The last part reading each value from another part.
+    let mut last_use = vec![None::<usize>; nodes.len()];
+    for &id in order {
+        let Some(pu) = part_of(home[id.0 as usize]) else {
             continue;
         };
-        for o in nodes[i].operands() {
-            if let Home::Op {
-                part: pd,
-                slot: None,
-            } = home[o.0 as usize]
-            {
+        for o in nodes[id.0 as usize].operands() {
+            if let Some(pd) = part_of(home[o.0 as usize]) {
                 if pd != pu {
-                    home[o.0 as usize] = Home::Op {
-                        part: pd,
-                        slot: Some(n_slots),
-                    };
-                    n_slots += 1;
+                    let l = &mut last_use[o.0 as usize];
+                    *l = Some(l.map_or(pu, |l| l.max(pu)));
                 }
             }
         }
+    }
+    let mut n_slots = 0;
+    // Slots in use, with the last part reading them; free slots.
+    let mut busy: Vec<(usize, usize)> = Vec::new();
+    let mut free: Vec<usize> = Vec::new();
+    let mut cur = 0;
+    for &id in order {
+        let i = id.0 as usize;
+        let (Some(last), Home::Op { part, .. }) = (last_use[i], home[i]) else {
+            continue;
+        };
+        if part != cur {
+            // Parts are runs of the order: release at a part's start only.
+            cur = part;
+            busy.retain(|&(s, l)| {
+                let keep = l >= part;
+                if !keep {
+                    free.push(s);
+                }
+                keep
+            });
+        }
+        let s = free.pop().unwrap_or_else(|| {
+            n_slots += 1;
+            n_slots - 1
+        });
+        busy.push((s, last));
+        home[i] = Home::Op {
+            part,
+            slot: Some(s),
+        };
     }
     n_slots
 }
@@ -518,8 +581,8 @@ fn output_index(dims: &[(usize, &'static str)], flat: usize) -> TokenStream {
 
 /// The stores of the output's elements.
 struct Stores {
-    /// Of computed values, per part.
-    per_part: Vec<TokenStream>,
+    /// Of computed values, per node (emitted right after the node's value).
+    per_node: Vec<TokenStream>,
     /// Of constants and inputs (in the public function).
     direct: TokenStream,
     /// Of zeros (a function of one part only).
@@ -531,9 +594,9 @@ struct Stores {
 impl Emitter<'_> {
     /// The stores of `out`'s elements: computed values in their part, constants and
     /// inputs in the public function.
-    fn output_stores(&self, out: &Output<'_>, out_name: &Ident, n_parts: usize) -> Stores {
+    fn output_stores(&self, out: &Output<'_>, out_name: &Ident) -> Stores {
         let mut s = Stores {
-            per_part: vec![TokenStream::new(); n_parts],
+            per_node: vec![TokenStream::new(); self.nodes.len()],
             direct: TokenStream::new(),
             zeros: TokenStream::new(),
             nonzero: 0,
@@ -563,7 +626,7 @@ impl Emitter<'_> {
                             unreachable!()
                         };
                         let r = self.read(id, p);
-                        s.per_part[p].extend(quote!(#out_name #at = #r;));
+                        s.per_node[id.0 as usize].extend(quote!(#out_name #at = #r;));
                     }
                 },
             }
@@ -576,8 +639,8 @@ impl Emitter<'_> {
     fn single_part_fn(&self, sig: &Signature, stores: &Stores) -> TokenStream {
         let (docs, name) = (&sig.docs, &sig.name);
         let (decls, out_name, out_ty) = (&sig.arg_decls, &sig.out_name, &sig.out_ty);
-        let body = self.part_body(0);
-        let (zeros, direct, st) = (&stores.zeros, &stores.direct, &stores.per_part[0]);
+        let body = self.part_body(0, &stores.per_node);
+        let (zeros, direct) = (&stores.zeros, &stores.direct);
         quote! {
             #docs
             #[allow(unused_variables)]
@@ -585,7 +648,6 @@ impl Emitter<'_> {
                 #zeros
                 #direct
                 #body
-                #st
             }
         }
     }
@@ -597,6 +659,7 @@ impl Emitter<'_> {
         f: &Function<'_>,
         sig: &Signature,
         stores: &Stores,
+        n_parts: usize,
         n_slots: usize,
     ) -> TokenStream {
         let Signature {
@@ -609,19 +672,16 @@ impl Emitter<'_> {
             zero,
         } = sig;
         let direct = &stores.direct;
-        let n_parts = stores.per_part.len();
         let n_slots_lit = Literal::usize_unsuffixed(n_slots.max(1));
         let parts: Vec<TokenStream> = (0..n_parts)
             .map(|p| {
                 let pname = format_ident!("{}_part{}", f.name, p);
-                let body = self.part_body(p);
-                let st = &stores.per_part[p];
+                let body = self.part_body(p, &stores.per_node);
                 quote! {
                     #[inline(never)]
                     #[allow(unused_variables)]
                     fn #pname(#(#arg_decls,)* t: &mut [f64; #n_slots_lit], #out_name: &mut #out_ty) {
                         #body
-                        #st
                     }
                 }
             })
@@ -630,15 +690,92 @@ impl Emitter<'_> {
             let pname = format_ident!("{}_part{}", f.name, p);
             quote!(#pname(#(#arg_names,)* &mut t, #out_name);)
         });
+        // Cleared only where a structural zero is not stored otherwise.
+        let clear = (!stores.zeros.is_empty()).then(|| quote!(*#out_name = #zero;));
         quote! {
             #docs
             pub fn #name(#(#arg_decls,)* #out_name: &mut #out_ty) {
-                *#out_name = #zero;
+                #clear
                 #direct
                 let mut t = [0.0f64; #n_slots_lit];
                 #(#calls)*
             }
             #(#parts)*
+        }
+    }
+}
+
+/// `f` (a dense output) as a call of `nonzeros` (the function of `f`'s structurally
+/// non-zero entries, whose output has `nnz_const` entries at the row-major positions
+/// `places` of `f`'s output) into a stack array, then the output cleared and those
+/// entries copied in, one constant-range copy per run of consecutive places. For a
+/// large function this replaces a second straight-line copy of the same arithmetic:
+/// the file, its build time and the code in the cache stay those of one function.
+pub(crate) fn emit_scatter(
+    f: &Function<'_>,
+    nonzeros: &str,
+    nnz_const: &str,
+    places: &[usize],
+) -> TokenStream {
+    let sig = Signature::of(f);
+    let Signature {
+        docs,
+        name,
+        arg_decls,
+        arg_names,
+        out_name,
+        out_ty,
+        zero: _,
+    } = &sig;
+    let inner = format_ident!("{}", nonzeros);
+    let nnz = Ident::new(nnz_const, Span::call_site());
+    let cols = f.out.dims.last().map_or(1, |d| d.0);
+    let n_rows: usize = f.out.dims[..f.out.dims.len() - 1]
+        .iter()
+        .map(|d| d.0)
+        .product();
+    let row_zero = {
+        let c = Ident::new(f.out.dims.last().expect("a matrix").1, Span::call_site());
+        quote!([0.0; #c])
+    };
+    let mut copies = TokenStream::new();
+    let mut next_row = 0;
+    let mut k = 0;
+    while k < places.len() {
+        // Each row cleared right before its entries are copied in, while it is in cache.
+        while next_row <= places[k] / cols {
+            let at = output_index(&f.out.dims[..f.out.dims.len() - 1], next_row);
+            copies.extend(quote!(#out_name #at = #row_zero;));
+            next_row += 1;
+        }
+        let mut n = 1;
+        while k + n < places.len()
+            && places[k + n] == places[k] + n
+            && !places[k + n].is_multiple_of(cols)
+        {
+            n += 1;
+        }
+        let at = output_index(&f.out.dims[..f.out.dims.len() - 1], places[k] / cols);
+        let (c0, c1) = (places[k] % cols, places[k] % cols + n);
+        let (c0, c1) = (Literal::usize_unsuffixed(c0), Literal::usize_unsuffixed(c1));
+        let (k0, k1) = (
+            Literal::usize_unsuffixed(k),
+            Literal::usize_unsuffixed(k + n),
+        );
+        copies.extend(quote!(#out_name #at [#c0..#c1].copy_from_slice(&nz[#k0..#k1]);));
+        k += n;
+    }
+    while next_row < n_rows {
+        let at = output_index(&f.out.dims[..f.out.dims.len() - 1], next_row);
+        copies.extend(quote!(#out_name #at = #row_zero;));
+        next_row += 1;
+    }
+    quote! {
+        #docs
+        pub fn #name(#(#arg_decls,)* #out_name: &mut #out_ty) {
+            let mut nz = [0.0f64; #nnz];
+            #inner(#(#arg_names,)* &mut nz);
+            #copies
         }
     }
 }
