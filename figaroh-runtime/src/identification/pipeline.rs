@@ -72,25 +72,16 @@ pub struct IdentificationResult {
 fn unsolved_base_fit(
     cfg: &IdentificationConfig,
     model: &IdentModel,
-    traj: &super::process::Trajectory,
+    still: &[bool],
     eqs: &Equations,
     fit: &Fit,
 ) -> Error {
-    let n = traj.n;
     let still: Vec<&str> = model
         .active
         .iter()
-        .enumerate()
-        .filter(|(k, _)| {
-            let q = &traj.q[k * n..(k + 1) * n];
-            let (lo, hi) = q
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
-            hi - lo <= 1e-9
-        })
-        .map(|(_, &j)| model.model.joints[j].name.as_str())
+        .zip(still)
+        .filter(|(_, s)| **s)
+        .map(|(&j, _)| model.model.joints[j].name.as_str())
         .collect();
     let zero: Vec<&str> = (0..eqs.w.ncols())
         .filter(|&c| eqs.w.column(c).iter().all(|v| *v == 0.0))
@@ -200,7 +191,10 @@ pub fn identify_using(
         );
     }
     let band = dead_band.as_deref();
-    let mut sets = run.equation_sets(&traj, second.as_ref(), band)?;
+    // What is read of the record after its equations, which take the trajectories
+    // (their full-rate signals are freed once decimated).
+    let (n_samples, still) = (traj.n, traj.still_joints(1e-9));
+    let mut sets = run.equation_sets(traj, second, band)?;
     lap("regressor and decimation", &mut timings);
 
     let tls = run.tls(&mut sets, band, &mut warnings)?;
@@ -214,7 +208,7 @@ pub fn identify_using(
     let wls = problem.wls_from(&ols, JointVariance::Gautier);
     let chosen = cfg.solver.pick(&ols, &wls);
     if chosen.status != Status::Solved {
-        return Err(unsolved_base_fit(cfg, &model, &traj, &sets.eqs, chosen));
+        return Err(unsolved_base_fit(cfg, &model, &still, &sets.eqs, chosen));
     }
     lap("base fit", &mut timings);
     let r2_per_joint = r_squared(&sets.eqs, &chosen.rmse_per_joint);
@@ -267,7 +261,7 @@ pub fn identify_using(
     lap("physical standard parameters", &mut timings);
     Ok(IdentificationResult {
         config: cfg.clone(),
-        n_samples: traj.n,
+        n_samples,
         n_decimated: sets.n_decimated,
         equations: sets.eqs,
         ols,
@@ -381,12 +375,13 @@ impl Run<'_> {
     /// The record's equations and the cross-validation sets.
     fn equation_sets(
         &self,
-        traj: &Trajectory,
-        second: Option<&Trajectory>,
+        traj: Trajectory,
+        second: Option<Trajectory>,
         band: Option<&[f64]>,
     ) -> Result<EquationSets, Error> {
         let cfg = self.cfg;
-        let blocks = self.blocks(traj, "the record", &[])?;
+        let blocks = self.blocks(&traj, "the record", &[])?;
+        drop(traj);
         let eqs = self.equations(&blocks, "the record", band, false)?;
         // Every decimated row, for statistics comparable to FIGAROH's.
         let all_rows = match band {
@@ -422,7 +417,8 @@ impl Run<'_> {
             }
             ValidationSpec::Data(_) => {
                 let t2 = second.expect("loaded with the record");
-                let b2 = self.blocks(t2, "the validation data", &[])?;
+                let b2 = self.blocks(&t2, "the validation data", &[])?;
+                drop(t2);
                 Some((
                     None,
                     self.equations(&b2, "the validation data", band, true)?,

@@ -11,8 +11,8 @@ use super::config::{AngleUnit, DataSpec, EffortKind, IdentificationConfig, Side}
 use super::model::IdentModel;
 use crate::csv::{parse_columns, read_columns};
 use crate::signal::{
-    butterworth_lowpass, filtfilt_into, five_point_columns, gradient_columns, gradient_nonuniform,
-    medfilt,
+    butterworth_lowpass, common_step, filtfilt_into, five_point, gradient, gradient_nonuniform,
+    medfilt, Stencil,
 };
 use crate::Error;
 use nalgebra::{DMatrix, DVector};
@@ -48,41 +48,107 @@ pub(crate) fn default_trim(
     }
 }
 
-/// Aligned joint signals, column-major (`n` samples per active joint).
+/// Aligned joint signals after processing, column-major: the filtered positions and
+/// the torques of every sample (and the filtered velocities when the record has them);
+/// the velocities and accelerations are derived from them where the regressor needs
+/// them ([`Trajectory::kinematics`]), so a record costs 2 doubles per joint and sample
+/// (3 with measured velocities), not 4. The trim is an offset: the kept samples are
+/// `start .. start + n` of the processed ones (the derivatives near the kept ends read
+/// the samples just outside, as when they were computed over the whole record).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Trajectory {
-    /// Samples per joint.
+    /// Samples per joint (after the trim).
     pub n: usize,
+    /// Samples per joint before the trim (of `q`, `dq` and `tau`).
+    len: usize,
+    /// The first sample kept.
+    start: usize,
     /// Joint positions.
-    pub q: Vec<f64>,
-    /// Joint velocities.
-    pub dq: Vec<f64>,
-    /// Joint accelerations.
-    pub ddq: Vec<f64>,
+    q: Vec<f64>,
+    /// Measured joint velocities, filtered as the positions.
+    dq: Option<Vec<f64>>,
     /// Joint torques.
-    pub tau: Vec<f64>,
+    tau: Vec<f64>,
+    /// How the velocities (unless measured) and the accelerations are derived; `None`
+    /// for static postures (both zero).
+    derivation: Option<Derivation>,
+}
+
+/// `processing.differentiation`, with what it needs.
+#[derive(Clone, Debug)]
+enum Derivation {
+    FivePoint(f64),
+    Gradient(f64),
+    /// The record's time stamps (one per processed sample) and their common step, if
+    /// they have one.
+    Timestamps(Vec<f64>, Option<f64>),
 }
 
 impl Trajectory {
     /// Number of joints.
     pub(crate) fn n_joints(&self) -> usize {
-        self.q.len().checked_div(self.n).unwrap_or(0)
+        self.q.len().checked_div(self.len).unwrap_or(0)
     }
 
-    /// Samples `[a, b)` of every signal.
-    pub(crate) fn slice(&self, a: usize, b: usize) -> Trajectory {
-        let nj = self.n_joints();
-        let cut = |x: &[f64]| -> Vec<f64> {
-            (0..nj)
-                .flat_map(|j| x[j * self.n + a..j * self.n + b].iter().copied())
-                .collect()
+    /// The kept positions of joint `j`.
+    pub(crate) fn positions(&self, j: usize) -> &[f64] {
+        &self.q[j * self.len + self.start..][..self.n]
+    }
+
+    /// The kept torques of joint `j`.
+    pub(crate) fn torques(&self, j: usize) -> &[f64] {
+        &self.tau[j * self.len + self.start..][..self.n]
+    }
+
+    /// Per joint: whether its kept positions span at most `tol` (it never moves).
+    pub(crate) fn still_joints(&self, tol: f64) -> Vec<bool> {
+        (0..self.n_joints())
+            .map(|j| {
+                let (lo, hi) = self
+                    .positions(j)
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                        (a.min(x), b.max(x))
+                    });
+                hi - lo <= tol
+            })
+            .collect()
+    }
+
+    /// Velocities and accelerations of joint `j` at the kept samples `a .. b`, into
+    /// `dq` and `ddq` (`b - a` values each), bitwise those the whole-record
+    /// derivatives give; `scratch` holds the velocities around the block.
+    pub(crate) fn kinematics(
+        &self,
+        j: usize,
+        [a, b]: [usize; 2],
+        dq: &mut [f64],
+        ddq: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) {
+        let stencil = match &self.derivation {
+            None => {
+                dq.fill(0.0);
+                ddq.fill(0.0);
+                return;
+            }
+            Some(Derivation::FivePoint(dt)) => Stencil::FivePoint(*dt),
+            Some(Derivation::Gradient(dt)) => Stencil::Gradient(*dt),
+            Some(Derivation::Timestamps(t, step)) => Stencil::Timestamps(t, *step),
         };
-        Trajectory {
-            n: b - a,
-            q: cut(&self.q),
-            dq: cut(&self.dq),
-            ddq: cut(&self.ddq),
-            tau: cut(&self.tau),
+        let len = self.len;
+        let (ga, gb) = (self.start + a, self.start + b);
+        let lo = ga.saturating_sub(Stencil::REACH);
+        let hi = (gb + Stencil::REACH).min(len);
+        let q = &self.q[j * len..(j + 1) * len];
+        scratch.clear();
+        match &self.dq {
+            Some(v) => scratch.extend_from_slice(&v[j * len + lo..j * len + hi]),
+            None => scratch.extend((lo..hi).map(|i| stencil.at(q, 0, len, i))),
+        }
+        for i in ga..gb {
+            dq[i - ga] = scratch[i - lo];
+            ddq[i - ga] = stencil.at(scratch, lo, len, i);
         }
     }
 }
@@ -150,6 +216,10 @@ pub(crate) fn load_trajectory(
     let pos_text = std::fs::read_to_string(&pos_path)
         .map_err(|e| Error::in_file(&pos_path, format!("cannot read: {e}")))?;
     let mut q = parse_columns(&pos_path, &pos_text, &spec.positions.columns)?;
+    let times = check_time_column(cfg, &pos_path, &pos_text, spec.rows)?;
+    // The text is freed before the efforts are read (a long record's text is larger
+    // than its columns).
+    drop(pos_text);
     let mut e = read_columns(&eff_path, &spec.efforts.columns)?;
     let mut v = match &spec.velocities {
         Some(vs) => Some((
@@ -159,7 +229,6 @@ pub(crate) fn load_trajectory(
         None => None,
     };
     let len = q[0].len();
-    let times = check_time_column(cfg, &pos_path, &pos_text, spec.rows)?;
     if cfg.processing.differentiation == Differentiation::Timestamps && times.is_none() {
         return Err(Error::in_file(
             &cfg.path,
@@ -281,19 +350,28 @@ pub(crate) fn load_trajectory(
         }
     }
 
-    let flat = |cols: Vec<Vec<f64>>| -> Vec<f64> { cols.into_iter().flatten().collect() };
+    // Column-major, each column freed once copied (no second copy of the record).
+    let flat = |cols: Vec<Vec<f64>>| -> Vec<f64> {
+        let mut out = Vec::with_capacity(n * nj);
+        for c in cols {
+            out.extend_from_slice(&c);
+        }
+        out
+    };
     let mut q = flat(q);
     let tau = flat(e);
     let v = v.map(|(_, vv)| flat(vv));
 
     if model.static_only {
-        // Static postures: no filtering, no derivatives.
+        // Static postures: no filtering, no derivatives, no trim.
         return Ok(Trajectory {
             n,
+            len: n,
+            start: 0,
             q,
-            dq: vec![0.0; n * nj],
-            ddq: vec![0.0; n * nj],
+            dq: None,
             tau,
+            derivation: None,
         });
     }
 
@@ -317,16 +395,16 @@ pub(crate) fn load_trajectory(
         Ok(())
     };
     lowpass(&mut q, &pos_path)?;
-    let derive = |x: &[f64]| {
+    // The derivatives of column `j`, by the whole-signal functions: computed here for
+    // their checks and errors only (velocities of every joint, then accelerations, as
+    // they were computed before); the values are recomputed block by block where they
+    // are used ([`Trajectory::kinematics`]), bitwise the same. One column at a time.
+    let derive = |x: &[f64], j: usize| {
         match p.differentiation {
-            Differentiation::FivePoint => five_point_columns(x, n, cfg.ts),
-            Differentiation::Gradient => gradient_columns(x, n, cfg.ts),
+            Differentiation::FivePoint => five_point(x, cfg.ts).map_err(|e| e.in_column(j)),
+            Differentiation::Gradient => gradient(x, cfg.ts).map_err(|e| e.in_column(j)),
             Differentiation::Timestamps => {
-                let t = times.as_deref().expect("checked above");
-                x.chunks_exact(n)
-                    .map(|col| gradient_nonuniform(col, t))
-                    .collect::<Result<Vec<_>, _>>()
-                    .map(|cols| cols.concat())
+                gradient_nonuniform(x, times.as_deref().expect("checked above"))
             }
         }
         .map_err(|e| Error::in_file(&pos_path, e.to_string()))
@@ -335,12 +413,20 @@ pub(crate) fn load_trajectory(
         Some(mut vv) => {
             let vpath = cfg.resolve(&spec.velocities.as_ref().expect("velocities given").file);
             lowpass(&mut vv, &vpath)?;
-            vv
+            Some(vv)
         }
-        None => derive(&q)?,
+        None => None,
     };
-    let ddq = derive(&dq)?;
-    let t = Trajectory { n, q, dq, ddq, tau };
+    let velocity = |j: usize| match &dq {
+        Some(vv) => Ok(vv[j * n..(j + 1) * n].to_vec()),
+        None => derive(&q[j * n..(j + 1) * n], j),
+    };
+    for j in 0..nj {
+        velocity(j)?;
+    }
+    for j in 0..nj {
+        derive(&velocity(j)?, j)?;
+    }
     if 2 * p.trim >= n {
         return Err(Error::in_file(
             &pos_path,
@@ -351,7 +437,24 @@ pub(crate) fn load_trajectory(
             ),
         ));
     }
-    Ok(t.slice(p.trim, n - p.trim))
+    let derivation = match p.differentiation {
+        Differentiation::FivePoint => Derivation::FivePoint(cfg.ts),
+        Differentiation::Gradient => Derivation::Gradient(cfg.ts),
+        Differentiation::Timestamps => {
+            let t = times.expect("checked above");
+            let step = common_step(&t);
+            Derivation::Timestamps(t, step)
+        }
+    };
+    Ok(Trajectory {
+        n: n - 2 * p.trim,
+        len: n,
+        start: p.trim,
+        q,
+        dq,
+        tau,
+        derivation: Some(derivation),
+    })
 }
 
 /// `cols <- M cols` sample by sample (`cols[j][t]`).

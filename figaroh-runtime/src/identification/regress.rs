@@ -1,9 +1,15 @@
 //! The identification equations `tau = W_b phi_b` over a trajectory: the base
-//! regressor at every sample (the `f64` path, one workspace per thread, no allocation
-//! per sample), then, per joint, the same anti-aliasing decimation of the torques and
-//! of every regressor column (Gautier's parallel decimation: filtering both sides of a
-//! linear equation by one linear filter keeps it exact), then the rows where the joint
-//! barely moves removed from that joint's equations.
+//! regressor at every sample (the `f64` path, one workspace per block and thread, no
+//! allocation per sample), then, per joint, the same anti-aliasing decimation of the
+//! torques and of every regressor column (Gautier's parallel decimation: filtering
+//! both sides of a linear equation by one linear filter keeps it exact), then the rows
+//! where the joint barely moves removed from that joint's equations.
+//!
+//! Long records in bounded memory: the regressor columns are never held at full rate.
+//! They are computed block by block, as the zero-phase decimation filters need them
+//! ([`decimate_blocks`]: filter states kept at the block boundaries, blocks recomputed
+//! for each pass), and only the decimated signals are kept; the results are bitwise
+//! those of decimating each whole column.
 
 use super::model::IdentModel;
 use super::process::Trajectory;
@@ -16,69 +22,369 @@ use nalgebra::{DMatrix, DVector};
 /// Signals filtered together (independent recursions interleaved).
 const LANES: usize = 4;
 
-/// `scipy.signal.decimate(x, q)` of up to [`LANES`] signals of one length at once:
-/// the same operations, in the same order, as [`crate::signal::filtfilt`] (odd
-/// extension, steady-state start, forward then backward pass) on each, so the results
-/// are bitwise those of [`crate::signal::decimate`]; interleaving the recursions of
-/// several signals runs them faster than one after the other (1.5 times on the TX40 record).
-fn decimate_lanes(
-    sos: &Sos,
-    q: usize,
-    xs: &mut [Vec<f64>],
-    ws: &mut Vec<[f64; LANES]>,
-) -> Result<(), SignalError> {
-    let n = xs.first().map_or(0, Vec::len);
-    let edge = sos.padlen();
-    if n <= edge {
-        return Err(SignalError::FiltfiltTooShort {
-            len: n,
-            padlen: edge,
-        });
-    }
-    let lane = |i: usize, l: usize| xs.get(l).map_or(0.0, |x| x[i]);
-    ws.clear();
-    ws.reserve(n + 2 * edge);
-    for i in (1..=edge).rev() {
-        ws.push(std::array::from_fn(|l| 2.0 * lane(0, l) - lane(i, l)));
-    }
-    for i in 0..n {
-        ws.push(std::array::from_fn(|l| lane(i, l)));
-    }
-    for i in 0..edge {
-        ws.push(std::array::from_fn(|l| {
-            2.0 * lane(n - 1, l) - lane(n - 2 - i, l)
-        }));
-    }
-    let sections = sos.sections();
-    let zi = sos.steady_state();
-    run_lanes::<4>(sections, &zi, ws);
-    for (l, x) in xs.iter_mut().enumerate() {
-        x.clear();
-        x.extend((0..n).step_by(q).map(|i| ws[edge + i][l]));
-    }
-    Ok(())
+/// Sections of a decimation filter (scipy's order-8 Chebyshev I, as
+/// [`decimation_filter`] designs it for every factor).
+const SECTIONS: usize = 4;
+
+/// Samples of a block at full rate, about: the record is processed block by block, so
+/// that memory is set by the block and the number of signals, not by the record.
+const BLOCK: usize = 4096;
+
+/// The filter state of one group of [`LANES`] signals.
+type State = [[[f64; LANES]; 2]; SECTIONS];
+
+/// Signals in groups of [`LANES`], any range of samples on demand and in any order
+/// (recomputed each time: nothing is stored at full rate).
+trait Source: Sync {
+    /// Groups of signals.
+    fn groups(&self) -> usize;
+    /// Samples of every signal.
+    fn samples(&self) -> usize;
+    /// Samples `a .. b` of every group into `out` (`out[g][i]`: group `g`, sample
+    /// `a + i`).
+    fn fill(&self, a: usize, b: usize, out: &mut [&mut [[f64; LANES]]]);
 }
 
-/// Both passes of `filtfilt` over the extended signals `ws`, with `S` sections (a
-/// constant, so that the state stays in registers).
-fn run_lanes<const S: usize>(sections: &[[f64; 6]], zi: &[[f64; 2]], ws: &mut [[f64; LANES]]) {
-    let sec: [[f64; 6]; S] = std::array::from_fn(|k| sections[k]);
-    let z0: [[f64; 2]; S] = std::array::from_fn(|k| zi[k]);
-    let scaled = |c: [f64; LANES]| -> [[[f64; LANES]; 2]; S] {
+/// One `scipy.signal.decimate` stage of [`decimate_blocks`]: its filter and, per
+/// block of its input, the forward filter state where the block starts and the
+/// backward state where it ends; with them, any block of the zero-phase output can be
+/// computed alone, bitwise as over the whole signal.
+struct Stage {
+    q: usize,
+    sections: [[f64; 6]; SECTIONS],
+    zi: [[f64; 2]; SECTIONS],
+    forward: Vec<Vec<State>>,
+    backward: Vec<Vec<State>>,
+    /// The stage's output, block by block (group-major), when it fits in [`CACHE`]:
+    /// the next stages then read it instead of recomputing it.
+    output: Option<Vec<Vec<[f64; LANES]>>>,
+}
+
+/// Bytes an intermediate stage may keep of its output (64 MB: a TX40 record up to
+/// about 8 times the shipped one with its 160 signals decimated by 10): the next stage
+/// reads its input twice, so keeping it saves two computations of the source and two
+/// passes of the first filter at full rate; beyond it, memory stays bounded and the
+/// blocks are recomputed.
+const CACHE: usize = 64 << 20;
+
+/// `scipy.signal.decimate` of every signal of `source` by each factor of `filters` in
+/// turn, bitwise [`crate::signal::decimate`] (odd extension, steady-state start,
+/// forward then backward pass, the operations of [`crate::signal::filtfilt`] in their
+/// order), without holding any signal whole: per group of signals, one vector of the
+/// decimated samples. Blocks of the source are computed on `threads` threads, and
+/// the filters run on them group by group.
+///
+/// A stage needs its input twice: a forward sweep gives the forward states at the
+/// block boundaries, a backward sweep the backward states; from them the next stage's
+/// input is produced block by block, and the last stage's backward sweep produces the
+/// output. With two stages the source is computed four times (its blocks are
+/// recomputed, not kept: the cost of bounded memory), twice when the first stage's
+/// output fits in `cache` bytes (it is then kept, [`CACHE`]).
+///
+/// Errors: a stage's input not longer than its filter's `padlen` (with the factor).
+fn decimate_blocks(
+    source: &dyn Source,
+    filters: &[(usize, Sos)],
+    threads: usize,
+    cache: usize,
+) -> Result<Vec<Vec<[f64; LANES]>>, (usize, SignalError)> {
+    let product: usize = filters.iter().map(|(q, _)| *q).product::<usize>().max(1);
+    let block = BLOCK.div_ceil(product) * product;
+    let mut d = Decimation {
+        source,
+        threads: threads.max(1),
+        cache,
+        stages: Vec::new(),
+        block,
+        blocks: source.samples().div_ceil(block),
+    };
+    let Some(((q, sos), first)) = filters.split_last() else {
+        let mut out = vec![Vec::with_capacity(source.samples()); source.groups()];
+        let mut x = Vec::new();
+        for j in 0..d.blocks {
+            let m = d.fill(0, j, &mut x);
+            for (o, x) in out.iter_mut().zip(x.chunks_exact(m)) {
+                o.extend_from_slice(x);
+            }
+        }
+        return Ok(out);
+    };
+    for (q, sos) in first {
+        d.prepare(*q, sos, None)?;
+    }
+    let (n, _) = d.level(first.len());
+    let mut out = vec![vec![[0.0; LANES]; n.div_ceil(*q)]; source.groups()];
+    d.prepare(*q, sos, Some(&mut out))?;
+    Ok(out)
+}
+
+/// The state of [`decimate_blocks`]: the stages prepared so far over the source.
+struct Decimation<'a> {
+    source: &'a dyn Source,
+    threads: usize,
+    /// Bytes an intermediate stage may keep of its output.
+    cache: usize,
+    stages: Vec<Stage>,
+    /// Block length at full rate (a multiple of every stage's factor product).
+    block: usize,
+    blocks: usize,
+}
+
+impl Decimation<'_> {
+    /// Samples and block length of level `k` (0: the source, `k`: after `k` stages).
+    fn level(&self, k: usize) -> (usize, usize) {
+        self.stages[..k]
+            .iter()
+            .fold((self.source.samples(), self.block), |(n, b), s| {
+                (n.div_ceil(s.q), b / s.q)
+            })
+    }
+
+    /// Block `j` of level `k` into `out`, group-major; its length returned.
+    fn fill(&self, k: usize, j: usize, out: &mut Vec<[f64; LANES]>) -> usize {
+        let (n, b) = self.level(k);
+        let (a, e) = (j * b, ((j + 1) * b).min(n));
+        if k == 0 {
+            let len = e - a;
+            out.clear();
+            out.resize(self.source.groups() * len, [0.0; LANES]);
+            // Thread t computes samples [a + t c, a + (t + 1) c) of every group.
+            let c = len.div_ceil(self.threads).max(1);
+            let mut views: Vec<Vec<&mut [[f64; LANES]]>> = Vec::new();
+            for grp in out.chunks_exact_mut(len) {
+                for (t, part) in grp.chunks_mut(c).enumerate() {
+                    if views.len() <= t {
+                        views.push(Vec::new());
+                    }
+                    views[t].push(part);
+                }
+            }
+            let source = self.source;
+            if views.len() == 1 {
+                source.fill(a, e, &mut views[0]);
+            } else {
+                std::thread::scope(|s| {
+                    for (t, mut v) in views.into_iter().enumerate() {
+                        let (a0, e0) = (a + t * c, (a + (t + 1) * c).min(e));
+                        s.spawn(move || source.fill(a0, e0, &mut v));
+                    }
+                });
+            }
+            return len;
+        }
+        let s = &self.stages[k - 1];
+        if let Some(kept) = &s.output {
+            out.clear();
+            out.extend_from_slice(&kept[j]);
+            return e - a;
+        }
+        let mut x = Vec::new();
+        let m = self.fill(k - 1, j, &mut x);
+        let mut bwd = s.backward[j].clone();
+        s.run(&s.forward[j], &mut bwd, m, &mut x, self.threads);
+        out.clear();
+        for grp in x.chunks_exact(m) {
+            out.extend(grp.iter().step_by(s.q));
+        }
+        e - a
+    }
+
+    /// Samples `a .. b` of level `k`, group-major (`b - a` per group).
+    fn range(&self, k: usize, a: usize, b: usize) -> Vec<[f64; LANES]> {
+        let (_, bl) = self.level(k);
+        let mut out = vec![[0.0; LANES]; self.source.groups() * (b - a)];
+        let mut x = Vec::new();
+        for j in a / bl..b.div_ceil(bl) {
+            let m = self.fill(k, j, &mut x);
+            let (lo, hi) = ((j * bl).max(a), (j * bl + m).min(b));
+            for (o, x) in out.chunks_exact_mut(b - a).zip(x.chunks_exact(m)) {
+                o[lo - a..hi - a].copy_from_slice(&x[lo - j * bl..hi - j * bl]);
+            }
+        }
+        out
+    }
+
+    /// Adds the stage `(q, sos)` after the present ones: its forward and backward
+    /// states, from a forward and a backward sweep over its input; with `out`, the
+    /// stage's decimated output (per group) from the backward sweep.
+    fn prepare(
+        &mut self,
+        q: usize,
+        sos: &Sos,
+        mut out: Option<&mut Vec<Vec<[f64; LANES]>>>,
+    ) -> Result<(), (usize, SignalError)> {
+        let k = self.stages.len();
+        let (n, block) = self.level(k);
+        let edge = sos.padlen();
+        if n <= edge {
+            return Err((
+                q,
+                SignalError::FiltfiltTooShort {
+                    len: n,
+                    padlen: edge,
+                },
+            ));
+        }
+        let g = self.source.groups();
+        let zi = sos.steady_state();
+        let mut stage = Stage {
+            q,
+            sections: std::array::from_fn(|s| sos.sections()[s]),
+            zi: std::array::from_fn(|s| zi[s]),
+            forward: Vec::with_capacity(self.blocks),
+            backward: vec![Vec::new(); self.blocks],
+            output: None,
+        };
+        // The odd extension: 2 x[0] - x[edge - i] before the signal, 2 x[n-1] - x[n-2-i]
+        // after it.
+        let head = self.range(k, 0, edge + 1);
+        let tail = self.range(k, n - 1 - edge, n);
+        let ext = |x: &[[f64; LANES]], grp: usize, c: usize, i: usize| -> [f64; LANES] {
+            let (c, v) = (x[grp * (edge + 1) + c], x[grp * (edge + 1) + i]);
+            std::array::from_fn(|l| 2.0 * c[l] - v[l])
+        };
+        // Forward: the extension before the signal, the blocks, the extension after
+        // it (its outputs kept: the backward pass starts there). `last`: the latest
+        // forward output, the backward pass's first sample.
+        let mut st: Vec<(State, [f64; LANES])> = (0..g)
+            .map(|grp| {
+                let mut z = stage.scaled(ext(&head, grp, 0, edge));
+                let mut last = [0.0; LANES];
+                for i in (1..=edge).rev() {
+                    last = step_lanes(&stage.sections, &mut z, ext(&head, grp, 0, i));
+                }
+                (z, last)
+            })
+            .collect();
+        let mut x = Vec::new();
+        for j in 0..self.blocks {
+            stage.forward.push(st.iter().map(|(z, _)| *z).collect());
+            let m = self.fill(k, j, &mut x);
+            let sections = &stage.sections;
+            par_groups(self.threads, m, &mut x, &mut st, |_, xs, st| {
+                for (xs, (z, last)) in xs.chunks_exact(m).zip(st) {
+                    for v in xs {
+                        *last = step_lanes(sections, z, *v);
+                    }
+                }
+            });
+        }
+        let mut after = vec![[0.0; LANES]; g * edge];
+        for (grp, (z, last)) in st.iter_mut().enumerate() {
+            for i in 0..edge {
+                *last = step_lanes(&stage.sections, z, ext(&tail, grp, edge, edge - 1 - i));
+                after[grp * edge + i] = *last;
+            }
+        }
+        // Backward: from the end of the extension, over it, then block after block.
+        let mut st: Vec<State> = st.iter().map(|(_, last)| stage.scaled(*last)).collect();
+        for (grp, z) in st.iter_mut().enumerate() {
+            for v in after[grp * edge..(grp + 1) * edge].iter().rev() {
+                step_lanes(&stage.sections, z, *v);
+            }
+        }
+        let b_out = block / q;
+        let keep = out.is_none() && fits(n.div_ceil(q), g, self.cache);
+        let mut kept = vec![Vec::new(); if keep { self.blocks } else { 0 }];
+        for j in (0..self.blocks).rev() {
+            stage.backward[j] = st.clone();
+            let m = self.fill(k, j, &mut x);
+            stage.run(&stage.forward[j], &mut st, m, &mut x, self.threads);
+            if let Some(out) = out.as_deref_mut() {
+                for (o, x) in out.iter_mut().zip(x.chunks_exact(m)) {
+                    for (d, v) in o[j * b_out..].iter_mut().zip(x.iter().step_by(q)) {
+                        *d = *v;
+                    }
+                }
+            } else if keep {
+                kept[j] = x
+                    .chunks_exact(m)
+                    .flat_map(|x| x.iter().step_by(q))
+                    .copied()
+                    .collect();
+            }
+        }
+        stage.output = keep.then_some(kept);
+        self.stages.push(stage);
+        Ok(())
+    }
+}
+
+/// Whether `n` samples of `groups` groups fit in `cache` bytes.
+fn fits(n: usize, groups: usize, cache: usize) -> bool {
+    n.saturating_mul(groups)
+        .saturating_mul(std::mem::size_of::<[f64; LANES]>())
+        <= cache
+}
+
+/// How many times [`decimate_blocks`] computes each sample of a source of `len`
+/// samples and `groups` groups, with stages of these factors and `cache` bytes for an
+/// intermediate output (the head and tail of each stage's input aside).
+fn source_reads(len: usize, groups: usize, factors: &[usize], cache: usize) -> usize {
+    let mut n = len;
+    for (k, q) in factors.iter().enumerate() {
+        n = n.div_ceil(*q);
+        if k + 1 < factors.len() && fits(n, groups, cache) {
+            return 2 * (k + 1);
+        }
+    }
+    (2 * factors.len()).max(1)
+}
+
+/// `f(first group, samples of the groups, their states)` for contiguous runs of the
+/// groups of `x` (`m` samples each) and their states `st`, on up to `threads` threads.
+fn par_groups<T: Send>(
+    threads: usize,
+    m: usize,
+    x: &mut [[f64; LANES]],
+    st: &mut [T],
+    f: impl Fn(usize, &mut [[f64; LANES]], &mut [T]) + Sync,
+) {
+    let per = st.len().div_ceil(threads.max(1)).max(1);
+    if per >= st.len() {
+        f(0, x, st);
+        return;
+    }
+    std::thread::scope(|s| {
+        for (t, (xs, ss)) in x.chunks_mut(per * m).zip(st.chunks_mut(per)).enumerate() {
+            let f = &f;
+            s.spawn(move || f(t * per, xs, ss));
+        }
+    });
+}
+
+impl Stage {
+    /// The steady state scaled by the first sample `c` (scipy's `zi * x[0]`).
+    fn scaled(&self, c: [f64; LANES]) -> State {
         std::array::from_fn(|k| {
             [
-                std::array::from_fn(|l| z0[k][0] * c[l]),
-                std::array::from_fn(|l| z0[k][1] * c[l]),
+                std::array::from_fn(|l| self.zi[k][0] * c[l]),
+                std::array::from_fn(|l| self.zi[k][1] * c[l]),
             ]
         })
-    };
-    let mut st = scaled(ws[0]);
-    for v in ws.iter_mut() {
-        *v = step_lanes(&sec, &mut st, *v);
     }
-    let mut st = scaled(ws[ws.len() - 1]);
-    for v in ws.iter_mut().rev() {
-        *v = step_lanes(&sec, &mut st, *v);
+
+    /// Both passes over block `x` (`m` samples per group), in place: forward from the
+    /// states `fwd`, backward from `bwd` (left as they are where the block begins).
+    fn run(
+        &self,
+        fwd: &[State],
+        bwd: &mut [State],
+        m: usize,
+        x: &mut [[f64; LANES]],
+        threads: usize,
+    ) {
+        par_groups(threads, m, x, bwd, |g0, xs, bwd| {
+            for (grp, (xs, z)) in xs.chunks_exact_mut(m).zip(bwd).enumerate() {
+                let mut f = fwd[g0 + grp];
+                for v in xs.iter_mut() {
+                    *v = step_lanes(&self.sections, &mut f, *v);
+                }
+                for v in xs.iter_mut().rev() {
+                    *v = step_lanes(&self.sections, z, *v);
+                }
+            }
+        });
     }
 }
 
@@ -166,14 +472,128 @@ impl JointBlocks {
     }
 }
 
+/// One signal of [`joint_blocks`].
+#[derive(Clone, Copy, Debug)]
+enum Signal {
+    /// The torque of an active joint.
+    Torque(usize),
+    /// The velocity of an active joint.
+    Velocity(usize),
+    /// A regressor entry: (row, layout column).
+    Entry(usize, usize),
+}
+
+/// The signals of [`joint_blocks`] over a trajectory, block by block: the velocities
+/// and accelerations derived and the regressor evaluated (the `f64` path, one
+/// workspace per block and thread) for the block's samples only.
+struct Record<'a> {
+    model: &'a IdentModel,
+    traj: &'a Trajectory,
+    signals: &'a [Signal],
+    /// The `Entry` signals' (row, layout column), in order.
+    entries: Vec<(usize, usize)>,
+    /// How many times the decimation computes the record (the progress counts
+    /// samples of the record).
+    reads: usize,
+    progress: &'a dyn crate::progress::Progress,
+    done: std::sync::atomic::AtomicUsize,
+}
+
+impl Source for Record<'_> {
+    fn groups(&self) -> usize {
+        self.signals.len().div_ceil(LANES)
+    }
+
+    fn samples(&self) -> usize {
+        self.traj.n
+    }
+
+    fn fill(&self, a: usize, b: usize, out: &mut [&mut [[f64; LANES]]]) {
+        let (model, traj) = (self.model, self.traj);
+        let m = &model.model;
+        let len = b - a;
+        let nj = model.active.len();
+        let (mut dq, mut ddq) = (vec![0.0; nj * len], vec![0.0; nj * len]);
+        let mut scratch = Vec::new();
+        for i in 0..nj {
+            let r = i * len..(i + 1) * len;
+            traj.kinematics(i, [a, b], &mut dq[r.clone()], &mut ddq[r], &mut scratch);
+        }
+        let mut put = |s: usize, t: usize, v: f64| out[s / LANES][t][s % LANES] = v;
+        for (s, sig) in self.signals.iter().enumerate() {
+            match *sig {
+                Signal::Torque(i) => {
+                    for (t, v) in traj.torques(i)[a..b].iter().enumerate() {
+                        put(s, t, *v);
+                    }
+                }
+                Signal::Velocity(i) => {
+                    for t in 0..len {
+                        put(s, t, dq[i * len + t]);
+                    }
+                }
+                Signal::Entry(..) => {}
+            }
+        }
+        let mut rws = RegressorWorkspace::<f64>::new(m);
+        let mut e = vec![0.0; self.entries.len()];
+        let mut q = m.neutral();
+        let mut v = vec![0.0; m.nv];
+        let mut acc = vec![0.0; m.nv];
+        let mut theta = vec![0.0; nj];
+        let first = self.signals.len() - self.entries.len();
+        for t in 0..len {
+            for i in 0..nj {
+                theta[i] = traj.positions(i)[a + t];
+                v[model.rows[i]] = dq[i * len + t];
+                acc[model.rows[i]] = ddq[i * len + t];
+            }
+            model.fill_q(&theta, &mut q);
+            match &model.compiled {
+                Some(c) => {
+                    (c.regressor)(&q, &v, &acc, &mut rws.std);
+                    entries_from_standard(
+                        m,
+                        &model.layout,
+                        &rws.std,
+                        &v,
+                        &acc,
+                        &self.entries,
+                        &mut e,
+                    );
+                }
+                None => regressor_entries_into(
+                    m,
+                    &model.layout,
+                    &mut rws,
+                    &q,
+                    &v,
+                    &acc,
+                    GRAVITY,
+                    &self.entries,
+                    &mut e,
+                ),
+            }
+            for (k, x) in e.iter().enumerate() {
+                put(first + k, t, *x);
+            }
+        }
+        let before = self
+            .done
+            .fetch_add(len, std::sync::atomic::Ordering::Relaxed);
+        self.progress
+            .inc(((before + len) / self.reads - before / self.reads) as u64);
+    }
+}
+
 /// The base regressor of `traj` (and the layout columns `extra`, in every active
 /// row), decimated by `stages` (each a `scipy.signal.decimate` factor), with `threads`
 /// threads.
 ///
-/// Memory: one buffer per signal (each joint's torque, velocity and the base columns
-/// that can be non-zero in its row), `n` samples each, filled in place by the
-/// regressor threads (each owns a range of samples of every buffer) and decimated in
-/// place.
+/// Memory: the decimated signals (each joint's torque, velocity and the base columns
+/// that can be non-zero in its row), a block of [`BLOCK`] samples of every signal and
+/// the filter states at the block boundaries: nothing at full rate but the
+/// trajectory (see [`decimate_blocks`]).
 pub(crate) fn joint_blocks(
     model: &IdentModel,
     traj: &Trajectory,
@@ -182,79 +602,49 @@ pub(crate) fn joint_blocks(
     threads: usize,
     progress: &dyn crate::progress::Progress,
 ) -> Result<JointBlocks, Error> {
-    let n = traj.n;
     let nj = model.active.len();
-    let threads = threads.clamp(1, 8).min(n.max(1));
-    let chunk = n.div_ceil(threads).max(1);
     let filters: Vec<(usize, Sos)> = stages
         .iter()
         .map(|&q| decimation_filter(q).map(|f| (q, f)))
         .collect::<Result<_, _>>()
         .map_err(|e| Error::msg(e.to_string()))?;
-    let n_out = stages.iter().fold(n, |m, &q| m.div_ceil(q));
-
-    // Signals, per joint: torque, velocity, then its base columns.
-    let mut bufs: Vec<Vec<f64>> = Vec::new();
+    // The signals: per joint its torque and velocity, then per joint its base columns
+    // and the extra ones (the regressor entries last, in the order they are computed).
+    let mut signals: Vec<Signal> = (0..nj)
+        .flat_map(|i| [Signal::Torque(i), Signal::Velocity(i)])
+        .collect();
     for i in 0..nj {
-        bufs.push(traj.tau[i * n..(i + 1) * n].to_vec());
-        bufs.push(traj.dq[i * n..(i + 1) * n].to_vec());
-        for _ in 0..model.row_columns[i].len() + extra.len() {
-            bufs.push(vec![0.0; n]);
+        let row = model.rows[i];
+        for &k in &model.row_columns[i] {
+            signals.push(Signal::Entry(row, model.base.independent[k]));
+        }
+        for &c in extra {
+            signals.push(Signal::Entry(row, c));
         }
     }
-    // The regressor: thread t fills samples [t chunk, (t+1) chunk) of every column.
-    std::thread::scope(|s| {
-        let mut per_thread: Vec<Vec<&mut [f64]>> = (0..threads).map(|_| Vec::new()).collect();
-        let mut it = bufs.iter_mut();
-        for i in 0..nj {
-            it.next();
-            it.next();
-            for _ in 0..model.row_columns[i].len() + extra.len() {
-                let buf = it.next().expect("a buffer per column");
-                for (t, c) in buf.chunks_mut(chunk).enumerate() {
-                    per_thread[t].push(c);
-                }
-            }
-        }
-        for (t, mut cols) in per_thread.into_iter().enumerate() {
-            let a = t * chunk;
-            if a >= n {
-                continue;
-            }
-            let b = (a + chunk).min(n);
-            s.spawn(move || regressor_chunk(model, traj, a, b, extra, &mut cols, progress));
-        }
-    });
-    // Decimation, LANES signals at a time, batches shared out between the threads.
-    if !filters.is_empty() {
-        let mut batches: Vec<&mut [Vec<f64>]> = bufs.chunks_mut(LANES).collect();
-        let per = batches.len().div_ceil(threads).max(1);
-        std::thread::scope(|s| -> Result<(), Error> {
-            let handles: Vec<_> = batches
-                .chunks_mut(per)
-                .map(|group| {
-                    let filters = &filters;
-                    s.spawn(move || -> Result<(), Error> {
-                        let mut ws = Vec::new();
-                        for xs in group.iter_mut() {
-                            for (q, sos) in filters {
-                                decimate_lanes(sos, *q, xs, &mut ws).map_err(|e| {
-                                    Error::msg(format!(
-                                        "decimation by {q}: {e} (the record is too short for identification.processing.decimation)"
-                                    ))
-                                })?;
-                            }
-                        }
-                        Ok(())
-                    })
-                })
-                .collect();
-            for h in handles {
-                h.join().expect("decimation thread")?;
-            }
-            Ok(())
-        })?;
-    }
+    let record = Record {
+        model,
+        traj,
+        signals: &signals,
+        entries: signals
+            .iter()
+            .filter_map(|s| match *s {
+                Signal::Entry(r, c) => Some((r, c)),
+                _ => None,
+            })
+            .collect(),
+        reads: source_reads(traj.n, signals.len().div_ceil(LANES), stages, CACHE),
+        progress,
+        done: std::sync::atomic::AtomicUsize::new(0),
+    };
+    let out = decimate_blocks(&record, &filters, threads.clamp(1, 8), CACHE).map_err(|(q, e)| {
+        Error::msg(format!(
+            "decimation by {q}: {e} (the record is too short for identification.processing.decimation)"
+        ))
+    })?;
+    let mut it = (0..signals.len())
+        .map(|k| -> Vec<f64> { out[k / LANES].iter().map(|v| v[k % LANES]).collect() });
+    let n_out = stages.iter().fold(traj.n, |m, &q| m.div_ceil(q));
     let mut blocks = JointBlocks {
         n: n_out,
         cols: vec![Vec::new(); nj],
@@ -262,10 +652,11 @@ pub(crate) fn joint_blocks(
         dq: vec![Vec::new(); nj],
         extra: vec![Vec::new(); nj],
     };
-    let mut it = bufs.into_iter();
     for i in 0..nj {
         blocks.tau[i] = it.next().expect("torque");
         blocks.dq[i] = it.next().expect("velocity");
+    }
+    for i in 0..nj {
         for &k in &model.row_columns[i] {
             blocks.cols[i].push((k, it.next().expect("column")));
         }
@@ -274,74 +665,6 @@ pub(crate) fn joint_blocks(
         }
     }
     Ok(blocks)
-}
-
-/// Base regressor rows of the active joints for samples `[a, b)`, written into `cols`
-/// (per active joint: its `row_columns`, then the layout columns `extra`; `b - a`
-/// samples each).
-fn regressor_chunk(
-    model: &IdentModel,
-    traj: &Trajectory,
-    a: usize,
-    b: usize,
-    extra: &[usize],
-    cols: &mut [&mut [f64]],
-    progress: &dyn crate::progress::Progress,
-) {
-    let m = &model.model;
-    let layout = &model.layout;
-    let n = traj.n;
-    let nj = model.active.len();
-    let mut rws = RegressorWorkspace::<f64>::new(m);
-    // The entries needed: (row, layout column) of each active joint's base columns.
-    let entries: Vec<(usize, usize)> = (0..nj)
-        .flat_map(|i| {
-            model.row_columns[i]
-                .iter()
-                .map(move |&k| (model.rows[i], model.base.independent[k]))
-                .chain(extra.iter().map(move |&c| (model.rows[i], c)))
-        })
-        .collect();
-    // Rows of BLOCK samples are computed into `e` (sample-major), then copied into the
-    // column buffers one run at a time (writing every column sample by sample would
-    // touch a new cache line per value).
-    const BLOCK: usize = 256;
-    let ne = entries.len();
-    let mut e = vec![0.0; ne * BLOCK];
-    let mut q = m.neutral();
-    let mut v = vec![0.0; m.nv];
-    let mut acc = vec![0.0; m.nv];
-    let mut theta = vec![0.0; nj];
-    let mut t0 = a;
-    while t0 < b {
-        let t1 = (t0 + BLOCK).min(b);
-        for t in t0..t1 {
-            for i in 0..nj {
-                theta[i] = traj.q[i * n + t];
-                v[model.rows[i]] = traj.dq[i * n + t];
-                acc[model.rows[i]] = traj.ddq[i * n + t];
-            }
-            model.fill_q(&theta, &mut q);
-            let row = &mut e[(t - t0) * ne..(t - t0 + 1) * ne];
-            match &model.compiled {
-                Some(c) => {
-                    (c.regressor)(&q, &v, &acc, &mut rws.std);
-                    entries_from_standard(m, layout, &rws.std, &v, &acc, &entries, row);
-                }
-                None => regressor_entries_into(
-                    m, layout, &mut rws, &q, &v, &acc, GRAVITY, &entries, row,
-                ),
-            }
-        }
-        for (k, col) in cols.iter_mut().enumerate() {
-            let dst = &mut col[t0 - a..t1 - a];
-            for (d, s) in dst.iter_mut().zip(e.iter().skip(k).step_by(ne)) {
-                *d = *s;
-            }
-        }
-        progress.inc((t1 - t0) as u64);
-        t0 = t1;
-    }
 }
 
 /// Stacks `blocks` into equations; rows of joint `j` where `|dq_j| <= dead_band[j]`
@@ -408,29 +731,73 @@ pub(crate) fn equations(
 mod tests {
     use super::*;
 
-    #[test]
-    fn lanes_are_bitwise_the_scalar_decimation() {
-        // Three signals (one lane left empty), two stages: exactly crate::signal::decimate.
-        let n = 3001;
-        let sig = |k: f64| -> Vec<f64> {
-            (0..n)
-                .map(|i| (i as f64 * 0.01 * k).sin() + 0.1 * (i as f64 * 0.37 * k).cos() + k)
-                .collect()
-        };
-        let mut xs = vec![sig(1.0), sig(2.3), sig(-0.7)];
-        let want: Vec<Vec<f64>> = xs
-            .iter()
-            .map(|x| {
-                let y = crate::signal::decimate(x, 10).unwrap();
-                crate::signal::decimate(&y, 3).unwrap()
-            })
-            .collect();
-        let mut ws = Vec::new();
-        for q in [10, 3] {
-            decimate_lanes(&decimation_filter(q).unwrap(), q, &mut xs, &mut ws).unwrap();
+    /// Signals held whole, as a [`Source`].
+    struct Held(Vec<Vec<f64>>);
+
+    impl Source for Held {
+        fn groups(&self) -> usize {
+            self.0.len().div_ceil(LANES)
         }
-        assert_eq!(xs, want);
-        let mut short = vec![vec![1.0; 20]];
-        assert!(decimate_lanes(&decimation_filter(10).unwrap(), 10, &mut short, &mut ws).is_err());
+        fn samples(&self) -> usize {
+            self.0[0].len()
+        }
+        fn fill(&self, a: usize, _b: usize, out: &mut [&mut [[f64; LANES]]]) {
+            for (g, o) in out.iter_mut().enumerate() {
+                for (i, v) in o.iter_mut().enumerate() {
+                    *v = std::array::from_fn(|l| {
+                        self.0.get(g * LANES + l).map_or(0.0, |x| x[a + i])
+                    });
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn blocks_are_bitwise_the_whole_signal_decimation() {
+        // Five signals (two groups, three lanes of the second empty); one block, several
+        // blocks, a last block shorter than the odd extension, one and two stages:
+        // exactly crate::signal::decimate.
+        for (n, stages, threads) in [
+            (3001, vec![10, 3], 1),
+            (20000, vec![10, 3], 2),
+            (2 * 4110 + 5, vec![10, 3], 3),
+            (45211, vec![10, 10], 2),
+            (9000, vec![7], 1),
+            (5000, vec![], 2),
+        ] {
+            let sig = |k: f64| -> Vec<f64> {
+                (0..n)
+                    .map(|i| (i as f64 * 0.01 * k).sin() + 0.1 * (i as f64 * 0.37 * k).cos() + k)
+                    .collect()
+            };
+            let held = Held(vec![sig(1.0), sig(2.3), sig(-0.7), sig(0.2), sig(5.0)]);
+            let want: Vec<Vec<f64>> = held
+                .0
+                .iter()
+                .map(|x| {
+                    stages
+                        .iter()
+                        .fold(x.clone(), |y, &q| crate::signal::decimate(&y, q).unwrap())
+                })
+                .collect();
+            let filters: Vec<(usize, Sos)> = stages
+                .iter()
+                .map(|&q| (q, decimation_filter(q).unwrap()))
+                .collect();
+            for cache in [0, CACHE] {
+                let out = decimate_blocks(&held, &filters, threads, cache).unwrap();
+                let got: Vec<Vec<f64>> = (0..5)
+                    .map(|k| out[k / LANES].iter().map(|v| v[k % LANES]).collect())
+                    .collect();
+                assert_eq!(got, want, "{n} samples, stages {stages:?}, cache {cache}");
+            }
+        }
+        let short = Held(vec![vec![1.0; 20]]);
+        assert!(
+            decimate_blocks(&short, &[(10, decimation_filter(10).unwrap())], 1, CACHE).is_err()
+        );
+        assert_eq!(source_reads(45000, 40, &[10, 10], CACHE), 2);
+        assert_eq!(source_reads(4_500_000, 40, &[10, 10], CACHE), 4);
+        assert_eq!(source_reads(45000, 40, &[], CACHE), 1);
     }
 }

@@ -110,8 +110,8 @@ pub fn gradient_nonuniform(x: &[f64], t: &[f64]) -> Result<Vec<f64>, SignalError
     }
     check_finite(x)?;
     let d0 = t[1] - t[0];
-    if (1..t.len()).all(|i| t[i] - t[i - 1] == d0) {
-        return gradient(x, d0);
+    if let Some(step) = common_step(t) {
+        return gradient(x, step);
     }
     let n = x.len();
     let mut out = vec![0.0; n];
@@ -137,4 +137,71 @@ fn check_len(len: usize) -> Result<(), SignalError> {
         });
     }
     Ok(())
+}
+
+/// The derivative of one sample, as [`five_point`], [`gradient`] or
+/// [`gradient_nonuniform`] compute it over the whole signal (the same expression for
+/// that sample, so bitwise the same value): what lets the identification recompute
+/// velocities and accelerations block by block from the positions instead of keeping
+/// them for the whole record. Nothing is checked here; the whole-signal functions
+/// check the signal once.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Stencil<'a> {
+    /// [`five_point`] with this sample period.
+    FivePoint(f64),
+    /// [`gradient`] with this sample period.
+    Gradient(f64),
+    /// [`gradient_nonuniform`] at these time stamps (one per sample of the signal),
+    /// with their [`common_step`] if they have one ([`gradient`]'s formula with it,
+    /// as numpy).
+    Timestamps(&'a [f64], Option<f64>),
+}
+
+/// The step of time stamps `t` (at least 2) whose steps are all bitwise equal, as
+/// [`gradient_nonuniform`] tests it; `None` for uneven stamps.
+pub(crate) fn common_step(t: &[f64]) -> Option<f64> {
+    let d0 = t[1] - t[0];
+    (1..t.len()).all(|i| t[i] - t[i - 1] == d0).then_some(d0)
+}
+
+impl Stencil<'_> {
+    /// Samples each side of a sample its derivative reads.
+    pub(crate) const REACH: usize = 2;
+
+    /// The derivative at sample `i` of a signal of `n` samples (`n >= 2`) of which `x`
+    /// holds samples `off .. off + x.len()`; these must include
+    /// `i - REACH ..= i + REACH` (within the signal).
+    pub(crate) fn at(&self, x: &[f64], off: usize, n: usize, i: usize) -> f64 {
+        let v = |k: usize| x[k - off];
+        let gradient = |dt: f64| {
+            if i == 0 {
+                (v(1) - v(0)) / dt
+            } else if i == n - 1 {
+                (v(n - 1) - v(n - 2)) / dt
+            } else {
+                (v(i + 1) - v(i - 1)) / (2.0 * dt)
+            }
+        };
+        match *self {
+            Stencil::FivePoint(dt) if i >= 2 && i + 2 < n => {
+                ((v(i - 2) - v(i + 2)) + 8.0 * (v(i + 1) - v(i - 1))) / (12.0 * dt)
+            }
+            Stencil::FivePoint(dt) | Stencil::Gradient(dt) => gradient(dt),
+            Stencil::Timestamps(_, Some(step)) => gradient(step),
+            Stencil::Timestamps(t, None) => {
+                if i == 0 {
+                    (v(1) - v(0)) / (t[1] - t[0])
+                } else if i == n - 1 {
+                    (v(n - 1) - v(n - 2)) / (t[n - 1] - t[n - 2])
+                } else {
+                    let dx1 = t[i] - t[i - 1];
+                    let dx2 = t[i + 1] - t[i];
+                    let a = -dx2 / (dx1 * (dx1 + dx2));
+                    let b = (dx2 - dx1) / (dx1 * dx2);
+                    let c = dx1 / (dx2 * (dx1 + dx2));
+                    a * v(i - 1) + b * v(i) + c * v(i + 1)
+                }
+            }
+        }
+    }
 }

@@ -45,6 +45,7 @@ mod resample;
 mod tests;
 
 pub use design::{butterworth_lowpass, chebyshev1_lowpass, Sos, MAX_ORDER};
+pub(crate) use diff::{common_step, Stencil};
 pub use diff::{five_point, five_point_columns, gradient, gradient_columns, gradient_nonuniform};
 pub use filter::{filtfilt, filtfilt_columns, filtfilt_into, sosfilt};
 pub use median::{medfilt, medfilt_columns};

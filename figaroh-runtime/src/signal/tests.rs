@@ -1512,3 +1512,40 @@ fn zero_phase_edge_transient_is_gone_after_the_settling_samples() {
     assert!(inner < 1e-5 * edge, "{inner} vs {edge}");
     assert!(old > 1e-3 * edge, "{old} vs {edge}");
 }
+
+#[test]
+fn stencil_is_bitwise_the_whole_signal_derivative() {
+    // Every sample of every method, from windows just wide enough: what the
+    // identification's block-by-block velocities and accelerations rely on.
+    use super::{common_step, Stencil};
+    for n in [2usize, 3, 4, 5, 6, 40] {
+        let x: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0)
+            .collect();
+        let uneven: Vec<f64> = (0..n)
+            .map(|i| i as f64 * 0.01 + ((i * 37) % 11) as f64 * 1e-4)
+            .collect();
+        let even: Vec<f64> = (0..n).map(|i| i as f64 * 0.25).collect();
+        let dt = 2e-4;
+        let cases = [
+            (Stencil::FivePoint(dt), five_point(&x, dt).unwrap()),
+            (Stencil::Gradient(dt), gradient(&x, dt).unwrap()),
+            (
+                Stencil::Timestamps(&uneven, common_step(&uneven)),
+                gradient_nonuniform(&x, &uneven).unwrap(),
+            ),
+            (
+                Stencil::Timestamps(&even, common_step(&even)),
+                gradient_nonuniform(&x, &even).unwrap(),
+            ),
+        ];
+        for (stencil, want) in cases {
+            for (i, w) in want.iter().enumerate() {
+                let lo = i.saturating_sub(Stencil::REACH);
+                let hi = (i + Stencil::REACH + 1).min(n);
+                let got = stencil.at(&x[lo..hi], lo, n, i);
+                assert_eq!(got.to_bits(), w.to_bits(), "{stencil:?}, n {n}, sample {i}");
+            }
+        }
+    }
+}
