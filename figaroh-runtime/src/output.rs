@@ -4,6 +4,24 @@ use crate::Error;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+/// The peak resident memory of this process so far, in MB (10^6 bytes): the kernel's
+/// high-water mark `VmHWM` of `/proc/self/status`, what `/usr/bin/time -v` reports as
+/// "Maximum resident set size". `None` where there is no such file (not Linux): the
+/// summaries then write `null` (a count of our own allocations would miss the
+/// libraries' and would need a global allocator).
+pub fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: f64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))?
+        .trim()
+        .strip_suffix("kB")?
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kb * 1024.0 / 1e6)
+}
+
 /// The staging folders of the runs in progress (`(staging, results folder, whether the
 /// run created it)`), for an interrupt to remove ([`abandon_staged_results`]). A commit
 /// holds the lock while it moves its files, so an interrupt sees a run either staged
@@ -154,6 +172,19 @@ mod tests {
         let d = std::env::temp_dir().join(format!("figaroh-output-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn peak_memory_grows_with_what_was_touched() {
+        let before = peak_memory_mb().expect("Linux has /proc/self/status");
+        let v = vec![1u8; 64 << 20];
+        let after = peak_memory_mb().expect("Linux has /proc/self/status");
+        assert!(v.iter().all(|&b| b == 1));
+        assert!(
+            before > 0.0 && after >= before + 60.0,
+            "{before} MB, then {after} MB"
+        );
     }
 
     /// A run that stops after writing some of its files (an error, a panic unwinding)

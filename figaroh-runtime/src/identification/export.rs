@@ -445,6 +445,7 @@ pub(crate) fn summary(r: &IdentificationResult, wall_time_s: f64, o: &Outputs) -
         "validation": validation_json(&r.validation),
         "validation_essential": validation_json(&r.validation_essential),
         "wall_time_s": wall_time_s,
+        "peak_memory_mb": crate::output::peak_memory_mb(),
         "timings_s": r.timings.iter().map(|(k, v)| json!({"step": k, "seconds": v})).collect::<Vec<_>>(),
         "parameters": base_rows(r).into_iter().map(|mut v| {
             let o = v.as_object_mut().expect("object");

@@ -778,6 +778,7 @@ pub fn identify_wrench_command(
         "warnings": warnings,
         "timings_s": timings.iter().map(|(k, v)| json!({"step": k, "seconds": v})).collect::<Vec<_>>(),
         "wall_time_s": t0.elapsed().as_secs_f64(),
+        "peak_memory_mb": crate::output::peak_memory_mb(),
     });
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::msg(e.to_string()))? + "\n";
