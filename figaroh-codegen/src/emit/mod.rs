@@ -134,8 +134,6 @@ struct Emitter<'a> {
     partner: Vec<Option<NodeId>>,
     /// The live operations in the order they are emitted (see [`schedule`]).
     order: Vec<NodeId>,
-    /// Each node's position in `order` (`u32::MAX` if not scheduled).
-    pos: Vec<u32>,
 }
 
 /// `x` as a Rust literal (NaN and infinities as `f64` constants).
@@ -245,7 +243,7 @@ impl Emitter<'_> {
                     let is_sin = matches!(n, Node::Sin(_));
                     match self.partner[i] {
                         // Bound with its partner (stored after it, as it).
-                        Some(other) if self.pos[other.0 as usize] < self.pos[i] => continue,
+                        Some(other) if other.0 < id.0 => continue,
                         Some(other) => {
                             let (s, c) = if is_sin {
                                 (ident(id), ident(other))
@@ -296,11 +294,7 @@ pub(crate) fn emit_function(
     let live = liveness(&nodes, &f.out.values);
     let partner = sin_cos_partners(&nodes, &live);
     let order = schedule(&nodes, &live);
-    let mut pos = vec![u32::MAX; nodes.len()];
-    for (k, id) in order.iter().enumerate() {
-        pos[id.0 as usize] = k as u32;
-    }
-    let (mut home, mut counts) = assign_parts(&nodes, &order, &pos, &partner, max_ops);
+    let (mut home, mut counts) = assign_parts(&nodes, &order, &partner, max_ops);
     counts.depth = critical_path(&nodes, &live);
     let n_slots = if counts.parts > 1 {
         assign_slots(&nodes, &order, &mut home)
@@ -313,7 +307,6 @@ pub(crate) fn emit_function(
         home,
         partner,
         order,
-        pos,
     };
     let sig = Signature::of(f);
     let stores = em.output_stores(&f.out, &sig.out_name);
@@ -348,7 +341,7 @@ fn liveness(nodes: &[Node], outputs: &[Expr<'_>]) -> Vec<bool> {
 /// The order the live operations are emitted in: the arena's (the tracer's, a
 /// topological order). Measured on the TALOS regressor, mass and Coriolis matrices
 /// and articulated-body algorithm, a depth-first order from the outputs (as CasADi
-/// sorts its algorithm, row- or column-major) executed 2-27% more instructions than
+/// sorts its algorithm, row- or column-major) executed 1.5-27% more instructions than
 /// this order: LLVM's own scheduling within a part does better from the tracer's
 /// body-by-body order (docs/benchmarks.md).
 fn schedule(nodes: &[Node], live: &[bool]) -> Vec<NodeId> {
@@ -391,7 +384,6 @@ fn sin_cos_partners(nodes: &[Node], live: &[bool]) -> Vec<Option<NodeId>> {
 fn assign_parts(
     nodes: &[Node],
     order: &[NodeId],
-    pos: &[u32],
     partner: &[Option<NodeId>],
     max_ops: usize,
 ) -> (Vec<Home>, OpCounts) {
@@ -401,7 +393,7 @@ fn assign_parts(
     for &id in order {
         let i = id.0 as usize;
         if let Some(p) = partner[i] {
-            if pos[p.0 as usize] < pos[i] {
+            if p.0 < id.0 {
                 // Bound together with its partner.
                 let Home::Op { part: pp, .. } = home[p.0 as usize] else {
                     unreachable!()
