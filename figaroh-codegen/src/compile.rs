@@ -710,7 +710,19 @@ impl Emitted {
                 values: y.clone(),
             },
         };
-        self.regressor_nonzeros(&g, &f, &y, nq, nv, np);
+        // The non-zero entries' function first: a large (split) dense regressor is its
+        // call and copies, a small one is emitted on its own (every entry stored once,
+        // measured faster).
+        let places = self.regressor_nonzeros(&g, &f);
+        let counts = self.functions.last().expect("just emitted").1;
+        if counts.parts > 1 {
+            let scatter = emit_scatter(&f, "regressor_nonzeros", "REGRESSOR_NNZ", &places);
+            self.items.extend(scatter);
+            self.functions.push((f.name.clone(), counts));
+            self.trace_stats.push((f.name.clone(), g.stats()));
+        } else {
+            self.emit(&f, &g);
+        }
         let yb = columns_of(&y, np, &p.base.independent);
         let mut doc = vec![
             "The base regressor: the columns [`BASE_COLUMNS`] of [`regressor`], so that".into(),
@@ -759,28 +771,19 @@ impl Emitted {
         }
     }
 
-    /// `regressor_nonzeros`: the structurally non-zero entries of the regressor `y`
-    /// (`nv x np`, row-major) in row-major order, and their places `REGRESSOR_NZ`. The
-    /// regressor of a tree is sparse (TALOS: 4595 of 22 500 entries): a caller that
-    /// keeps the pattern writes a fifth of the dense output and no zeros.
-    ///
-    /// If that function is split into parts (a large tree), the dense `regressor` (`f`)
-    /// calls it and copies its entries into place ([`emit_scatter`]); otherwise `f` is
-    /// emitted on its own (one part: every entry stored once, measured faster).
-    fn regressor_nonzeros(
-        &mut self,
-        g: &Graph,
-        f: &Function<'_>,
-        y: &[Expr<'_>],
-        nq: usize,
-        nv: usize,
-        np: usize,
-    ) {
-        let nz: Vec<usize> = (0..y.len())
+    /// `regressor_nonzeros`: the structurally non-zero entries of the dense regressor
+    /// `dense` in row-major order, and their places `REGRESSOR_NZ`; returns the places
+    /// (row-major indices into `dense`'s output). The regressor of a tree is sparse
+    /// (TALOS: 4595 of 22 500 entries): a caller that keeps the pattern writes a fifth
+    /// of the dense output and no zeros.
+    fn regressor_nonzeros(&mut self, g: &Graph, dense: &Function<'_>) -> Vec<usize> {
+        let y = &dense.out.values;
+        let np = dense.out.dims[1].0;
+        let places: Vec<usize> = (0..y.len())
             .filter(|&k| y[k].as_const() != Some(0.0))
             .collect();
-        let nnz = nz.len();
-        let places = nz.iter().map(|&k| {
+        let nnz = places.len();
+        let pairs = places.iter().map(|&k| {
             let (r, c) = (
                 Literal::usize_unsuffixed(k / np),
                 Literal::usize_unsuffixed(k % np),
@@ -793,9 +796,9 @@ impl Emitted {
             pub const REGRESSOR_NNZ: usize = #nnz_lit;
             /// `(row, column)` in [`regressor`] of each entry of [`regressor_nonzeros`],
             /// row-major; every other entry of the regressor is zero at every state.
-            pub const REGRESSOR_NZ: [(usize, usize); REGRESSOR_NNZ] = [#(#places),*];
+            pub const REGRESSOR_NZ: [(usize, usize); REGRESSOR_NNZ] = [#(#pairs),*];
         });
-        let fnz = Function {
+        let f = Function {
             name: "regressor_nonzeros".into(),
             doc: vec![
                 "The structurally non-zero entries of [`regressor`]: `out[k]` is the entry at"
@@ -804,25 +807,15 @@ impl Emitted {
                     .into(),
                 "values as [`regressor`]. `out` is fully overwritten.".into(),
             ],
-            args: args_qva(nq, nv),
+            args: dense.args.clone(),
             out: Output {
                 name: "out",
                 dims: vec![(nnz, "REGRESSOR_NNZ")],
-                values: nz.iter().map(|&k| y[k]).collect(),
+                values: places.iter().map(|&k| y[k]).collect(),
             },
         };
-        self.emit(&fnz, g);
-        let counts = self.functions.last().expect("just emitted").1;
-        if counts.parts > 1 {
-            self.items
-                .extend(emit_scatter(f, "regressor_nonzeros", "REGRESSOR_NNZ", &nz));
-            let mut c = counts;
-            c.nonzero_outputs = nnz;
-            self.functions.push((f.name.clone(), c));
-            self.trace_stats.push((f.name.clone(), g.stats()));
-        } else {
-            self.emit(f, g);
-        }
+        self.emit(&f, g);
+        places
     }
 
     /// `static_base_regressor`: the regressor at `v = a = 0`, static base columns.

@@ -697,19 +697,19 @@ impl Emitter<'_> {
     }
 }
 
-/// `f` (a dense output) as a call of `nonzeros` (the function of `f`'s structurally
-/// non-zero entries, whose output has `nnz_const` entries at the row-major positions
-/// `places` of `f`'s output) into a stack array, then the output cleared and those
-/// entries copied in, one constant-range copy per run of consecutive places. For a
-/// large function this replaces a second straight-line copy of the same arithmetic:
-/// the file, its build time and the code in the cache stay those of one function.
+/// `f` (a dense matrix output) as a call of `nonzeros`, the function of `f`'s
+/// structurally non-zero entries (an output of `nnz_const` entries, at the row-major
+/// positions `places` of `f`'s output), into a stack array; then row by row the row
+/// cleared and its runs of consecutive entries copied in (one constant-range copy per
+/// run), while the row is in cache. For a large function this replaces a second
+/// straight-line copy of the same arithmetic: the file, its build time and the code in
+/// the cache stay those of one function.
 pub(crate) fn emit_scatter(
     f: &Function<'_>,
     nonzeros: &str,
     nnz_const: &str,
     places: &[usize],
 ) -> TokenStream {
-    let sig = Signature::of(f);
     let Signature {
         docs,
         name,
@@ -717,50 +717,33 @@ pub(crate) fn emit_scatter(
         arg_names,
         out_name,
         out_ty,
-        zero: _,
-    } = &sig;
+        ..
+    } = Signature::of(f);
     let inner = format_ident!("{}", nonzeros);
     let nnz = Ident::new(nnz_const, Span::call_site());
-    let cols = f.out.dims.last().map_or(1, |d| d.0);
-    let n_rows: usize = f.out.dims[..f.out.dims.len() - 1]
-        .iter()
-        .map(|d| d.0)
-        .product();
-    let row_zero = {
-        let c = Ident::new(f.out.dims.last().expect("a matrix").1, Span::call_site());
-        quote!([0.0; #c])
+    let [(n_rows, _), (cols, cols_const)] = f.out.dims[..] else {
+        unreachable!("emit_scatter writes a matrix")
     };
+    let cols_const = Ident::new(cols_const, Span::call_site());
+    let lit = Literal::usize_unsuffixed;
     let mut copies = TokenStream::new();
-    let mut next_row = 0;
     let mut k = 0;
-    while k < places.len() {
-        // Each row cleared right before its entries are copied in, while it is in cache.
-        while next_row <= places[k] / cols {
-            let at = output_index(&f.out.dims[..f.out.dims.len() - 1], next_row);
-            copies.extend(quote!(#out_name #at = #row_zero;));
-            next_row += 1;
+    for r in 0..n_rows {
+        let row = lit(r);
+        copies.extend(quote!(#out_name[#row] = [0.0; #cols_const];));
+        while k < places.len() && places[k] / cols == r {
+            let mut n = 1;
+            while k + n < places.len()
+                && places[k + n] == places[k] + n
+                && places[k + n] / cols == r
+            {
+                n += 1;
+            }
+            let c0 = places[k] % cols;
+            let (c0, c1, k0, k1) = (lit(c0), lit(c0 + n), lit(k), lit(k + n));
+            copies.extend(quote!(#out_name[#row][#c0..#c1].copy_from_slice(&nz[#k0..#k1]);));
+            k += n;
         }
-        let mut n = 1;
-        while k + n < places.len()
-            && places[k + n] == places[k] + n
-            && !places[k + n].is_multiple_of(cols)
-        {
-            n += 1;
-        }
-        let at = output_index(&f.out.dims[..f.out.dims.len() - 1], places[k] / cols);
-        let (c0, c1) = (places[k] % cols, places[k] % cols + n);
-        let (c0, c1) = (Literal::usize_unsuffixed(c0), Literal::usize_unsuffixed(c1));
-        let (k0, k1) = (
-            Literal::usize_unsuffixed(k),
-            Literal::usize_unsuffixed(k + n),
-        );
-        copies.extend(quote!(#out_name #at [#c0..#c1].copy_from_slice(&nz[#k0..#k1]);));
-        k += n;
-    }
-    while next_row < n_rows {
-        let at = output_index(&f.out.dims[..f.out.dims.len() - 1], next_row);
-        copies.extend(quote!(#out_name #at = #row_zero;));
-        next_row += 1;
     }
     quote! {
         #docs
