@@ -396,9 +396,9 @@ pub(crate) fn load_trajectory(
     };
     lowpass(&mut q, &pos_path)?;
     // The derivatives of column `j`, by the whole-signal functions: computed here for
-    // their checks and errors only (velocities of every joint, then accelerations, as
-    // they were computed before); the values are recomputed block by block where they
-    // are used ([`Trajectory::kinematics`]), bitwise the same. One column at a time.
+    // their checks and errors only (the sample period, the length, the time stamps, a
+    // velocity that overflows); the values are recomputed block by block where they are
+    // used ([`Trajectory::kinematics`]), bitwise the same. One column at a time.
     let derive = |x: &[f64], j: usize| {
         match p.differentiation {
             Differentiation::FivePoint => five_point(x, cfg.ts).map_err(|e| e.in_column(j)),
@@ -417,15 +417,11 @@ pub(crate) fn load_trajectory(
         }
         None => None,
     };
-    let velocity = |j: usize| match &dq {
-        Some(vv) => Ok(vv[j * n..(j + 1) * n].to_vec()),
-        None => derive(&q[j * n..(j + 1) * n], j),
-    };
     for j in 0..nj {
-        velocity(j)?;
-    }
-    for j in 0..nj {
-        derive(&velocity(j)?, j)?;
+        match &dq {
+            Some(vv) => derive(&vv[j * n..(j + 1) * n], j)?,
+            None => derive(&derive(&q[j * n..(j + 1) * n], j)?, j)?,
+        };
     }
     if 2 * p.trim >= n {
         return Err(Error::in_file(

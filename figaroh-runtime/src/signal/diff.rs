@@ -48,15 +48,22 @@ pub fn five_point_columns(data: &[f64], n_rows: usize, dt: f64) -> Result<Vec<f6
 }
 
 fn five_point_into(x: &[f64], dt: f64, out: &mut [f64]) -> Result<(), SignalError> {
-    gradient_into(x, dt, out)?;
-    let twelve_dt = 12.0 * dt;
-    for i in 2..x.len().saturating_sub(2) {
-        out[i] = ((x[i - 2] - x[i + 2]) + 8.0 * (x[i + 1] - x[i - 1])) / twelve_dt;
-    }
+    check_period(dt)?;
+    check_len(x.len())?;
+    check_finite(x)?;
+    Stencil::FivePoint(dt).apply(x, out);
     Ok(())
 }
 
 fn gradient_into(x: &[f64], dt: f64, out: &mut [f64]) -> Result<(), SignalError> {
+    check_period(dt)?;
+    check_len(x.len())?;
+    check_finite(x)?;
+    Stencil::Gradient(dt).apply(x, out);
+    Ok(())
+}
+
+fn check_period(dt: f64) -> Result<(), SignalError> {
     if !dt.is_finite() {
         return Err(SignalError::NotFinite {
             what: "sample period",
@@ -69,15 +76,6 @@ fn gradient_into(x: &[f64], dt: f64, out: &mut [f64]) -> Result<(), SignalError>
             value: dt,
         });
     }
-    check_len(x.len())?;
-    check_finite(x)?;
-    let n = x.len();
-    let two_dt = 2.0 * dt;
-    for i in 1..n - 1 {
-        out[i] = (x[i + 1] - x[i - 1]) / two_dt;
-    }
-    out[0] = (x[1] - x[0]) / dt;
-    out[n - 1] = (x[n - 1] - x[n - 2]) / dt;
     Ok(())
 }
 
@@ -109,22 +107,8 @@ pub fn gradient_nonuniform(x: &[f64], t: &[f64]) -> Result<Vec<f64>, SignalError
         });
     }
     check_finite(x)?;
-    let d0 = t[1] - t[0];
-    if let Some(step) = common_step(t) {
-        return gradient(x, step);
-    }
-    let n = x.len();
-    let mut out = vec![0.0; n];
-    for i in 1..n - 1 {
-        let dx1 = t[i] - t[i - 1];
-        let dx2 = t[i + 1] - t[i];
-        let a = -dx2 / (dx1 * (dx1 + dx2));
-        let b = (dx2 - dx1) / (dx1 * dx2);
-        let c = dx1 / (dx2 * (dx1 + dx2));
-        out[i] = a * x[i - 1] + b * x[i] + c * x[i + 1];
-    }
-    out[0] = (x[1] - x[0]) / d0;
-    out[n - 1] = (x[n - 1] - x[n - 2]) / (t[n - 1] - t[n - 2]);
+    let mut out = vec![0.0; x.len()];
+    Stencil::Timestamps(t, common_step(t)).apply(x, &mut out);
     Ok(out)
 }
 
@@ -139,12 +123,11 @@ fn check_len(len: usize) -> Result<(), SignalError> {
     Ok(())
 }
 
-/// The derivative of one sample, as [`five_point`], [`gradient`] or
-/// [`gradient_nonuniform`] compute it over the whole signal (the same expression for
-/// that sample, so bitwise the same value): what lets the identification recompute
-/// velocities and accelerations block by block from the positions instead of keeping
-/// them for the whole record. Nothing is checked here; the whole-signal functions
-/// check the signal once.
+/// The derivative formulas, sample by sample: [`five_point`], [`gradient`] and
+/// [`gradient_nonuniform`] are their checks and then [`Stencil::apply`], so one sample
+/// computed alone ([`Stencil::at`]) is bitwise the whole signal's: what lets the
+/// identification recompute velocities and accelerations block by block from the
+/// positions instead of keeping them for the whole record. Nothing is checked here.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Stencil<'a> {
     /// [`five_point`] with this sample period.
@@ -167,6 +150,13 @@ pub(crate) fn common_step(t: &[f64]) -> Option<f64> {
 impl Stencil<'_> {
     /// Samples each side of a sample its derivative reads.
     pub(crate) const REACH: usize = 2;
+
+    /// The derivative of every sample of `x` into `out` (same length, at least 2).
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.at(x, 0, x.len(), i);
+        }
+    }
 
     /// The derivative at sample `i` of a signal of `n` samples (`n >= 2`) of which `x`
     /// holds samples `off .. off + x.len()`; these must include
