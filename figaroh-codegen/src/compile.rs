@@ -4,7 +4,7 @@
 
 use crate::algo::{forward_kinematics, frame_placement, Workspace, GRAVITY};
 use crate::base_params::{BaseParamOptions, BaseParams, RegressorKind};
-use crate::emit::{emit_function, emit_scatter, runtime_module, Arg, Function, OpCounts, Output};
+use crate::emit::{emit_function, runtime_module, Arg, Function, OpCounts, Output};
 use crate::identified::Identified;
 use crate::ir::{Expr, Graph, Stats};
 use crate::model::{FrameKind, LoadOptions, MimicPolicy, Model};
@@ -684,7 +684,7 @@ impl Emitted {
     /// Emits `f`, traced in `g`. Each trace has its own graph, which counts its
     /// operations on constants too.
     fn emit(&mut self, f: &Function<'_>, g: &Graph) {
-        let (t, c) = emit_function(g, f, self.max_ops);
+        let (t, c, _) = emit_function(g, f, self.max_ops, None);
         self.items.extend(t);
         self.functions.push((f.name.clone(), c));
         self.trace_stats.push((f.name.clone(), g.stats()));
@@ -710,14 +710,10 @@ impl Emitted {
                 values: y.clone(),
             },
         };
-        // The non-zero entries' function first: a large (split) dense regressor is its
-        // call and copies, a small one is emitted on its own (every entry stored once,
+        // The non-zero entries' function first: a large (split) dense regressor shares
+        // its parts, a small one is emitted on its own (every entry stored once,
         // measured faster).
-        let places = self.regressor_nonzeros(&g, &f);
-        let counts = self.functions.last().expect("just emitted").1;
-        if counts.parts > 1 {
-            let scatter = emit_scatter(&f, "regressor_nonzeros", "REGRESSOR_NNZ", &places);
-            self.items.extend(scatter);
+        if let Some(counts) = self.regressor_nonzeros(&g, &f) {
             self.functions.push((f.name.clone(), counts));
             self.trace_stats.push((f.name.clone(), g.stats()));
         } else {
@@ -772,11 +768,11 @@ impl Emitted {
     }
 
     /// `regressor_nonzeros`: the structurally non-zero entries of the dense regressor
-    /// `dense` in row-major order, and their places `REGRESSOR_NZ`; returns the places
-    /// (row-major indices into `dense`'s output). The regressor of a tree is sparse
-    /// (TALOS: 4595 of 22 500 entries): a caller that keeps the pattern writes a fifth
-    /// of the dense output and no zeros.
-    fn regressor_nonzeros(&mut self, g: &Graph, dense: &Function<'_>) -> Vec<usize> {
+    /// `dense` in row-major order, and their places `REGRESSOR_NZ`. The regressor of a
+    /// tree is sparse (TALOS: 4595 of 22 500 entries): a caller that keeps the pattern
+    /// writes a fifth of the dense output and no zeros. If the function is split,
+    /// `dense` is emitted with it, sharing its parts, and its counts are returned.
+    fn regressor_nonzeros(&mut self, g: &Graph, dense: &Function<'_>) -> Option<OpCounts> {
         let y = &dense.out.values;
         let np = dense.out.dims[1].0;
         let places: Vec<usize> = (0..y.len())
@@ -814,8 +810,12 @@ impl Emitted {
                 values: places.iter().map(|&k| y[k]).collect(),
             },
         };
-        self.emit(&f, g);
-        places
+        let (t, c, twin) =
+            emit_function(g, &f, self.max_ops, Some((dense, &places, "REGRESSOR_NZ")));
+        self.items.extend(t);
+        self.functions.push((f.name.clone(), c));
+        self.trace_stats.push((f.name.clone(), g.stats()));
+        twin.then_some(c)
     }
 
     /// `static_base_regressor`: the regressor at `v = a = 0`, static base columns.

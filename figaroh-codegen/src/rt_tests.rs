@@ -1,6 +1,6 @@
 //! The generated code's numeric helpers against `std`.
 
-use super::rt::{sign, sin_cos, sqrt};
+use super::rt::{sign, sin_cos, sin_cos_n, sqrt};
 
 #[test]
 fn sin_cos_is_within_two_ulp_of_std() {
@@ -28,6 +28,38 @@ fn sin_cos_is_within_two_ulp_of_std() {
         assert!((s - x.sin()).abs() <= 4.0 * f64::EPSILON, "sin {x}");
         assert!((c - x.cos()).abs() <= 4.0 * f64::EPSILON, "cos {x}");
     }
+}
+
+/// The batched form (vectorised loops) gives bitwise the scalar values, in every
+/// quadrant and at the special points, whatever the lane a value falls in.
+#[test]
+fn sin_cos_n_is_bitwise_sin_cos() {
+    fn check<const N: usize>(x: [f64; N]) {
+        let (s, c) = sin_cos_n(x);
+        for i in 0..N {
+            let (s1, c1) = sin_cos(x[i]);
+            assert_eq!(
+                (s[i].to_bits(), c[i].to_bits()),
+                (s1.to_bits(), c1.to_bits()),
+                "{}",
+                x[i]
+            );
+        }
+    }
+    let mut xs = [0.0; 44];
+    for (i, x) in xs.iter_mut().enumerate() {
+        *x = (i as f64 - 21.5) * 0.731 + 1e-3 * (i * i) as f64;
+    }
+    check(xs);
+    check([
+        0.0,
+        -0.0,
+        1e-300,
+        core::f64::consts::FRAC_PI_2,
+        -core::f64::consts::PI,
+    ]);
+    check([1e5 + 0.3, f64::NAN, -7.0]);
+    check([2.5]);
 }
 
 #[test]

@@ -17331,10 +17331,44 @@ mod rt {
     /// about 1 ulp.
     #[inline]
     pub fn sin_cos(x: f64) -> (f64, f64) {
+        let (r, k) = reduce(x);
+        let (s, c) = kernel(r);
+        quadrant(k, s, c)
+    }
+    /// [`sin_cos`] of every element of `x` (bitwise the same values): the three steps
+    /// each a loop over the array, which the compiler vectorises (two or four lanes)
+    /// where the calls one by one, spread over straight-line code, stay scalar. Only
+    /// generated code calls it (the `f64` path evaluates one node at a time).
+    #[allow(dead_code)]
+    #[inline]
+    pub fn sin_cos_n<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let mut r = [0.0; N];
+        let mut k = [0u64; N];
+        for i in 0..N {
+            (r[i], k[i]) = reduce(x[i]);
+        }
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        for i in 0..N {
+            (s[i], c[i]) = kernel(r[i]);
+        }
+        for i in 0..N {
+            (s[i], c[i]) = quadrant(k[i], s[i], c[i]);
+        }
+        (s, c)
+    }
+    /// `x = r + k pi/2` with `r` in `[-pi/4, pi/4]`; `k` in the low bits (two's
+    /// complement: `2^51 = 0 mod 4`).
+    #[inline]
+    fn reduce(x: f64) -> (f64, u64) {
         let t = x * FRAC_2_PI + ROUND_MAGIC;
         let kf = t - ROUND_MAGIC;
-        let k = t.to_bits();
         let r = ((x - kf * PIO2_HI) - kf * PIO2_MID) - kf * PIO2_LO;
+        (r, t.to_bits())
+    }
+    /// `(sin r, cos r)` for `|r| <= pi/4`.
+    #[inline]
+    fn kernel(r: f64) -> (f64, f64) {
         let r2 = r * r;
         let r4 = r2 * r2;
         let r8 = r4 * r4;
@@ -17349,7 +17383,13 @@ mod rt {
         let c45 = -2.755731922398589e-07 + 2.08767569878681e-09 * r2;
         let c67 = -1.1470745597729725e-11 + 4.779477332387385e-14 * r2;
         let cp = (c01 + c23 * r4) + (c45 + c67 * r4) * r8;
-        let c = 1.0 + r2 * cp;
+        (s, 1.0 + r2 * cp)
+    }
+    /// `(sin, cos)` of `r + k pi/2` from those of `r`: odd `k` swaps them; sin is negated
+    /// for `k = 2, 3` and cos for `k = 1, 2` (bit 1 of `k`, resp. of `k + 1`, moved to
+    /// the sign bit).
+    #[inline]
+    fn quadrant(k: u64, s: f64, c: f64) -> (f64, f64) {
         let swap = (k & 1).wrapping_neg();
         let (sb, cb) = (s.to_bits(), c.to_bits());
         let sin = (sb & !swap) | (cb & swap);

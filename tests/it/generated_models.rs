@@ -114,7 +114,13 @@ fn generated_code_matches_pinocchio_and_the_f64_path() {
             "{name}: default kinematic frame"
         );
         for (si, (q, v, a, s)) in fx.states().into_iter().enumerate() {
+            // Every entry written, the structural zeros included (`out` is not cleared
+            // by the caller).
+            y_g.fill(f64::NAN);
             gm.regressor(&q, &v, &a, &mut y_g);
+            if let Some(k) = y_g.iter().position(|x| x.is_nan()) {
+                panic!("{name}: regressor entry {k} not written at state {si}");
+            }
             num.regressor(&q, &v, &a, &mut y_n);
             // The sparse form: bitwise the dense one, zero off its pattern.
             let mut y_s = Vec::new();

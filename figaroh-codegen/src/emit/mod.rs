@@ -16,8 +16,8 @@
 //! A function of one part stores every output entry exactly once (its structural
 //! zeros as explicit `0.0` stores: measured 9% faster than clearing the array first
 //! for the UR10 base regressor); a split function clears its output first, unless
-//! every entry is stored. [`emit_scatter`] writes a dense function as a call of the
-//! function of its non-zero entries (the large regressors).
+//! every entry is stored. A large dense function can share the parts of the function
+//! of its non-zero entries (`emit_function`'s twin: the large regressors).
 //!
 //! The emitter only reads the IR; it never changes it. Its output is deterministic:
 //! it iterates the arena, never a hash map.
@@ -134,6 +134,9 @@ struct Emitter<'a> {
     partner: Vec<Option<NodeId>>,
     /// The live operations in the order they are emitted (see [`schedule`]).
     order: Vec<NodeId>,
+    /// For a split function with a dense twin: the trait its parts write through
+    /// (`out.put(k, x)`), so that they serve both outputs.
+    sink: Option<Ident>,
 }
 
 /// `x` as a Rust literal (NaN and infinities as `f64` constants).
@@ -195,10 +198,48 @@ impl Emitter<'_> {
         }
     }
 
+    /// The `sin_cos` calls of part `part` whose argument is known when the part starts
+    /// (an input, or a value of an earlier part), as one `rt::sin_cos_n` at its top,
+    /// appended to `out`, if there are at least [`MIN_SIN_COS_BATCH`]; returns each
+    /// batched node's lane (a pair under its first node).
+    fn sin_cos_batch(
+        &self,
+        part: usize,
+        out: &mut TokenStream,
+    ) -> std::collections::BTreeMap<NodeId, usize> {
+        let mut lane = std::collections::BTreeMap::new();
+        let mut args = Vec::new();
+        for &id in &self.order {
+            let (Node::Sin(a) | Node::Cos(a)) = self.nodes[id.0 as usize] else {
+                continue;
+            };
+            if !matches!(self.home[id.0 as usize], Home::Op { part: p, .. } if p == part) {
+                continue;
+            }
+            if matches!(self.partner[id.0 as usize], Some(other) if other.0 < id.0) {
+                continue;
+            }
+            let ready = match self.nodes[a.0 as usize] {
+                Node::Const(_) | Node::Input(_) => true,
+                _ => matches!(self.home[a.0 as usize], Home::Op { part: p, .. } if p < part),
+            };
+            if ready {
+                lane.insert(id, args.len());
+                args.push(self.read(a, part));
+            }
+        }
+        if args.len() < MIN_SIN_COS_BATCH {
+            return std::collections::BTreeMap::new();
+        }
+        out.extend(quote!(let (sin_n, cos_n) = rt::sin_cos_n([#(#args),*]);));
+        lane
+    }
+
     /// The `let` statements of part `part`, each value's output stores right after it
     /// (`stores[node]`).
     fn part_body(&self, part: usize, stores: &[TokenStream]) -> TokenStream {
         let mut out = TokenStream::new();
+        let lane = self.sin_cos_batch(part, &mut out);
         for &id in &self.order {
             let i = id.0 as usize;
             let n = &self.nodes[i];
@@ -250,8 +291,16 @@ impl Emitter<'_> {
                             } else {
                                 (ident(other), ident(id))
                             };
-                            let a = r(a);
-                            let mut st = quote!(let (#s, #c) = rt::sin_cos(#a););
+                            let mut st = match lane.get(&id) {
+                                Some(&l) => {
+                                    let l = Literal::usize_unsuffixed(l);
+                                    quote!(let (#s, #c) = (sin_n[#l], cos_n[#l]);)
+                                }
+                                None => {
+                                    let a = r(a);
+                                    quote!(let (#s, #c) = rt::sin_cos(#a);)
+                                }
+                            };
                             // The partner may need its own slot and stores too.
                             if let Home::Op { slot: Some(ps), .. } = self.home[other.0 as usize] {
                                 let ps = Literal::usize_unsuffixed(ps);
@@ -261,14 +310,24 @@ impl Emitter<'_> {
                             st.extend(stores[other.0 as usize].clone());
                             st
                         }
-                        None => {
-                            let a = r(a);
-                            if is_sin {
+                        None => match (lane.get(&id), is_sin) {
+                            (Some(&l), true) => {
+                                let l = Literal::usize_unsuffixed(l);
+                                quote!(let #x = sin_n[#l];)
+                            }
+                            (Some(&l), false) => {
+                                let l = Literal::usize_unsuffixed(l);
+                                quote!(let #x = cos_n[#l];)
+                            }
+                            (None, true) => {
+                                let a = r(a);
                                 quote!(let #x = rt::sin_cos(#a).0;)
-                            } else {
+                            }
+                            (None, false) => {
+                                let a = r(a);
                                 quote!(let #x = rt::sin_cos(#a).1;)
                             }
-                        }
+                        },
                     }
                 }
                 Node::Const(_) | Node::Input(_) => continue,
@@ -284,12 +343,26 @@ impl Emitter<'_> {
     }
 }
 
+/// The fewest `sin_cos` calls of one part emitted as one vectorised `rt::sin_cos_n`.
+/// The calls one by one, spread over straight-line code, stay scalar; batched, the
+/// compiler runs them two or four at a time, but all the sines and cosines are then
+/// live from the part's top. Measured (docs/benchmarks.md): TALOS's 44 joints, 3-23%
+/// faster on every controller function and regressor; on the arms (5 to 12 calls)
+/// from 30% faster to 13% slower depending on the function, so they stay scalar.
+const MIN_SIN_COS_BATCH: usize = 16;
+
 /// Emits `f` (a `pub fn` plus its parts). `max_ops` bounds the operations per part.
+///
+/// With `twin` (`f` the structurally non-zero entries of the dense function `twin.0`,
+/// at its row-major positions `twin.1`, whose `(row, column)` pairs the module's
+/// constant `twin.2` lists) and `f` split, the dense function is emitted too, sharing
+/// `f`'s parts (see [`Emitter::dense_twin`]); the returned flag says so.
 pub(crate) fn emit_function(
     g: &Graph,
     f: &Function<'_>,
     max_ops: usize,
-) -> (TokenStream, OpCounts) {
+    twin: Option<(&Function<'_>, &[usize], &str)>,
+) -> (TokenStream, OpCounts, bool) {
     let nodes = g.nodes();
     let live = liveness(&nodes, &f.out.values);
     let partner = sin_cos_partners(&nodes, &live);
@@ -301,22 +374,149 @@ pub(crate) fn emit_function(
     } else {
         0
     };
+    let twin = twin.filter(|_| counts.parts > 1);
     let em = Emitter {
         nodes,
         args: &f.args,
         home,
         partner,
         order,
+        sink: twin.map(|_| format_ident!("{}Out", camel(&f.name))),
     };
     let sig = Signature::of(f);
     let stores = em.output_stores(&f.out, &sig.out_name);
     counts.nonzero_outputs = stores.nonzero;
-    let tokens = if counts.parts == 1 {
+    let mut tokens = if counts.parts == 1 {
         em.single_part_fn(&sig, &stores)
     } else {
         em.split_fn(f, &sig, &stores, counts.parts, n_slots)
     };
-    (tokens, counts)
+    if let Some((dense, places, at)) = twin {
+        tokens.extend(em.dense_twin(f, dense, places, at, counts.parts, n_slots));
+    }
+    (tokens, counts, twin.is_some())
+}
+
+impl Emitter<'_> {
+    /// The dense function `dense` of the split function `nz` of its structurally
+    /// non-zero entries (at `dense`'s row-major positions `places`, whose `(row,
+    /// column)` pairs the module's constant `at` lists), sharing `nz`'s parts: they
+    /// write through the trait `self.sink` (`put(k, x)`), implemented by `nz`'s array
+    /// (`out[k] = x`) and by the dense array, which puts entry `k` at its place (a
+    /// constant index once inlined; the array itself, not a wrapper holding a
+    /// reference to it, so that the parts' stores do not reload the reference). The dense function writes its structural
+    /// zeros (one fill per run of a row), the entries that are inputs or constants,
+    /// then calls the parts: no second copy of the arithmetic in the file and no
+    /// copying through a buffer (TALOS: 15-18% faster than the non-zeros into a stack
+    /// array scattered into the cleared output, docs/benchmarks.md). It is
+    /// `#[inline]`, so the parts' dense instance is compiled in the crate that calls
+    /// it, not with the module.
+    fn dense_twin(
+        &self,
+        nz: &Function<'_>,
+        dense: &Function<'_>,
+        places: &[usize],
+        at: &str,
+        n_parts: usize,
+        n_slots: usize,
+    ) -> TokenStream {
+        let tr = self
+            .sink
+            .clone()
+            .expect("a dense twin writes through a sink");
+        let at = Ident::new(at, Span::call_site());
+        let nz_ty = Signature::of(nz).out_ty;
+        let Signature {
+            docs,
+            name,
+            arg_decls,
+            arg_names,
+            out_name,
+            out_ty,
+            ..
+        } = Signature::of(dense);
+        let [(n_rows, _), (cols, _)] = dense.out.dims[..] else {
+            unreachable!("a dense twin is a matrix")
+        };
+        let lit_u = Literal::usize_unsuffixed;
+        let mut zeros = TokenStream::new();
+        let mut k = 0;
+        for r in 0..n_rows {
+            let mut c = 0;
+            while c < cols {
+                let next = places.get(k).filter(|&&p| p / cols == r).map(|&p| p % cols);
+                let end = next.unwrap_or(cols);
+                if c < end {
+                    let (row, c0, c1) = (lit_u(r), lit_u(c), lit_u(end));
+                    zeros.extend(quote!(#out_name[#row][#c0..#c1].fill(0.0);));
+                }
+                c = end + 1;
+                if next.is_some() {
+                    k += 1;
+                }
+            }
+        }
+        let mut direct = TokenStream::new();
+        for (k, e) in nz.out.values.iter().enumerate() {
+            let v = match *e {
+                Expr::Const(c) => lit(c),
+                Expr::Node(_, id) => match self.nodes[id.0 as usize] {
+                    Node::Const(_) | Node::Input(_) => self.read(id, usize::MAX),
+                    _ => continue,
+                },
+            };
+            let pos = output_index(&dense.out.dims, places[k]);
+            direct.extend(quote!(#out_name #pos = #v;));
+        }
+        let n_slots_lit = Literal::usize_unsuffixed(n_slots.max(1));
+        let calls = (0..n_parts).map(|p| {
+            let pname = format_ident!("{}_part{}", nz.name, p);
+            quote!(#pname(#(#arg_names,)* &mut t, #out_name);)
+        });
+        let inline_doc = "Inlined (`#[inline]`): compiled in the crate that calls it.";
+        quote! {
+            /// Where the parts of the non-zeros' function write.
+            trait #tr {
+                fn put(&mut self, k: usize, x: f64);
+            }
+            impl #tr for #nz_ty {
+                #[inline(always)]
+                fn put(&mut self, k: usize, x: f64) {
+                    self[k] = x;
+                }
+            }
+            /// The dense output: entry `k` of the non-zeros at its place.
+            impl #tr for #out_ty {
+                #[inline(always)]
+                fn put(&mut self, k: usize, x: f64) {
+                    let (r, c) = #at[k];
+                    self[r][c] = x;
+                }
+            }
+            #docs
+            #[doc = ""]
+            #[doc = #inline_doc]
+            #[inline]
+            pub fn #name(#(#arg_decls,)* #out_name: &mut #out_ty) {
+                #zeros
+                #direct
+                let mut t = [0.0f64; #n_slots_lit];
+                #(#calls)*
+            }
+        }
+    }
+}
+
+/// `regressor_nonzeros` -> `RegressorNonzeros`.
+fn camel(name: &str) -> String {
+    name.split('_')
+        .map(|w| {
+            let mut c = w.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
+        })
+        .collect()
 }
 
 /// Which nodes the outputs need, from the outputs down (the arena is topologically
@@ -618,7 +818,14 @@ impl Emitter<'_> {
                             unreachable!()
                         };
                         let r = self.read(id, p);
-                        s.per_node[id.0 as usize].extend(quote!(#out_name #at = #r;));
+                        let st = match self.sink {
+                            Some(_) => {
+                                let k = Literal::usize_unsuffixed(k);
+                                quote!(#out_name.put(#k, #r);)
+                            }
+                            None => quote!(#out_name #at = #r;),
+                        };
+                        s.per_node[id.0 as usize].extend(st);
                     }
                 },
             }
@@ -665,6 +872,10 @@ impl Emitter<'_> {
         } = sig;
         let direct = &stores.direct;
         let n_slots_lit = Literal::usize_unsuffixed(n_slots.max(1));
+        let (generics, part_out_ty) = match &self.sink {
+            Some(tr) => (quote!(<O: #tr>), quote!(O)),
+            None => (TokenStream::new(), out_ty.clone()),
+        };
         let parts: Vec<TokenStream> = (0..n_parts)
             .map(|p| {
                 let pname = format_ident!("{}_part{}", f.name, p);
@@ -672,7 +883,7 @@ impl Emitter<'_> {
                 quote! {
                     #[inline(never)]
                     #[allow(unused_variables)]
-                    fn #pname(#(#arg_decls,)* t: &mut [f64; #n_slots_lit], #out_name: &mut #out_ty) {
+                    fn #pname #generics(#(#arg_decls,)* t: &mut [f64; #n_slots_lit], #out_name: &mut #part_out_ty) {
                         #body
                     }
                 }
@@ -693,64 +904,6 @@ impl Emitter<'_> {
                 #(#calls)*
             }
             #(#parts)*
-        }
-    }
-}
-
-/// `f` (a dense matrix output) as a call of `nonzeros`, the function of `f`'s
-/// structurally non-zero entries (an output of `nnz_const` entries, at the row-major
-/// positions `places` of `f`'s output), into a stack array; then row by row the row
-/// cleared and its runs of consecutive entries copied in (one constant-range copy per
-/// run), while the row is in cache. For a large function this replaces a second
-/// straight-line copy of the same arithmetic: the file, its build time and the code in
-/// the cache stay those of one function.
-pub(crate) fn emit_scatter(
-    f: &Function<'_>,
-    nonzeros: &str,
-    nnz_const: &str,
-    places: &[usize],
-) -> TokenStream {
-    let Signature {
-        docs,
-        name,
-        arg_decls,
-        arg_names,
-        out_name,
-        out_ty,
-        ..
-    } = Signature::of(f);
-    let inner = format_ident!("{}", nonzeros);
-    let nnz = Ident::new(nnz_const, Span::call_site());
-    let [(n_rows, _), (cols, cols_const)] = f.out.dims[..] else {
-        unreachable!("emit_scatter writes a matrix")
-    };
-    let cols_const = Ident::new(cols_const, Span::call_site());
-    let lit = Literal::usize_unsuffixed;
-    let mut copies = TokenStream::new();
-    let mut k = 0;
-    for r in 0..n_rows {
-        let row = lit(r);
-        copies.extend(quote!(#out_name[#row] = [0.0; #cols_const];));
-        while k < places.len() && places[k] / cols == r {
-            let mut n = 1;
-            while k + n < places.len()
-                && places[k + n] == places[k] + n
-                && places[k + n] / cols == r
-            {
-                n += 1;
-            }
-            let c0 = places[k] % cols;
-            let (c0, c1, k0, k1) = (lit(c0), lit(c0 + n), lit(k), lit(k + n));
-            copies.extend(quote!(#out_name[#row][#c0..#c1].copy_from_slice(&nz[#k0..#k1]);));
-            k += n;
-        }
-    }
-    quote! {
-        #docs
-        pub fn #name(#(#arg_decls,)* #out_name: &mut #out_ty) {
-            let mut nz = [0.0f64; #nnz];
-            #inner(#(#arg_names,)* &mut nz);
-            #copies
         }
     }
 }
