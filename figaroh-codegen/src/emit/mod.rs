@@ -404,13 +404,13 @@ impl Emitter<'_> {
     /// write through the trait `self.sink` (`put(k, x)`), implemented by `nz`'s array
     /// (`out[k] = x`) and by the dense array, which puts entry `k` at its place (a
     /// constant index once inlined; the array itself, not a wrapper holding a
-    /// reference to it, so that the parts' stores do not reload the reference). The dense function writes its structural
-    /// zeros (one fill per run of a row), the entries that are inputs or constants,
-    /// then calls the parts: no second copy of the arithmetic in the file and no
-    /// copying through a buffer (TALOS: 15-18% faster than the non-zeros into a stack
-    /// array scattered into the cleared output, docs/benchmarks.md). It is
-    /// `#[inline]`, so the parts' dense instance is compiled in the crate that calls
-    /// it, not with the module.
+    /// reference to it, so that the parts' stores do not reload the reference). The
+    /// dense function writes its structural zeros (one fill per run of a row), the
+    /// entries that are inputs or constants, then calls the parts: no second copy of
+    /// the arithmetic in the file and no copying through a buffer (TALOS: 0.83x the
+    /// time of the non-zeros into a stack array scattered into the cleared output,
+    /// 0.78x built for the CPU; docs/benchmarks.md). It is `#[inline]`, so the parts'
+    /// dense instance is compiled in the crate that calls it, not with the module.
     fn dense_twin(
         &self,
         nz: &Function<'_>,
