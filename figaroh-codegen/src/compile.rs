@@ -684,10 +684,25 @@ impl Emitted {
     /// Emits `f`, traced in `g`. Each trace has its own graph, which counts its
     /// operations on constants too.
     fn emit(&mut self, f: &Function<'_>, g: &Graph) {
-        let (t, c, _) = emit_function(g, f, self.max_ops, None);
+        self.emit_with_twin(f, g, None);
+    }
+
+    /// [`Self::emit`], and `f`'s dense twin if [`emit_function`] emits it (then with
+    /// `f`'s counts, the same arithmetic); returns whether it did.
+    fn emit_with_twin(
+        &mut self,
+        f: &Function<'_>,
+        g: &Graph,
+        twin: Option<(&Function<'_>, &[usize], &str)>,
+    ) -> bool {
+        let (t, c, twinned) = emit_function(g, f, self.max_ops, twin);
         self.items.extend(t);
-        self.functions.push((f.name.clone(), c));
-        self.trace_stats.push((f.name.clone(), g.stats()));
+        let dense = twin.filter(|_| twinned).map(|(d, ..)| d);
+        for name in std::iter::once(&f.name).chain(dense.map(|d| &d.name)) {
+            self.functions.push((name.clone(), c));
+            self.trace_stats.push((name.clone(), g.stats()));
+        }
+        twinned
     }
 
     /// `regressor` and `base_regressor` (and `base_wrench_regressor` if `wrench`), from
@@ -713,10 +728,7 @@ impl Emitted {
         // The non-zero entries' function first: a large (split) dense regressor shares
         // its parts, a small one is emitted on its own (every entry stored once,
         // measured faster).
-        if let Some(counts) = self.regressor_nonzeros(&g, &f) {
-            self.functions.push((f.name.clone(), counts));
-            self.trace_stats.push((f.name.clone(), g.stats()));
-        } else {
+        if !self.regressor_nonzeros(&g, &f) {
             self.emit(&f, &g);
         }
         let yb = columns_of(&y, np, &p.base.independent);
@@ -771,8 +783,8 @@ impl Emitted {
     /// `dense` in row-major order, and their places `REGRESSOR_NZ`. The regressor of a
     /// tree is sparse (TALOS: 4595 of 22 500 entries): a caller that keeps the pattern
     /// writes a fifth of the dense output and no zeros. If the function is split,
-    /// `dense` is emitted with it, sharing its parts, and its counts are returned.
-    fn regressor_nonzeros(&mut self, g: &Graph, dense: &Function<'_>) -> Option<OpCounts> {
+    /// `dense` is emitted with it, sharing its parts; returns whether it was.
+    fn regressor_nonzeros(&mut self, g: &Graph, dense: &Function<'_>) -> bool {
         let y = &dense.out.values;
         let np = dense.out.dims[1].0;
         let places: Vec<usize> = (0..y.len())
@@ -810,12 +822,7 @@ impl Emitted {
                 values: places.iter().map(|&k| y[k]).collect(),
             },
         };
-        let (t, c, twin) =
-            emit_function(g, &f, self.max_ops, Some((dense, &places, "REGRESSOR_NZ")));
-        self.items.extend(t);
-        self.functions.push((f.name.clone(), c));
-        self.trace_stats.push((f.name.clone(), g.stats()));
-        twin.then_some(c)
+        self.emit_with_twin(&f, g, Some((dense, &places, "REGRESSOR_NZ")))
     }
 
     /// `static_base_regressor`: the regressor at `v = a = 0`, static base columns.

@@ -282,6 +282,7 @@ impl Emitter<'_> {
                 }
                 Node::Sin(a) | Node::Cos(a) => {
                     let is_sin = matches!(n, Node::Sin(_));
+                    let batched = lane.get(&id).map(|&l| Literal::usize_unsuffixed(l));
                     match self.partner[i] {
                         // Bound with its partner (stored after it, as it).
                         Some(other) if other.0 < id.0 => continue,
@@ -291,11 +292,8 @@ impl Emitter<'_> {
                             } else {
                                 (ident(other), ident(id))
                             };
-                            let mut st = match lane.get(&id) {
-                                Some(&l) => {
-                                    let l = Literal::usize_unsuffixed(l);
-                                    quote!(let (#s, #c) = (sin_n[#l], cos_n[#l]);)
-                                }
+                            let mut st = match &batched {
+                                Some(l) => quote!(let (#s, #c) = (sin_n[#l], cos_n[#l]);),
                                 None => {
                                     let a = r(a);
                                     quote!(let (#s, #c) = rt::sin_cos(#a);)
@@ -310,24 +308,20 @@ impl Emitter<'_> {
                             st.extend(stores[other.0 as usize].clone());
                             st
                         }
-                        None => match (lane.get(&id), is_sin) {
-                            (Some(&l), true) => {
-                                let l = Literal::usize_unsuffixed(l);
-                                quote!(let #x = sin_n[#l];)
+                        None => {
+                            let (lanes, field) = if is_sin {
+                                (quote!(sin_n), quote!(0))
+                            } else {
+                                (quote!(cos_n), quote!(1))
+                            };
+                            match &batched {
+                                Some(l) => quote!(let #x = #lanes[#l];),
+                                None => {
+                                    let a = r(a);
+                                    quote!(let #x = rt::sin_cos(#a).#field;)
+                                }
                             }
-                            (Some(&l), false) => {
-                                let l = Literal::usize_unsuffixed(l);
-                                quote!(let #x = cos_n[#l];)
-                            }
-                            (None, true) => {
-                                let a = r(a);
-                                quote!(let #x = rt::sin_cos(#a).0;)
-                            }
-                            (None, false) => {
-                                let a = r(a);
-                                quote!(let #x = rt::sin_cos(#a).1;)
-                            }
-                        },
+                        }
                     }
                 }
                 Node::Const(_) | Node::Input(_) => continue,
@@ -346,9 +340,10 @@ impl Emitter<'_> {
 /// The fewest `sin_cos` calls of one part emitted as one vectorised `rt::sin_cos_n`.
 /// The calls one by one, spread over straight-line code, stay scalar; batched, the
 /// compiler runs them two or four at a time, but all the sines and cosines are then
-/// live from the part's top. Measured (docs/benchmarks.md): TALOS's 44 joints, 3-23%
-/// faster on every controller function and regressor; on the arms (5 to 12 calls)
-/// from 30% faster to 13% slower depending on the function, so they stay scalar.
+/// live from the part's top. Measured (docs/benchmarks.md): TALOS's 44 joints, 0-11%
+/// faster on every controller function and regressor with the default target, 6-21%
+/// built for the CPU; on the arms (5 to 12 calls) from 30% faster to 13% slower
+/// depending on the function, so they stay scalar.
 const MIN_SIN_COS_BATCH: usize = 16;
 
 /// Emits `f` (a `pub fn` plus its parts). `max_ops` bounds the operations per part.
@@ -456,23 +451,10 @@ impl Emitter<'_> {
                 }
             }
         }
-        let mut direct = TokenStream::new();
-        for (k, e) in nz.out.values.iter().enumerate() {
-            let v = match *e {
-                Expr::Const(c) => lit(c),
-                Expr::Node(_, id) => match self.nodes[id.0 as usize] {
-                    Node::Const(_) | Node::Input(_) => self.read(id, usize::MAX),
-                    _ => continue,
-                },
-            };
-            let pos = output_index(&dense.out.dims, places[k]);
-            direct.extend(quote!(#out_name #pos = #v;));
-        }
-        let n_slots_lit = Literal::usize_unsuffixed(n_slots.max(1));
-        let calls = (0..n_parts).map(|p| {
-            let pname = format_ident!("{}_part{}", nz.name, p);
-            quote!(#pname(#(#arg_names,)* &mut t, #out_name);)
-        });
+        // The entries that are inputs or constants, at their dense places (the computed
+        // ones come from the parts).
+        let direct = self.output_stores(&dense.out, &out_name).direct;
+        let calls = part_calls(&nz.name, &arg_names, &out_name, n_parts, n_slots);
         let inline_doc = "Inlined (`#[inline]`): compiled in the crate that calls it.";
         quote! {
             /// Where the parts of the non-zeros' function write.
@@ -500,8 +482,7 @@ impl Emitter<'_> {
             pub fn #name(#(#arg_decls,)* #out_name: &mut #out_ty) {
                 #zeros
                 #direct
-                let mut t = [0.0f64; #n_slots_lit];
-                #(#calls)*
+                #calls
             }
         }
     }
@@ -889,10 +870,7 @@ impl Emitter<'_> {
                 }
             })
             .collect();
-        let calls = (0..n_parts).map(|p| {
-            let pname = format_ident!("{}_part{}", f.name, p);
-            quote!(#pname(#(#arg_names,)* &mut t, #out_name);)
-        });
+        let calls = part_calls(&f.name, arg_names, out_name, n_parts, n_slots);
         // Cleared only where a structural zero is not stored otherwise.
         let clear = (!stores.zeros.is_empty()).then(|| quote!(*#out_name = #zero;));
         quote! {
@@ -900,11 +878,30 @@ impl Emitter<'_> {
             pub fn #name(#(#arg_decls,)* #out_name: &mut #out_ty) {
                 #clear
                 #direct
-                let mut t = [0.0f64; #n_slots_lit];
-                #(#calls)*
+                #calls
             }
             #(#parts)*
         }
+    }
+}
+
+/// The public function's calls of the parts `name_part0 ..` of a split function, with
+/// the stack array `t` they pass values through.
+fn part_calls(
+    name: &str,
+    arg_names: &[Ident],
+    out_name: &Ident,
+    n_parts: usize,
+    n_slots: usize,
+) -> TokenStream {
+    let n_slots = Literal::usize_unsuffixed(n_slots.max(1));
+    let calls = (0..n_parts).map(|p| {
+        let pname = format_ident!("{}_part{}", name, p);
+        quote!(#pname(#(#arg_names,)* &mut t, #out_name);)
+    });
+    quote! {
+        let mut t = [0.0f64; #n_slots];
+        #(#calls)*
     }
 }
 
