@@ -1,0 +1,189 @@
+// Paired timing of the generated code against the speed anchors (tools/bench/paired.sh): each
+// of our functions and its anchor (Pinocchio 4.1, CasADi-generated C) linked into this one
+// program and timed in alternating batches, 64 states a batch, 400 batches each, the order
+// swapped every batch. The two batches of a pair run microseconds apart, so both meet the
+// machine in the same state (the reason for this program: on the shared 2-core VM the same
+// binary measures up to 2x apart from one minute to the next, and compare.sh's rounds, whole
+// programs one after the other, can catch the implementations in different states). Printed
+// per function: both medians, the median of the pairs' ratios (anchor / ours), and the
+// largest difference of the two results over the states relative to max(1, the largest entry
+// of the anchor's) (a check, not a timing). A development tool: nothing at build or test
+// time compiles it.
+use figaroh_generated as g;
+use std::ffi::{c_char, c_int, c_void, CString};
+use std::hint::black_box;
+use std::time::Instant;
+
+const NSTATES: usize = 64;
+const NBATCH: usize = 400;
+
+type CasadiFn = unsafe extern "C" fn(*const *const f64, *mut *mut f64, *mut i64, *mut f64, c_int) -> c_int;
+type PinFn = unsafe extern "C" fn(*mut c_void, *const f64, *const f64, *const f64) -> f64;
+
+extern "C" {
+    fn fa_casadi_lookup(robot: *const c_char, f: *mut Option<CasadiFn>, sz_iw: *mut i64, sz_w: *mut i64, nrow: *mut i64, ncol: *mut i64, dense: *mut c_int) -> c_int;
+    fn fa_pin_new(urdf: *const c_char, ff: c_int, nq: *mut c_int, nv: *mut c_int) -> *mut c_void;
+    fn fa_pin_result(h: *mut c_void, what: c_int, out: *mut f64);
+    fn fa_pin_rnea(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
+    fn fa_pin_regressor(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
+    fn fa_pin_crba(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
+    fn fa_pin_gravity(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
+    fn fa_pin_nle(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
+    fn fa_pin_coriolis(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
+    fn fa_pin_aba(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
+    fn fa_pin_frame_jacobian(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
+}
+
+fn batch(f: &mut impl FnMut(usize)) -> f64 {
+    let t0 = Instant::now();
+    for s in 0..NSTATES { f(s); }
+    t0.elapsed().as_nanos() as f64 / NSTATES as f64
+}
+
+fn quantile(mut x: Vec<f64>, p: f64) -> f64 {
+    x.sort_by(|a, b| a.total_cmp(b));
+    x[((x.len() - 1) as f64 * p).round() as usize]
+}
+
+/// Timings of one function and its anchor, ns per call.
+struct Paired {
+    ours: f64,
+    anchor: f64,
+    /// The median over the pairs of anchor / ours.
+    ratio: f64,
+}
+
+fn paired(mut ours: impl FnMut(usize), mut anchor: impl FnMut(usize)) -> Paired {
+    for s in 0..NSTATES * 20 { ours(s % NSTATES); anchor(s % NSTATES); }
+    let (mut to, mut ta) = (Vec::with_capacity(NBATCH), Vec::with_capacity(NBATCH));
+    for b in 0..NBATCH {
+        if b % 2 == 0 { to.push(batch(&mut ours)); ta.push(batch(&mut anchor)); }
+        else { ta.push(batch(&mut anchor)); to.push(batch(&mut ours)); }
+    }
+    let ratios = to.iter().zip(&ta).map(|(o, a)| a / o).collect();
+    Paired { ours: quantile(to, 0.5), anchor: quantile(ta, 0.5), ratio: quantile(ratios, 0.5) }
+}
+
+fn report(robot: &str, function: &str, anchor: &str, t: Paired, diff: Option<f64>) {
+    let d = diff.map_or("-".to_string(), |d| format!("{d:.1e}"));
+    println!("{robot:15} {function:34} {:9.1} {anchor:10} {:9.1} {:7.2}x   {d}", t.ours, t.anchor, t.ratio);
+    eprintln!("{{\"robot\":\"{robot}\",\"function\":\"{function}\",\"anchor\":\"{anchor}\",\"ours_ns\":{:.1},\"anchor_ns\":{:.1},\"paired_ratio\":{:.3},\"max_rel_diff\":{}}}",
+              t.ours, t.anchor, t.ratio, diff.map_or("null".to_string(), |d| format!("{d:e}")));
+}
+
+/// The largest |a - b| relative to max(1, the largest |b|).
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
+}
+
+macro_rules! robot {
+    ($m:ident, $name:expr, $urdf:expr, $ff:expr) => {{
+        use g::$m as r;
+        // The states of tools/bench/main.rs (the same generator and seed), kept in step by hand:
+        // the two programs are built alone, in different folders.
+        let mut rng = Lcg(7);
+        let mut qs = vec![[0.0f64; r::NQ]; NSTATES];
+        let mut vs = vec![[0.0f64; r::NV]; NSTATES];
+        let mut as_ = vec![[0.0f64; r::NV]; NSTATES];
+        for s in 0..NSTATES {
+            for i in 0..r::NQ { qs[s][i] = 0.7 * rng.next(); }
+            if $ff { // free flyer: unit quaternion at q[3..7]
+                let n = (qs[s][3]*qs[s][3]+qs[s][4]*qs[s][4]+qs[s][5]*qs[s][5]+qs[s][6]*qs[s][6]).sqrt();
+                for i in 3..7 { qs[s][i] /= n; }
+            }
+            for i in 0..r::NV { vs[s][i] = rng.next(); as_[s][i] = rng.next(); }
+        }
+        let urdf = CString::new(format!("{}/{}", std::env::args().nth(1).expect("usage: paired URDF_DIR"), $urdf)).unwrap();
+        let (mut nq, mut nv) = (0, 0);
+        let h = unsafe { fa_pin_new(urdf.as_ptr(), $ff as c_int, &mut nq, &mut nv) };
+        assert!(!h.is_null(), "Pinocchio did not load {:?}", urdf);
+        assert_eq!((nq as usize, nv as usize), (r::NQ, r::NV), "{}: Pinocchio's nq, nv", $name);
+        let pin_call = |f: PinFn, s: usize, x: &[f64; r::NV]| unsafe { black_box(f(h, qs[s].as_ptr(), vs[s].as_ptr(), x.as_ptr())) };
+        // Pinocchio's result of kind `what` at every state against ours.
+        let pin_diff = |f: PinFn, what: c_int, len: usize, x: &Vec<[f64; r::NV]>, ours: &mut dyn FnMut(usize) -> Vec<f64>| {
+            let mut d = 0.0f64;
+            for s in 0..NSTATES {
+                pin_call(f, s, &x[s]);
+                let mut out = vec![0.0; len];
+                unsafe { fa_pin_result(h, what, out.as_mut_ptr()) };
+                let o = ours(s);
+                if o.len() != len { return None; }
+                d = d.max(max_diff(&o, &out));
+            }
+            Some(d)
+        };
+        macro_rules! vs_pin {
+            ($fname:expr, $f:ident, $what:expr, $x:ident, $out:expr, |$s:ident, $o:ident| $call:expr) => {{
+                let mut $o = $out;
+                let d = pin_diff($f, $what, $o.as_flattened_len(), &$x, &mut |$s| { $call; $o.flat() });
+                let t = paired(|$s| { $call; black_box(&mut $o); }, |s| { pin_call($f, s, &$x[s]); });
+                report($name, $fname, "pinocchio", t, d);
+            }};
+        }
+        let p = r::NOMINAL_PARAMS;
+        vs_pin!("inverse_dynamics vs rnea", fa_pin_rnea, 0, as_, [0.0f64; r::NV], |s, o| r::inverse_dynamics(&qs[s], &vs[s], &as_[s], &mut o));
+        vs_pin!("torques (parameters given) vs rnea", fa_pin_rnea, 0, as_, [0.0f64; r::NV], |s, o| r::torques(&qs[s], &vs[s], &as_[s], &p, &mut o));
+        vs_pin!("regressor", fa_pin_regressor, 1, as_, Box::new([[0.0f64; r::N_PARAMS]; r::NV]), |s, o| r::regressor(&qs[s], &vs[s], &as_[s], &mut o));
+        vs_pin!("gravity", fa_pin_gravity, 3, as_, [0.0f64; r::NV], |s, o| r::gravity(&qs[s], &mut o));
+        vs_pin!("nonlinear_effects", fa_pin_nle, 4, as_, [0.0f64; r::NV], |s, o| r::nonlinear_effects(&qs[s], &vs[s], &mut o));
+        vs_pin!("mass_matrix vs crba", fa_pin_crba, 2, as_, Box::new([[0.0f64; r::NV]; r::NV]), |s, o| r::mass_matrix(&qs[s], &mut o));
+        vs_pin!("coriolis_matrix", fa_pin_coriolis, 5, as_, Box::new([[0.0f64; r::NV]; r::NV]), |s, o| r::coriolis_matrix(&qs[s], &vs[s], &mut o));
+        // aba with the states' accelerations as torques, as tools/bench/main.rs times it.
+        vs_pin!("forward_dynamics vs aba", fa_pin_aba, 6, as_, [0.0f64; r::NV], |s, o| r::forward_dynamics(&qs[s], &vs[s], &as_[s], &mut o));
+        // Pinocchio's last frame, ours KINEMATIC_FRAME: the same frame on UR10 and TX40 only.
+        vs_pin!("frame_jacobian", fa_pin_frame_jacobian, 7, as_, Box::new([[0.0f64; r::NV]; 6]), |s, o| r::frame_jacobian(&qs[s], &mut o));
+
+        // CasADi's regressor (column-major dense output) against ours, dense and non-zeros.
+        let cname = CString::new($name).unwrap();
+        let (mut f, mut sz_iw, mut sz_w, mut nrow, mut ncol, mut dense) = (None, 0i64, 0i64, 0i64, 0i64, 0);
+        if unsafe { fa_casadi_lookup(cname.as_ptr(), &mut f, &mut sz_iw, &mut sz_w, &mut nrow, &mut ncol, &mut dense) } == 0 && dense == 1 {
+            let f = f.unwrap();
+            let (mut iw, mut w) = (vec![0i64; sz_iw as usize + 1], vec![0.0f64; sz_w as usize + 1]);
+            let mut yc = vec![0.0f64; (nrow * ncol) as usize];
+            let ycp = yc.as_mut_ptr();
+            let mut casadi = |s: usize| unsafe {
+                let arg = [qs[s].as_ptr(), vs[s].as_ptr(), as_[s].as_ptr()];
+                let mut res = [ycp];
+                f(arg.as_ptr(), res.as_mut_ptr(), iw.as_mut_ptr(), w.as_mut_ptr(), 0);
+                black_box(*ycp);
+            };
+            let mut y = Box::new([[0.0f64; r::N_PARAMS]; r::NV]);
+            let mut d = 0.0f64;
+            for s in 0..NSTATES {
+                casadi(s);
+                r::regressor(&qs[s], &vs[s], &as_[s], &mut y);
+                let yt: Vec<f64> = (0..r::NV * r::N_PARAMS).map(|k| yc[(k % r::N_PARAMS) * r::NV + k / r::N_PARAMS]).collect();
+                d = d.max(max_diff(y.as_flattened(), &yt));
+            }
+            let t = paired(|s| { r::regressor(&qs[s], &vs[s], &as_[s], &mut y); black_box(&mut y); }, &mut casadi);
+            report($name, "regressor", "casadi", t, Some(d));
+            let mut nz = Box::new([0.0f64; r::REGRESSOR_NNZ]);
+            let t = paired(|s| { r::regressor_nonzeros(&qs[s], &vs[s], &as_[s], &mut nz); black_box(&mut nz); }, &mut casadi);
+            report($name, "regressor_nonzeros", "casadi", t, None);
+        }
+    }};
+}
+
+trait Flat { fn as_flattened_len(&self) -> usize; fn flat(&self) -> Vec<f64>; }
+impl<const N: usize> Flat for [f64; N] {
+    fn as_flattened_len(&self) -> usize { N }
+    fn flat(&self) -> Vec<f64> { self.to_vec() }
+}
+impl<const N: usize, const M: usize> Flat for Box<[[f64; N]; M]> {
+    fn as_flattened_len(&self) -> usize { N * M }
+    fn flat(&self) -> Vec<f64> { self.as_flattened().to_vec() }
+}
+
+struct Lcg(u64);
+impl Lcg { fn next(&mut self) -> f64 { self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407); ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) * 4.0 - 2.0 } }
+
+fn main() {
+    println!("{:15} {:34} {:>9} {:10} {:>9} {:>8}   largest difference", "robot", "function", "ours ns", "anchor", "anchor ns", "ratio");
+    robot!(ur10, "ur10", "ur10_robot.urdf", false);
+    robot!(staubli_tx40, "staubli_tx40", "tx40_mdh_modified.urdf", false);
+    robot!(panda, "panda", "panda.urdf", false);
+    robot!(tiago, "tiago_no_hand", "tiago_no_hand.urdf", false);
+    robot!(talos_full_v2, "talos_full_v2", "talos_full_v2.urdf", true);
+}
