@@ -71,9 +71,11 @@ fn report(robot: &str, function: &str, anchor: &str, t: Paired, diff: Option<f64
               t.ours, t.anchor, t.ratio, diff.map_or("null".to_string(), |d| format!("{d:e}")));
 }
 
-/// The largest |a - b| relative to max(1, the largest |b|).
+/// The largest |a - b| relative to max(1, the largest |b|); NaN when either has a NaN (the
+/// TX40's massless link makes both forward dynamics NaN: not a match).
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
+    if a.iter().chain(b).any(|x| x.is_nan()) { return f64::NAN; }
     let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
     a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
 }
@@ -110,7 +112,8 @@ macro_rules! robot {
                 unsafe { fa_pin_result(h, what, out.as_mut_ptr()) };
                 let o = ours(s);
                 if o.len() != len { return None; }
-                d = d.max(max_diff(&o, &out));
+                let e = max_diff(&o, &out);
+                d = if e.is_nan() || d.is_nan() { f64::NAN } else { d.max(e) };
             }
             Some(d)
         };
@@ -155,7 +158,8 @@ macro_rules! robot {
                 casadi(s);
                 r::regressor(&qs[s], &vs[s], &as_[s], &mut y);
                 let yt: Vec<f64> = (0..r::NV * r::N_PARAMS).map(|k| yc[(k % r::N_PARAMS) * r::NV + k / r::N_PARAMS]).collect();
-                d = d.max(max_diff(y.as_flattened(), &yt));
+                let e = max_diff(y.as_flattened(), &yt);
+                d = if e.is_nan() || d.is_nan() { f64::NAN } else { d.max(e) };
             }
             let t = paired(|s| { r::regressor(&qs[s], &vs[s], &as_[s], &mut y); black_box(&mut y); }, &mut casadi);
             report($name, "regressor", "casadi", t, Some(d));
