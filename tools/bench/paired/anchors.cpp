@@ -118,10 +118,10 @@ extern "C" double fa_pin_frame_jacobian(void * h, const double * q, const double
   return p->J(0, 0);
 }
 
-// The result of the last call of kind WHAT, row-major into out: 0 rnea (nv), 1 regressor (nv x
-// 10 njoints), 2 crba (nv x nv, the upper triangle mirrored), 3 gravity, 4 nle, 5 coriolis
-// (nv x nv), 6 aba (nv), 7 frame_jacobian (6 x nv).
-extern "C" void fa_pin_result(void * h, int what, double * out)
+// The result of the last call of kind WHAT, row-major into out if it holds it (cap entries): 0
+// rnea (nv), 1 regressor (nv x 10 njoints), 2 crba (nv x nv, the upper triangle mirrored), 3
+// gravity, 4 nle, 5 coriolis (nv x nv), 6 aba (nv), 7 frame_jacobian (6 x nv). Returns its size.
+extern "C" size_t fa_pin_result(void * h, int what, double * out, size_t cap)
 {
   P Eigen::MatrixXd m;
   switch (what)
@@ -135,6 +135,9 @@ extern "C" void fa_pin_result(void * h, int what, double * out)
   case 6: m = d.ddq; break;
   default: m = p->J; break;
   }
-  for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index c = 0; c < m.cols(); ++c) out[r * m.cols() + c] = m(r, c);
+  const size_t n = (size_t)(m.rows() * m.cols());
+  if (n <= cap)
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index c = 0; c < m.cols(); ++c) out[r * m.cols() + c] = m(r, c);
+  return n;
 }

@@ -23,7 +23,7 @@ type PinFn = unsafe extern "C" fn(*mut c_void, *const f64, *const f64, *const f6
 extern "C" {
     fn fa_casadi_lookup(robot: *const c_char, f: *mut Option<CasadiFn>, sz_iw: *mut i64, sz_w: *mut i64, nrow: *mut i64, ncol: *mut i64, dense: *mut c_int) -> c_int;
     fn fa_pin_new(urdf: *const c_char, ff: c_int, nq: *mut c_int, nv: *mut c_int) -> *mut c_void;
-    fn fa_pin_result(h: *mut c_void, what: c_int, out: *mut f64);
+    fn fa_pin_result(h: *mut c_void, what: c_int, out: *mut f64, cap: usize) -> usize;
     fn fa_pin_rnea(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
     fn fa_pin_regressor(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
     fn fa_pin_crba(h: *mut c_void, q: *const f64, v: *const f64, x: *const f64) -> f64;
@@ -80,6 +80,11 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
 }
 
+/// The worse of two [`max_diff`]s, NaN if either is.
+fn worst(d: f64, e: f64) -> f64 {
+    if d.is_nan() || e.is_nan() { f64::NAN } else { d.max(e) }
+}
+
 macro_rules! robot {
     ($m:ident, $name:expr, $urdf:expr, $ff:expr) => {{
         use g::$m as r;
@@ -103,24 +108,23 @@ macro_rules! robot {
         assert!(!h.is_null(), "Pinocchio did not load {:?}", urdf);
         assert_eq!((nq as usize, nv as usize), (r::NQ, r::NV), "{}: Pinocchio's nq, nv", $name);
         let pin_call = |f: PinFn, s: usize, x: &[f64; r::NV]| unsafe { black_box(f(h, qs[s].as_ptr(), vs[s].as_ptr(), x.as_ptr())) };
-        // Pinocchio's result of kind `what` at every state against ours.
-        let pin_diff = |f: PinFn, what: c_int, len: usize, x: &Vec<[f64; r::NV]>, ours: &mut dyn FnMut(usize) -> Vec<f64>| {
+        // Pinocchio's result of kind `what` at every state against ours; None when the two
+        // differ in size (not the same quantity).
+        let pin_diff = |f: PinFn, what: c_int, x: &Vec<[f64; r::NV]>, ours: &mut dyn FnMut(usize) -> Vec<f64>| {
             let mut d = 0.0f64;
             for s in 0..NSTATES {
                 pin_call(f, s, &x[s]);
-                let mut out = vec![0.0; len];
-                unsafe { fa_pin_result(h, what, out.as_mut_ptr()) };
                 let o = ours(s);
-                if o.len() != len { return None; }
-                let e = max_diff(&o, &out);
-                d = if e.is_nan() || d.is_nan() { f64::NAN } else { d.max(e) };
+                let mut out = vec![0.0; o.len()];
+                if unsafe { fa_pin_result(h, what, out.as_mut_ptr(), out.len()) } != o.len() { return None; }
+                d = worst(d, max_diff(&o, &out));
             }
             Some(d)
         };
         macro_rules! vs_pin {
             ($fname:expr, $f:ident, $what:expr, $x:ident, $out:expr, |$s:ident, $o:ident| $call:expr) => {{
                 let mut $o = $out;
-                let d = pin_diff($f, $what, $o.as_flattened_len(), &$x, &mut |$s| { $call; $o.flat() });
+                let d = pin_diff($f, $what, &$x, &mut |$s| { $call; $o.flat() });
                 let t = paired(|$s| { $call; black_box(&mut $o); }, |s| { pin_call($f, s, &$x[s]); });
                 report($name, $fname, "pinocchio", t, d);
             }};
@@ -153,16 +157,17 @@ macro_rules! robot {
                 black_box(*ycp);
             };
             let mut y = Box::new([[0.0f64; r::N_PARAMS]; r::NV]);
-            let mut d = 0.0f64;
-            for s in 0..NSTATES {
-                casadi(s);
-                r::regressor(&qs[s], &vs[s], &as_[s], &mut y);
-                let yt: Vec<f64> = (0..r::NV * r::N_PARAMS).map(|k| yc[(k % r::N_PARAMS) * r::NV + k / r::N_PARAMS]).collect();
-                let e = max_diff(y.as_flattened(), &yt);
-                d = if e.is_nan() || d.is_nan() { f64::NAN } else { d.max(e) };
-            }
+            // Checked when the shapes agree (CasADi's is column-major).
+            let d = ((nrow, ncol) == (r::NV as i64, r::N_PARAMS as i64)).then(|| {
+                (0..NSTATES).fold(0.0f64, |d, s| {
+                    casadi(s);
+                    r::regressor(&qs[s], &vs[s], &as_[s], &mut y);
+                    let yt: Vec<f64> = (0..r::NV * r::N_PARAMS).map(|k| yc[(k % r::N_PARAMS) * r::NV + k / r::N_PARAMS]).collect();
+                    worst(d, max_diff(y.as_flattened(), &yt))
+                })
+            });
             let t = paired(|s| { r::regressor(&qs[s], &vs[s], &as_[s], &mut y); black_box(&mut y); }, &mut casadi);
-            report($name, "regressor", "casadi", t, Some(d));
+            report($name, "regressor", "casadi", t, d);
             let mut nz = Box::new([0.0f64; r::REGRESSOR_NNZ]);
             let t = paired(|s| { r::regressor_nonzeros(&qs[s], &vs[s], &as_[s], &mut nz); black_box(&mut nz); }, &mut casadi);
             report($name, "regressor_nonzeros", "casadi", t, None);
@@ -170,13 +175,12 @@ macro_rules! robot {
     }};
 }
 
-trait Flat { fn as_flattened_len(&self) -> usize; fn flat(&self) -> Vec<f64>; }
+/// An output's entries, row-major.
+trait Flat { fn flat(&self) -> Vec<f64>; }
 impl<const N: usize> Flat for [f64; N] {
-    fn as_flattened_len(&self) -> usize { N }
     fn flat(&self) -> Vec<f64> { self.to_vec() }
 }
 impl<const N: usize, const M: usize> Flat for Box<[[f64; N]; M]> {
-    fn as_flattened_len(&self) -> usize { N * M }
     fn flat(&self) -> Vec<f64> { self.as_flattened().to_vec() }
 }
 
