@@ -37,7 +37,12 @@ for t in "${targets[@]}"; do
     dict=()
     [[ -f fuzz/dict/$t.dict ]] && dict=(-dict="dict/$t.dict")
     echo "== fuzz $t (${secs}s)"
-    if ! (cd fuzz && cargo +nightly fuzz run "$t" "corpus/$t" -- -max_total_time="$secs" \
+    # -s none: no AddressSanitizer. The readers the targets reach are safe Rust (the one
+    # `unsafe` kernel, solve/qr.rs's AVX2 block, is not on their path), where ASan can
+    # find nothing that bounds checks miss; without it the targets build in 4 min 18 s
+    # instead of 6 min 37 s (2026-12-17) and run faster. Debug assertions and overflow
+    # checks stay on (cargo fuzz's default).
+    if ! (cd fuzz && cargo +nightly fuzz run -s none "$t" "corpus/$t" -- -max_total_time="$secs" \
           -max_len=65536 -rss_limit_mb=4096 "${dict[@]}" 2>&1 \
           | grep -E "DONE|^Done|ERROR|SUMMARY|panicked|deadly|Test unit written|artifact_prefix"); then
         status=1
