@@ -1,6 +1,6 @@
 //! Nanoseconds per call of the generated regressors against the `f64` generic path, and
 //! of the generated gradients against the values and against central differences,
-//! measured in the same run (`cargo bench -p figaroh-tests --bench kernels`;
+//! measured in the same run (`cargo bench -p figaroh-benches --bench kernels`;
 //! `-- derivatives` for the gradients alone).
 //!
 //! 64 precomputed random states per robot (inside the joint limits, `v`, `a` uniform in

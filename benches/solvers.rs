@@ -2,7 +2,7 @@
 //! regressor with friction, rotor inertia and offsets, 58 columns, over 6 x 4496
 //! random states: the 27 000 rows of the shipped run)
 //! against nalgebra's dense solvers of the same system, in the same run
-//! (`cargo bench -p figaroh-tests --bench solvers`).
+//! (`cargo bench -p figaroh-benches --bench solvers`).
 //!
 //! `LsProblem::new` compresses each joint's rows by a QR of its own block (the
 //! structural zeros of a joint's rows stay out), then OLS and WLS work on 6 x 61
