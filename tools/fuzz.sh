@@ -40,8 +40,8 @@ for t in "${targets[@]}"; do
     # -s none: no AddressSanitizer. The readers the targets reach are safe Rust (the one
     # `unsafe` kernel, solve/qr.rs's AVX2 block, is not on their path), where ASan can
     # find nothing that bounds checks miss; without it the targets build in 4 min 18 s
-    # instead of 6 min 37 s (2026-12-17) and run faster. Debug assertions and overflow
-    # checks stay on (cargo fuzz's default).
+    # instead of 6 min 37 s (2026-12-17). Debug assertions and overflow checks stay on
+    # (cargo fuzz's default).
     if ! (cd fuzz && cargo +nightly fuzz run -s none "$t" "corpus/$t" -- -max_total_time="$secs" \
           -max_len=65536 -rss_limit_mb=4096 "${dict[@]}" 2>&1 \
           | grep -E "DONE|^Done|ERROR|SUMMARY|panicked|deadly|Test unit written|artifact_prefix"); then
