@@ -99,6 +99,12 @@ impl Config {
         self.load.free_flyer = yes;
         self
     }
+    /// Take a URDF `rpy` angle within 1e-9 rad of a multiple of pi/2 as exactly that
+    /// multiple ([`crate::model::LoadOptions::snap_right_angles`]; off by default).
+    pub fn snap_right_angles(mut self, yes: bool) -> Self {
+        self.load.snap_right_angles = yes;
+        self
+    }
     /// What to do with `<mimic>` joints.
     pub fn mimic(mut self, policy: MimicPolicy) -> Self {
         self.load.mimic = policy;
@@ -228,6 +234,9 @@ impl Config {
         // Only when on, so that the modules without derivatives keep their hash.
         if derivatives {
             parts.push(b"derivatives");
+        }
+        if self.load.snap_right_angles {
+            parts.push(b"snap_right_angles");
         }
         let controller = self.controller || identified.is_some();
         if controller {
@@ -368,6 +377,9 @@ impl Generated {
     /// A summary of the operation counts, one line per function.
     pub fn report(&self) -> String {
         let mut s = String::new();
+        for w in &self.model.warnings {
+            s.push_str(&format!("warning: {w}\n"));
+        }
         for ((name, c), (_, t)) in self.functions.iter().zip(&self.trace_stats) {
             s.push_str(&format!(
                 "{name}: {c}; the f64 path does {} operations: {} folded at trace time (constants), {} symbolic -> {} nodes ({} reuses by CSE)\n",
@@ -1421,7 +1433,7 @@ fn size_constants(
         Literal::usize_unsuffixed(np),
     );
     let fingerprint = Literal::u64_unsuffixed(model.fingerprint());
-    let module_doc = format!(
+    let mut module_doc = format!(
         "The model of robot `{robot}`, generated from `{file_name}`: {} joints, {} bodies, {np} parameters ({} base, {} static base), {} frames.",
         model.joints.len(),
         model.n_bodies(),
@@ -1429,6 +1441,9 @@ fn size_constants(
         p.base_static.rank,
         n_frames
     );
+    for w in &model.warnings {
+        module_doc.push_str(&format!("\n\nLoading the URDF: {w}."));
+    }
     quote! {
         #![doc = #module_doc]
         /// The URDF robot name.

@@ -16,7 +16,9 @@
 //! `frame_jacobian`, with the URDF's inertial parameters as constants), `parameters =
 //! "parameters.yaml"` (an identification's results folded into those functions, as
 //! `figaroh-codegen --parameters`), `base_wrench` (also `base_wrench_regressor`, the free
-//! flyer's six rows in the world frame; with `free_flyer`). A missing file or a bad URDF is a
+//! flyer's six rows in the world frame; with `free_flyer`), `snap_right_angles` (an `rpy`
+//! angle within 1e-9 rad of a multiple of pi/2 taken as exactly that multiple, as
+//! `figaroh-codegen --snap-right-angles`). A missing file or a bad URDF is a
 //! compile error on the macro call, with the reason. The expansion includes the input
 //! files with `include_str!`, so Cargo rebuilds when they change.
 //!
@@ -37,6 +39,7 @@ struct Input {
     derivatives: bool,
     controller: bool,
     base_wrench: bool,
+    snap_right_angles: bool,
     name: Option<Ident>,
     config: Option<LitStr>,
     parameters: Option<LitStr>,
@@ -52,6 +55,7 @@ impl Parse for Input {
             derivatives: false,
             controller: false,
             base_wrench: false,
+            snap_right_angles: false,
             name: None,
             config: None,
             parameters: None,
@@ -68,6 +72,7 @@ impl Parse for Input {
                 "derivatives" => out.derivatives = true,
                 "controller" => out.controller = true,
                 "base_wrench" => out.base_wrench = true,
+                "snap_right_angles" => out.snap_right_angles = true,
                 "name" => {
                     input.parse::<Token![=]>()?;
                     out.name = Some(input.parse()?);
@@ -83,7 +88,7 @@ impl Parse for Input {
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
-                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, base_wrench, name = ident, config = \"file\", parameters = \"file\""),
+                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, base_wrench, snap_right_angles, name = ident, config = \"file\", parameters = \"file\""),
                     ))
                 }
             }
@@ -137,6 +142,7 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
     }
     cfg = cfg.controller(input.controller);
     cfg = cfg.base_wrench(input.base_wrench);
+    cfg = cfg.snap_right_angles(input.snap_right_angles);
     let mut tracked = vec![urdf.display().to_string()];
     if let Some(c) = &input.config {
         cfg = cfg.project_yaml(resolve(c)?);

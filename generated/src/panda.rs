@@ -2,7 +2,9 @@
 // Regenerate with: figaroh-codegen panda.urdf -o <this file> (see generated/README.md).
 #![allow(clippy::all, clippy::pedantic, unused_parens)]
 #![forbid(unsafe_code)]
-//!The model of robot `panda`, generated from `panda.urdf`: 9 joints, 9 bodies, 90 parameters (51 base, 14 static base), 13 frames.
+/*!The model of robot `panda`, generated from `panda.urdf`: 9 joints, 9 bodies, 90 parameters (51 base, 14 static base), 13 frames.
+
+Loading the URDF: joint 'panda_finger_joint2' mimics 'panda_finger_joint1': treated as an independent joint.*/
 /// The URDF robot name.
 pub const ROBOT: &str = "panda";
 /// The fingerprint of the model this module was traced from

@@ -2,7 +2,11 @@
 // Regenerate with: figaroh-codegen tiago_no_hand.urdf -o <this file> (see generated/README.md).
 #![allow(clippy::all, clippy::pedantic, unused_parens)]
 #![forbid(unsafe_code)]
-//!The model of robot `tiago`, generated from `tiago_no_hand.urdf`: 12 joints, 12 bodies, 120 parameters (58 base, 19 static base), 38 frames.
+/*!The model of robot `tiago`, generated from `tiago_no_hand.urdf`: 12 joints, 12 bodies, 120 parameters (58 base, 19 static base), 38 frames.
+
+Loading the URDF: link 'base_antenna_left_link': principal moment -3.535e-8 kg m^2 is negative (a real body has all three >= 0); loaded as is.
+
+Loading the URDF: link 'base_antenna_right_link': principal moment -3.535e-8 kg m^2 is negative (a real body has all three >= 0); loaded as is.*/
 /// The URDF robot name.
 pub const ROBOT: &str = "tiago";
 /// The fingerprint of the model this module was traced from

@@ -182,6 +182,73 @@ fn non_physical_inertias_warn_or_fail_when_strict() {
     );
 }
 
+// The approximate values of pi/2 and pi are what this test is about.
+#[allow(clippy::approx_constant)]
+#[test]
+fn right_angles_are_exact_when_asked_with_a_warning() {
+    // The UR10 writes pi/2 as 1.57079632679 (4.9e-12 rad short) and pi as 3.14159265359.
+    let t = ur10_text();
+    let written = Model::from_urdf_str(&t, "ur10.urdf", &LoadOptions::default()).unwrap();
+    assert!(
+        !written.warnings.iter().any(|w| w.contains("pi/2")),
+        "{:?}",
+        written.warnings
+    );
+    let snap = LoadOptions {
+        snap_right_angles: true,
+        ..LoadOptions::default()
+    };
+    let m = Model::from_urdf_str(&t, "ur10.urdf", &snap).unwrap();
+    let w: Vec<_> = m.warnings.iter().filter(|w| w.contains("pi/2")).collect();
+    assert_eq!(w.len(), 1, "{:?}", m.warnings);
+    assert!(
+        w[0].starts_with("5 <origin>s")
+            && w[0].contains("4.9e-12 rad")
+            && w[0].contains(
+                "joint 'base_link-base_fixed_joint' <origin> rpy [0.0, 0.0, -3.14159265359]"
+            ),
+        "{}",
+        w[0]
+    );
+    // shoulder_lift's origin, rpy (0, 1.57079632679, 0): as written by default (cos =
+    // 4.9e-12), an exact axis permutation when asked; every rotation otherwise equal.
+    let j = m
+        .joints
+        .iter()
+        .position(|j| j.name == "shoulder_lift_joint")
+        .unwrap();
+    let (snapped, as_written) = (
+        m.joints[j].placement.rot.0,
+        written.joints[j].placement.rot.0,
+    );
+    assert_eq!(
+        snapped.map(|r| r.map(|x| x + 0.0)),
+        [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]
+    );
+    assert!(as_written[0][0] == 1.57079632679f64.cos() && as_written[0][0] > 4e-12);
+    for (a, b) in m.joints.iter().zip(&written.joints) {
+        for (ra, rb) in a.placement.rot.0.iter().zip(&b.placement.rot.0) {
+            for (x, y) in ra.iter().zip(rb) {
+                assert!((x - y).abs() < 1e-11, "{}: {x} {y}", a.name);
+            }
+        }
+    }
+    // The nearest double to pi/2 is exact too, without a warning; 1.5708 stays as written.
+    let one = |rpy: &str| {
+        let t = TWO_LINKS.replace(
+            "<axis xyz=\"AXIS\"/>",
+            &format!("<origin rpy=\"{rpy}\"/><axis xyz=\"0 0 1\"/>"),
+        );
+        Model::from_urdf_str(&t, "x.urdf", &snap).unwrap()
+    };
+    let m = one("1.5707963267948966 0 0");
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    assert_eq!(m.joints[0].placement.rot.0[1][1] + 0.0, 0.0);
+    let m = one("1.5708 0 0");
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    assert_eq!(m.joints[0].placement.rot.0[1][1], 1.5708f64.cos());
+}
+
 #[test]
 fn a_repeated_child_element_is_named_with_its_line() {
     let t = ur10_text();

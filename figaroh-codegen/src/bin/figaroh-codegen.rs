@@ -26,6 +26,11 @@ struct Cli {
     /// Reject <mimic> joints instead of treating them as independent joints.
     #[arg(long)]
     reject_mimic: bool,
+    /// Take an rpy angle within 1e-9 rad of a multiple of pi/2 (such as 1.57079632679)
+    /// as exactly that multiple: fewer operations, and a model that differs from
+    /// Pinocchio's (which keeps the angles as written) by that much.
+    #[arg(long)]
+    snap_right_angles: bool,
     /// Also emit the vector-Jacobian products (base_regressor_vjp,
     /// static_base_regressor_vjp, torques_vjp), by reverse mode on the traced graph.
     #[arg(long)]
@@ -62,6 +67,7 @@ fn main() -> ExitCode {
     let mut cfg = Config::new()
         .urdf(&cli.urdf)
         .free_flyer(cli.free_flyer)
+        .snap_right_angles(cli.snap_right_angles)
         .max_ops_per_function(cli.max_ops)
         .mimic(if cli.reject_mimic {
             MimicPolicy::Reject

@@ -25,6 +25,7 @@
 //! | links attached to the root by fixed joints (fixed base) | belong to the world: not part of any body |
 //! | no `<origin>` (joint or inertial); no `xyz` or `rpy` in it | the identity; zero |
 //! | `<origin quat_xyzw>` | URDF 1.1 and later (`<robot version>`; missing or malformed is 1.0): the rotation, normalised (a zero quaternion is the identity), an error with `rpy` too; before 1.1, ignored (as urdfdom) |
+//! | an `rpy` angle within 1e-9 rad of a multiple of pi/2 (`1.57079632679`, `3.14159265359`) | as written, as Pinocchio; with [`LoadOptions::snap_right_angles`] (`figaroh-codegen --snap-right-angles`) exactly that multiple (sine and cosine 0 and +-1: an exact axis permutation), with one warning giving the farthest moved when one is moved by more than rounding |
 //! | no `<axis>` | `(1, 0, 0)`; an `<axis>` without `xyz` is an error |
 //! | `<limit>` | kept as [`super::Limits`]; none at all (even on a `revolute` or `prismatic` joint): all zero |
 //! | `<limit>` without `lower`, `upper` or `effort` | before URDF 1.2: 0; from 1.2: no limit (`-inf`, `inf`, `inf`), and `upper < lower` is an error. In every version a NaN or a negative `effort` or `velocity` is an error; from 1.2 also a negative `acceleration`, `deceleration` or `jerk`. `velocity` is always required |
@@ -40,8 +41,11 @@ pub use collision::{
 };
 
 use super::{Axis, Frame, FrameKind, Inertia, Joint, JointKind, Limits, Model, ModelErrorKind};
-use crate::spatial::{quat_to_matrix, rpy_to_matrix, Mat3, Se3, Vec3};
+use crate::spatial::{
+    quat_to_matrix, rpy_to_matrix, rpy_to_matrix_snapped, Mat3, Se3, Vec3, RIGHT_ANGLE_SNAP,
+};
 use crate::Error;
+use std::cell::RefCell;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
@@ -65,6 +69,15 @@ pub struct LoadOptions {
     pub mimic: MimicPolicy,
     /// Reject links whose inertia is not physically realisable instead of warning.
     pub strict_inertia: bool,
+    /// Take an `rpy` angle within [`RIGHT_ANGLE_SNAP`] (1e-9 rad) of a multiple of pi/2
+    /// as that multiple exactly, with a warning when that moves it by more than rounding
+    /// (a `1.57079632679`, pi/2 written with twelve digits, is 4.9e-12 rad short). The
+    /// rotation is then an exact axis permutation, as its author meant, and the
+    /// generated code drops every product with its zeros (TX40: 18-57% less time per
+    /// function, docs/benchmarks.md). Off by default: Pinocchio keeps the angles as
+    /// written, and a badly conditioned model amplifies the difference (the
+    /// forward dynamics of TIAGo then differ from Pinocchio's by 5e-8).
+    pub snap_right_angles: bool,
 }
 
 impl Model {
@@ -93,6 +106,9 @@ struct Loader<'a> {
     joints: Vec<UrdfJoint>,
     link_lines: HashMap<String, u32>,
     joint_lines: HashMap<String, u32>,
+    /// The `<origin>`s whose `rpy` [`Loader::pose`] moved to a right angle by more
+    /// than rounding, and by how much (one warning names them).
+    snapped: RefCell<Vec<(String, f64)>>,
 }
 
 /// A URDF version, `(major, minor)`.
@@ -141,14 +157,24 @@ struct UrdfInertial {
 /// An `<origin>`: translation and rotation (from `rpy`, or `quat_xyzw`).
 struct Pose {
     xyz: [f64; 3],
+    /// The rotation as written.
     rot: [[f64; 3]; 3],
+    /// When an `rpy` has angles within [`RIGHT_ANGLE_SNAP`] of a right angle: the
+    /// rotation with them exact ([`rpy_to_matrix_snapped`]), and the `rpy` with the most
+    /// that moves one of its angles, if more than rounding.
+    right_angles: Option<([[f64; 3]; 3], Option<Moved>)>,
 }
+
+/// An `rpy` as written, and the most that taking its right angles exact moves one of
+/// its angles (radians).
+type Moved = ([f64; 3], f64);
 
 impl Pose {
     /// A missing `<origin>`.
     const IDENTITY: Pose = Pose {
         xyz: [0.0; 3],
         rot: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        right_angles: None,
     };
 }
 
@@ -383,17 +409,27 @@ fn read_origin(parent: Node<'_, '_>, version: Version) -> Result<Pose, XmlError>
     } else {
         None
     };
-    let rot = match quat {
+    let (rot, right_angles) = match quat {
         Some(_) if o.attribute("rpy").is_some() => {
             return Err((
                 line_of(o),
                 format!("{} has both rpy and quat_xyzw (give one)", what(o)),
             ))
         }
-        Some(q) => quat_rotation(q),
-        None => rpy_to_matrix(numbers(o, "rpy")?.unwrap_or([0.0; 3])),
+        Some(q) => (quat_rotation(q), None),
+        None => {
+            let rpy = numbers(o, "rpy")?.unwrap_or([0.0; 3]);
+            let rot = rpy_to_matrix(rpy);
+            let (snapped, moved) = rpy_to_matrix_snapped(rpy);
+            let moved = (moved > 0.0).then_some((rpy, moved));
+            (rot, (snapped != rot).then_some((snapped, moved)))
+        }
     };
-    Ok(Pose { xyz, rot })
+    Ok(Pose {
+        xyz,
+        rot,
+        right_angles,
+    })
 }
 
 /// The rotation of `quat_xyzw`, normalised; the identity for a zero quaternion (as
@@ -531,6 +567,7 @@ impl<'a> Loader<'a> {
         let mut loader = Loader {
             file,
             opts,
+            snapped: RefCell::new(Vec::new()),
             name: root.attribute("name").unwrap_or("").to_string(),
             links: Vec::new(),
             joints: Vec::new(),
@@ -711,6 +748,16 @@ impl<'a> Loader<'a> {
                 .collect();
             return Err(self.link_err(&self.links[l].name, ModelErrorKind::Cycle(names)));
         }
+        let snapped = self.snapped.take();
+        if let Some((first, _)) = snapped.first() {
+            let most = snapped.iter().map(|s| s.1).fold(0.0, f64::max);
+            b.model.warnings.push(format!(
+                "{} <origin>s have rpy angles within {RIGHT_ANGLE_SNAP:e} rad of a multiple \
+                 of pi/2 (the farthest {most:.1e} rad), taken as exactly that multiple \
+                 (snap_right_angles; Pinocchio keeps them as written); the first: {first}",
+                snapped.len()
+            ));
+        }
         Ok(b.model)
     }
 
@@ -823,9 +870,19 @@ impl<'a> Loader<'a> {
     }
 
     fn pose(&self, p: &Pose, place: impl Fn() -> String) -> Result<Se3<f64>, Error> {
+        let rot = match p.right_angles {
+            Some((snapped, moved)) if self.opts.snap_right_angles => {
+                if let Some((rpy, moved)) = moved {
+                    let place = format!("{} rpy {rpy:?}", place());
+                    self.snapped.borrow_mut().push((place, moved));
+                }
+                snapped
+            }
+            _ => p.rot,
+        };
         if p.xyz
             .iter()
-            .chain(p.rot.iter().flatten())
+            .chain(rot.iter().flatten())
             .any(|x| !x.is_finite())
         {
             let place = place();
@@ -837,7 +894,7 @@ impl<'a> Loader<'a> {
             });
         }
         Ok(Se3 {
-            rot: Mat3(p.rot),
+            rot: Mat3(rot),
             trans: Vec3(p.xyz),
         })
     }

@@ -135,11 +135,54 @@ impl<S: Scalar> Mul for Mat3<S> {
     }
 }
 
+/// With `LoadOptions::snap_right_angles`, an angle of a URDF `rpy` within this of a
+/// multiple of pi/2 (radians) is taken as that multiple, exactly: its sine and cosine
+/// are 0 and +-1, not `cos(pi/2) = 6.1e-17` nor the `4.9e-12` of a `1.57079632679`
+/// (pi/2 written with twelve digits, as many URDFs do). The rotations are then exact
+/// axis permutations, and every product with their zeros vanishes from the traced code.
+/// 1e-9 rad is a nanometre at a metre; a `1.5708` (3.7e-6 rad off) is kept as written.
+pub const RIGHT_ANGLE_SNAP: f64 = 1e-9;
+
+/// `(sin x, cos x)`, exact for an angle within [`RIGHT_ANGLE_SNAP`] of a multiple of
+/// pi/2 (up to 8 pi); and how far that moved `x` (0 when by no more than rounding: the
+/// written value was the nearest double to the multiple).
+pub fn right_angle_sin_cos(x: f64) -> ((f64, f64), f64) {
+    let k = (x / core::f64::consts::FRAC_PI_2).round();
+    let r = x - k * core::f64::consts::FRAC_PI_2;
+    if !(k.abs() <= 16.0 && r.abs() <= RIGHT_ANGLE_SNAP) {
+        return (x.sin_cos(), 0.0);
+    }
+    let sin_cos = match (k as i64).rem_euclid(4) {
+        0 => (0.0, 1.0),
+        1 => (1.0, 0.0),
+        2 => (0.0, -1.0),
+        _ => (-1.0, 0.0),
+    };
+    let moved = if r.abs() > 4.0 * f64::EPSILON * x.abs().max(1.0) {
+        r.abs()
+    } else {
+        0.0
+    };
+    (sin_cos, moved)
+}
+
+/// [`rpy_to_matrix`] with the angles within [`RIGHT_ANGLE_SNAP`] of a multiple of pi/2
+/// taken as that multiple ([`right_angle_sin_cos`]); and the most that moved one of
+/// them (0 when by no more than rounding).
+pub fn rpy_to_matrix_snapped(rpy: [f64; 3]) -> ([[f64; 3]; 3], f64) {
+    let (r, dr) = right_angle_sin_cos(rpy[0]);
+    let (p, dp) = right_angle_sin_cos(rpy[1]);
+    let (y, dy) = right_angle_sin_cos(rpy[2]);
+    (rotation_of(r, p, y), dr.max(dp).max(dy))
+}
+
 /// Rotation from URDF roll-pitch-yaw: `R = Rz(yaw) * Ry(pitch) * Rx(roll)`.
 pub fn rpy_to_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
-    let (sr, cr) = rpy[0].sin_cos();
-    let (sp, cp) = rpy[1].sin_cos();
-    let (sy, cy) = rpy[2].sin_cos();
+    rotation_of(rpy[0].sin_cos(), rpy[1].sin_cos(), rpy[2].sin_cos())
+}
+
+/// `Rz(yaw) * Ry(pitch) * Rx(roll)` from the three `(sin, cos)`.
+fn rotation_of((sr, cr): (f64, f64), (sp, cp): (f64, f64), (sy, cy): (f64, f64)) -> [[f64; 3]; 3] {
     [
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
@@ -189,6 +232,48 @@ mod tests {
         for i in 0..3 {
             for j in 0..3 {
                 assert!((m.0[i][j] - e.0[i][j]).abs() < 1e-15);
+            }
+        }
+    }
+
+    // The approximate values of pi/2 and pi are what this test is about.
+    #[allow(clippy::approx_constant)]
+    #[test]
+    fn right_angles_are_exact() {
+        use core::f64::consts::{FRAC_PI_2, PI};
+        // Every multiple of pi/2 up to 8 pi, as the nearest double and with twelve digits:
+        // sine and cosine exactly those of the multiple.
+        for k in -16i32..=16 {
+            let want = [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)][k.rem_euclid(4) as usize];
+            let x = f64::from(k) * FRAC_PI_2;
+            let written: f64 = format!("{x:.11}").parse().unwrap();
+            assert_eq!(right_angle_sin_cos(x), (want, 0.0), "{x}");
+            let (sc, moved) = right_angle_sin_cos(written);
+            assert_eq!(sc, want, "{written}");
+            assert!(
+                moved == (written - x).abs() && moved < 1e-11,
+                "{written}: {moved}"
+            );
+        }
+        // The nearest double to pi/2 moves by rounding only; 1.57079632679 by its 4.9e-12.
+        assert_eq!(right_angle_sin_cos(FRAC_PI_2).1, 0.0);
+        let (_, moved) = right_angle_sin_cos(1.57079632679);
+        assert!((moved - (FRAC_PI_2 - 1.57079632679)).abs() < 1e-20 && moved > 4e-12);
+        // Not right angles: 1.5708 (3.7e-6 rad off), pi/2 + 2e-9, 0.3, and 9 pi (beyond 8 pi).
+        for a in [1.5708, FRAC_PI_2 + 2e-9, 0.3, 9.0 * PI] {
+            assert_eq!(right_angle_sin_cos(a), (a.sin_cos(), 0.0), "{a}");
+        }
+        // The rotation: a permutation of the axes with signs, nothing else.
+        let (m, moved) = rpy_to_matrix_snapped([1.57079632679, 0.0, -3.14159265359]);
+        assert!(moved > 4e-12 && moved < 5e-12);
+        assert_eq!(
+            m.map(|r| r.map(|x| x + 0.0)),
+            [[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]]
+        );
+        let w = rpy_to_matrix([1.57079632679, 0.0, -3.14159265359]);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((m[i][j] - w[i][j]).abs() < 1e-11);
             }
         }
     }
