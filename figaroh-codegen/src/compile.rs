@@ -380,6 +380,9 @@ impl Generated {
         for w in &self.model.warnings {
             s.push_str(&format!("warning: {w}\n"));
         }
+        if let Some(n) = self.model.right_angles_note() {
+            s.push_str(&format!("note: {n}\n"));
+        }
         for ((name, c), (_, t)) in self.functions.iter().zip(&self.trace_stats) {
             s.push_str(&format!(
                 "{name}: {c}; the f64 path does {} operations: {} folded at trace time (constants), {} symbolic -> {} nodes ({} reuses by CSE)\n",

@@ -194,6 +194,11 @@ fn right_angles_are_exact_when_asked_with_a_warning() {
         "{:?}",
         written.warnings
     );
+    // As written, a note says that the option exists (the compiler and inspect print it).
+    assert_eq!(written.near_right_angles, 5);
+    assert!(written
+        .right_angles_note()
+        .is_some_and(|n| n.starts_with("5 <origin>s") && n.contains("--snap-right-angles")));
     let snap = LoadOptions {
         snap_right_angles: true,
         ..LoadOptions::default()
@@ -201,6 +206,7 @@ fn right_angles_are_exact_when_asked_with_a_warning() {
     let m = Model::from_urdf_str(&t, "ur10.urdf", &snap).unwrap();
     let w: Vec<_> = m.warnings.iter().filter(|w| w.contains("pi/2")).collect();
     assert_eq!(w.len(), 1, "{:?}", m.warnings);
+    assert!(m.near_right_angles == 0 && m.right_angles_note().is_none());
     assert!(
         w[0].starts_with("5 <origin>s")
             && w[0].contains("4.9e-12 rad")

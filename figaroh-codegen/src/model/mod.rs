@@ -120,9 +120,26 @@ pub struct Model {
     pub world_mass: f64,
     /// Things accepted but worth knowing (a non-physical inertia, an ignored mimic tag).
     pub warnings: Vec<String>,
+    /// The `<origin>`s kept as written whose `rpy` has an angle within 1e-9 rad of a
+    /// multiple of pi/2 but not at it (a `1.57079632679`), which
+    /// `LoadOptions::snap_right_angles` would take exactly (0 when it did).
+    pub near_right_angles: usize,
 }
 
 impl Model {
+    /// A hint for [`Model::near_right_angles`], if there are any.
+    pub fn right_angles_note(&self) -> Option<String> {
+        (self.near_right_angles > 0).then(|| {
+            format!(
+                "{} <origin>s have rpy angles within 1e-9 rad of a multiple of pi/2 (such as \
+                 1.57079632679), kept as written as Pinocchio does; figaroh-codegen \
+                 --snap-right-angles takes them exactly, for fewer operations (README, \"The \
+                 compiler\")",
+                self.near_right_angles
+            )
+        })
+    }
+
     /// The joint called `name`.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)

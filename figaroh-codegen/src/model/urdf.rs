@@ -25,7 +25,7 @@
 //! | links attached to the root by fixed joints (fixed base) | belong to the world: not part of any body |
 //! | no `<origin>` (joint or inertial); no `xyz` or `rpy` in it | the identity; zero |
 //! | `<origin quat_xyzw>` | URDF 1.1 and later (`<robot version>`; missing or malformed is 1.0): the rotation, normalised (a zero quaternion is the identity), an error with `rpy` too; before 1.1, ignored (as urdfdom) |
-//! | an `rpy` angle within 1e-9 rad of a multiple of pi/2 (`1.57079632679`, `3.14159265359`) | as written, as Pinocchio; with [`LoadOptions::snap_right_angles`] (`figaroh-codegen --snap-right-angles`) exactly that multiple (sine and cosine 0 and +-1: an exact axis permutation), with one warning giving the farthest moved when one is moved by more than rounding |
+//! | an `rpy` angle within 1e-9 rad of a multiple of pi/2 (`1.57079632679`, `3.14159265359`) | as written, as Pinocchio, counted in [`Model::near_right_angles`] (a note in the compiler's report and `figaroh inspect`); with [`LoadOptions::snap_right_angles`] (`figaroh-codegen --snap-right-angles`) exactly that multiple (sine and cosine 0 and +-1: an exact axis permutation), with one warning giving the farthest moved when one is moved by more than rounding |
 //! | no `<axis>` | `(1, 0, 0)`; an `<axis>` without `xyz` is an error |
 //! | `<limit>` | kept as [`super::Limits`]; none at all (even on a `revolute` or `prismatic` joint): all zero |
 //! | `<limit>` without `lower`, `upper` or `effort` | before URDF 1.2: 0; from 1.2: no limit (`-inf`, `inf`, `inf`), and `upper < lower` is an error. In every version a NaN or a negative `effort` or `velocity` is an error; from 1.2 also a negative `acceleration`, `deceleration` or `jerk`. `velocity` is always required |
@@ -45,7 +45,7 @@ use crate::spatial::{
     quat_to_matrix, rpy_to_matrix, rpy_to_matrix_snapped, Mat3, Se3, Vec3, RIGHT_ANGLE_SNAP,
 };
 use crate::Error;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
@@ -109,6 +109,8 @@ struct Loader<'a> {
     /// The `<origin>`s whose `rpy` [`Loader::pose`] moved to a right angle by more
     /// than rounding, and by how much (one warning names them).
     snapped: RefCell<Vec<(String, f64)>>,
+    /// The `<origin>`s kept as written that `snap_right_angles` would move.
+    near_right_angles: Cell<usize>,
 }
 
 /// A URDF version, `(major, minor)`.
@@ -568,6 +570,7 @@ impl<'a> Loader<'a> {
             file,
             opts,
             snapped: RefCell::new(Vec::new()),
+            near_right_angles: Cell::new(0),
             name: root.attribute("name").unwrap_or("").to_string(),
             links: Vec::new(),
             joints: Vec::new(),
@@ -716,6 +719,7 @@ impl<'a> Loader<'a> {
                 nv: 0,
                 world_mass: 0.0,
                 warnings: Vec::new(),
+                near_right_angles: 0,
             },
             visited: vec![false; self.links.len()],
         };
@@ -748,6 +752,7 @@ impl<'a> Loader<'a> {
                 .collect();
             return Err(self.link_err(&self.links[l].name, ModelErrorKind::Cycle(names)));
         }
+        b.model.near_right_angles = self.near_right_angles.get();
         let snapped = self.snapped.take();
         if let Some((first, _)) = snapped.first() {
             let most = snapped.iter().map(|s| s.1).fold(0.0, f64::max);
@@ -877,6 +882,10 @@ impl<'a> Loader<'a> {
                     self.snapped.borrow_mut().push((place, moved));
                 }
                 snapped
+            }
+            Some((_, Some(_))) => {
+                self.near_right_angles.set(self.near_right_angles.get() + 1);
+                p.rot
             }
             _ => p.rot,
         };

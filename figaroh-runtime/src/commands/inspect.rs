@@ -120,6 +120,9 @@ pub fn inspect_report(model: &Model, source: &str) -> String {
             let _ = writeln!(s, "  {w}");
         }
     }
+    if let Some(n) = model.right_angles_note() {
+        let _ = writeln!(s, "\nnote: {n}");
+    }
     s
 }
 
