@@ -274,8 +274,61 @@ impl Config {
             hash,
             &name,
         )?;
+        g.header = g.header.replacen(
+            &format!("figaroh-codegen {file_name} -o"),
+            &format!(
+                "figaroh-codegen {file_name}{} -o",
+                self.command_line_flags()
+            ),
+            1,
+        );
         g.project_files = project_files;
         Ok(g)
+    }
+
+    /// The `figaroh-codegen` options that make this module (files by their names), for
+    /// the generated header's "Regenerate with" line; settings the command line has no
+    /// flag for (`extras`, `frames`, `tip`, `derivatives(false)` over a project file's
+    /// `true`) are said to be there.
+    fn command_line_flags(&self) -> String {
+        let name = |p: &Path| {
+            p.file_name()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| p.display().to_string())
+        };
+        let mut f = Vec::new();
+        if let Some(p) = &self.project {
+            f.push(format!("--config {}", name(p)));
+        }
+        for (on, flag) in [
+            (self.load.free_flyer, "--free-flyer"),
+            (self.load.mimic == MimicPolicy::Reject, "--reject-mimic"),
+            (self.load.snap_right_angles, "--snap-right-angles"),
+            (self.derivatives == Some(true), "--derivatives"),
+            (self.controller && self.parameters.is_none(), "--controller"),
+            (self.base_wrench, "--base-wrench"),
+        ] {
+            if on {
+                f.push(flag.to_string());
+            }
+        }
+        if let Some(p) = &self.parameters {
+            f.push(format!("--parameters {}", name(p)));
+        }
+        if let Some(m) = &self.module_name {
+            f.push(format!("--module-name {m}"));
+        }
+        if self.max_ops != Config::default().max_ops {
+            f.push(format!("--max-ops {}", self.max_ops));
+        }
+        if self.extras.is_some()
+            || self.frames.is_some()
+            || self.tip.is_some()
+            || (self.derivatives == Some(false) && self.project.is_some())
+        {
+            f.push("(and library settings without a flag)".to_string());
+        }
+        f.iter().map(|x| format!(" {x}")).collect()
     }
 }
 
