@@ -105,7 +105,7 @@ impl Fixture {
             free_flyer,
             mimic: MimicPolicy::Independent,
             strict_inertia: false,
-            snap_right_angles: false,
+            ..LoadOptions::default()
         };
         let model = Model::from_urdf_file(&urdf, &opts).unwrap();
         Fixture {

@@ -131,11 +131,12 @@ impl Model {
     pub fn right_angles_note(&self) -> Option<String> {
         (self.near_right_angles > 0).then(|| {
             format!(
-                "{} <origin>s have rpy angles within 1e-9 rad of a multiple of pi/2 (such as \
+                "{} <origin>s have rpy angles within {:e} rad of a multiple of pi/2 (such as \
                  1.57079632679), kept as written as Pinocchio does; figaroh-codegen \
                  --snap-right-angles takes them exactly, for fewer operations (README, \"The \
                  compiler\")",
-                self.near_right_angles
+                self.near_right_angles,
+                crate::spatial::RIGHT_ANGLE_SNAP
             )
         })
     }

@@ -45,7 +45,7 @@ use crate::spatial::{
     quat_to_matrix, rpy_to_matrix, rpy_to_matrix_snapped, Mat3, Se3, Vec3, RIGHT_ANGLE_SNAP,
 };
 use crate::Error;
-use std::cell::{Cell, RefCell};
+use std::cell::RefCell;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
@@ -106,11 +106,10 @@ struct Loader<'a> {
     joints: Vec<UrdfJoint>,
     link_lines: HashMap<String, u32>,
     joint_lines: HashMap<String, u32>,
-    /// The `<origin>`s whose `rpy` [`Loader::pose`] moved to a right angle by more
-    /// than rounding, and by how much (one warning names them).
-    snapped: RefCell<Vec<(String, f64)>>,
-    /// The `<origin>`s kept as written that `snap_right_angles` would move.
-    near_right_angles: Cell<usize>,
+    /// The `<origin>`s whose `rpy` has an angle within [`RIGHT_ANGLE_SNAP`] of a right
+    /// angle but not at it, and how far the farthest is (with `snap_right_angles` one
+    /// warning names them, without they are counted in [`Model::near_right_angles`]).
+    near_right_angles: RefCell<Vec<(String, f64)>>,
 }
 
 /// A URDF version, `(major, minor)`.
@@ -161,22 +160,16 @@ struct Pose {
     xyz: [f64; 3],
     /// The rotation as written.
     rot: [[f64; 3]; 3],
-    /// When an `rpy` has angles within [`RIGHT_ANGLE_SNAP`] of a right angle: the
-    /// rotation with them exact ([`rpy_to_matrix_snapped`]), and the `rpy` with the most
-    /// that moves one of its angles, if more than rounding.
-    right_angles: Option<([[f64; 3]; 3], Option<Moved>)>,
+    /// The `rpy` it was made from (none for `quat_xyzw` or no `<origin>`).
+    rpy: Option<[f64; 3]>,
 }
-
-/// An `rpy` as written, and the most that taking its right angles exact moves one of
-/// its angles (radians).
-type Moved = ([f64; 3], f64);
 
 impl Pose {
     /// A missing `<origin>`.
     const IDENTITY: Pose = Pose {
         xyz: [0.0; 3],
         rot: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        right_angles: None,
+        rpy: None,
     };
 }
 
@@ -411,7 +404,7 @@ fn read_origin(parent: Node<'_, '_>, version: Version) -> Result<Pose, XmlError>
     } else {
         None
     };
-    let (rot, right_angles) = match quat {
+    let (rot, rpy) = match quat {
         Some(_) if o.attribute("rpy").is_some() => {
             return Err((
                 line_of(o),
@@ -421,17 +414,10 @@ fn read_origin(parent: Node<'_, '_>, version: Version) -> Result<Pose, XmlError>
         Some(q) => (quat_rotation(q), None),
         None => {
             let rpy = numbers(o, "rpy")?.unwrap_or([0.0; 3]);
-            let rot = rpy_to_matrix(rpy);
-            let (snapped, moved) = rpy_to_matrix_snapped(rpy);
-            let moved = (moved > 0.0).then_some((rpy, moved));
-            (rot, (snapped != rot).then_some((snapped, moved)))
+            (rpy_to_matrix(rpy), Some(rpy))
         }
     };
-    Ok(Pose {
-        xyz,
-        rot,
-        right_angles,
-    })
+    Ok(Pose { xyz, rot, rpy })
 }
 
 /// The rotation of `quat_xyzw`, normalised; the identity for a zero quaternion (as
@@ -569,8 +555,7 @@ impl<'a> Loader<'a> {
         let mut loader = Loader {
             file,
             opts,
-            snapped: RefCell::new(Vec::new()),
-            near_right_angles: Cell::new(0),
+            near_right_angles: RefCell::new(Vec::new()),
             name: root.attribute("name").unwrap_or("").to_string(),
             links: Vec::new(),
             joints: Vec::new(),
@@ -752,15 +737,16 @@ impl<'a> Loader<'a> {
                 .collect();
             return Err(self.link_err(&self.links[l].name, ModelErrorKind::Cycle(names)));
         }
-        b.model.near_right_angles = self.near_right_angles.get();
-        let snapped = self.snapped.take();
-        if let Some((first, _)) = snapped.first() {
-            let most = snapped.iter().map(|s| s.1).fold(0.0, f64::max);
+        let near = self.near_right_angles.take();
+        if !self.opts.snap_right_angles {
+            b.model.near_right_angles = near.len();
+        } else if let Some((first, _)) = near.first() {
+            let most = near.iter().map(|s| s.1).fold(0.0, f64::max);
             b.model.warnings.push(format!(
                 "{} <origin>s have rpy angles within {RIGHT_ANGLE_SNAP:e} rad of a multiple \
                  of pi/2 (the farthest {most:.1e} rad), taken as exactly that multiple \
                  (snap_right_angles; Pinocchio keeps them as written); the first: {first}",
-                snapped.len()
+                near.len()
             ));
         }
         Ok(b.model)
@@ -875,20 +861,17 @@ impl<'a> Loader<'a> {
     }
 
     fn pose(&self, p: &Pose, place: impl Fn() -> String) -> Result<Se3<f64>, Error> {
-        let rot = match p.right_angles {
-            Some((snapped, moved)) if self.opts.snap_right_angles => {
-                if let Some((rpy, moved)) = moved {
-                    let place = format!("{} rpy {rpy:?}", place());
-                    self.snapped.borrow_mut().push((place, moved));
-                }
-                snapped
+        let mut rot = p.rot;
+        if let Some(rpy) = p.rpy {
+            let (snapped, moved) = rpy_to_matrix_snapped(rpy);
+            if moved > 0.0 {
+                let place = format!("{} rpy {rpy:?}", place());
+                self.near_right_angles.borrow_mut().push((place, moved));
             }
-            Some((_, Some(_))) => {
-                self.near_right_angles.set(self.near_right_angles.get() + 1);
-                p.rot
+            if self.opts.snap_right_angles {
+                rot = snapped;
             }
-            _ => p.rot,
-        };
+        }
         if p.xyz
             .iter()
             .chain(rot.iter().flatten())

@@ -236,7 +236,7 @@ impl CalibrationResult {
             free_flyer: self.config.free_flyer,
             mimic: MimicPolicy::Independent,
             strict_inertia: false,
-            snap_right_angles: false,
+            ..LoadOptions::default()
         };
         let m = Model::from_urdf_str(urdf_text, "calibrated.urdf", &opts)?;
         if m.joints.len() != self.cm.model.joints.len()

@@ -21,7 +21,7 @@ pub fn load_model(urdf: &Path, free_flyer: bool, mimic_independent: bool) -> Res
             MimicPolicy::Reject
         },
         strict_inertia: false,
-        snap_right_angles: false,
+        ..LoadOptions::default()
     };
     Model::from_urdf_file(urdf, &opts)
 }
