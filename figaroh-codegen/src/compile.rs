@@ -220,10 +220,7 @@ impl Config {
         if let Some(t) = &self.tip {
             tip = Some(t.clone());
         }
-        let file_name = Path::new(&name)
-            .file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or(name.clone());
+        let file_name = file_name_of(Path::new(&name));
         let module_name = self
             .module_name
             .clone()
@@ -283,14 +280,9 @@ impl Config {
     /// flag for (`extras`, `frames`, `tip`, `derivatives(false)` over a project file's
     /// `true`) are said to be there.
     fn command_line_flags(&self) -> String {
-        let name = |p: &Path| {
-            p.file_name()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| p.display().to_string())
-        };
         let mut f = Vec::new();
         if let Some(p) = &self.project {
-            f.push(format!("--config {}", name(p)));
+            f.push(format!("--config {}", file_name_of(p)));
         }
         for (on, flag) in [
             (self.load.free_flyer, "--free-flyer"),
@@ -305,7 +297,7 @@ impl Config {
             }
         }
         if let Some(p) = &self.parameters {
-            f.push(format!("--parameters {}", name(p)));
+            f.push(format!("--parameters {}", file_name_of(p)));
         }
         if let Some(m) = &self.module_name {
             f.push(format!("--module-name {m}"));
@@ -1608,6 +1600,14 @@ fn table_constants(model: &Model, p: &Params, frame_ids: &[usize]) -> TokenStrea
         /// A placement `[R | t]`: 3 rows of `[r0, r1, r2, t]`.
         pub type Placement = [[f64; 4]; 3];
     }
+}
+
+/// The last component of `p` (the whole of it when it has none), as the generated
+/// header names files.
+fn file_name_of(p: &Path) -> String {
+    p.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| p.display().to_string())
 }
 
 /// The generated file's first lines: what made it, from what (with the input hash), and
