@@ -7,7 +7,9 @@
 # repeats. RUSTFLAGS_BENCH="-C target-cpu=native" builds both for the CPU. Every public
 # function is made #[inline(never)] in the copies (a library's are not inlined into its
 # callers; inlined into the timing loop for one copy and not the other, the same code
-# measured up to 2x apart). A development tool: nothing at build or test time runs it.
+# measured up to 2x apart), and both write one output buffer (two arrays measured one
+# function up to 1.28x apart from itself); the same module against itself measures
+# 0.99-1.01x. A development tool: nothing at build or test time runs it.
 set -euo pipefail
 [ $# -eq 2 ] && [ -f "$1" ] && [ -f "$2" ] || { echo "usage: bash tools/bench/ab.sh A.rs B.rs (two generated modules of one robot)" >&2; exit 1; }
 HERE="$(cd "$(dirname "$0")" && pwd)"
@@ -30,5 +32,5 @@ edition = "2021"
 codegen-units = 1
 [workspace]
 TOML
-(cd "$W" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q 2>/dev/null || (cd "$W" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release))
+(cd "$W" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q)
 "$W/target/release/figaroh-ab"

@@ -1,9 +1,12 @@
-//! Two versions of one generated module (`--controller`), A and B, timed in one program:
-//! for each function, 400 pairs of batches of 64 states, the order swapped every pair, the
-//! ratio B / A of each pair, median; three repeats. Built by `tools/bench/ab.sh`, which
-//! copies the modules in with every public function `#[inline(never)]`, as a library's
-//! functions are to their callers (inlined into the timing loop, one copy's and not the
-//! other's, a function measured up to 2x apart from itself).
+//! Two versions of one generated module (`--controller`), A and B, timed in one program by
+//! `tools/bench/paired/paired.rs`'s method: for each function, NBATCH pairs of batches of
+//! NSTATES states (the states of `tools/bench/main.rs`, the same generator and seed), the
+//! order swapped every pair, the median of the pairs' ratios B / A; three repeats. Built
+//! by `tools/bench/ab.sh`, which copies the modules in with every public function
+//! `#[inline(never)]`, as a library's functions are to their callers (inlined into the
+//! timing loop, one copy's and not the other's, a function measured up to 2x apart from
+//! itself). The three programs are built alone, so the states and the pairing are kept in
+//! step by hand.
 use std::hint::black_box;
 use std::time::Instant;
 #[allow(dead_code, unused)]
@@ -13,7 +16,8 @@ mod a;
 #[path = "b.rs"]
 mod b;
 
-const NS: usize = 64;
+const NSTATES: usize = 64;
+const NBATCH: usize = 400;
 
 struct Lcg(u64);
 impl Lcg {
@@ -26,60 +30,44 @@ impl Lcg {
     }
 }
 
-/// Median over 400 pairs of `time(fb) / time(fa)` for a batch of `NS` states.
+/// The start of `buf` as an `R x C` array.
+fn view<const R: usize, const C: usize>(buf: &mut [f64]) -> &mut [[f64; C]; R] {
+    buf.as_chunks_mut::<C>()
+        .0
+        .first_chunk_mut::<R>()
+        .expect("an output of at most 2^16 entries")
+}
+
+fn batch(f: &mut impl FnMut(usize)) -> f64 {
+    let t0 = Instant::now();
+    for s in 0..NSTATES {
+        f(s);
+    }
+    t0.elapsed().as_nanos() as f64
+}
+
+/// The median over NBATCH pairs of batches of `time(fb) / time(fa)`.
 fn ratio(mut fa: impl FnMut(usize), mut fb: impl FnMut(usize)) -> f64 {
-    for s in 0..NS * 5 {
-        fa(s % NS);
-        fb(s % NS);
+    for s in 0..NSTATES * 20 {
+        fa(s % NSTATES);
+        fb(s % NSTATES);
     }
-    let mut r = Vec::with_capacity(400);
-    for k in 0..400 {
-        let mut t = |f: &mut dyn FnMut(usize)| {
-            let t0 = Instant::now();
-            for s in 0..NS {
-                f(s);
+    let mut r: Vec<f64> = (0..NBATCH)
+        .map(|k| {
+            if k % 2 == 0 {
+                let ta = batch(&mut fa);
+                batch(&mut fb) / ta
+            } else {
+                let tb = batch(&mut fb);
+                tb / batch(&mut fa)
             }
-            t0.elapsed().as_nanos() as f64
-        };
-        let (ta, tb) = if k % 2 == 0 {
-            let x = t(&mut fa);
-            (x, t(&mut fb))
-        } else {
-            let y = t(&mut fb);
-            (t(&mut fa), y)
-        };
-        r.push(tb / ta);
-    }
+        })
+        .collect();
     r.sort_by(|x, y| x.total_cmp(y));
-    r[200]
+    r[NBATCH / 2]
 }
 
-macro_rules! cmp {
-    ($name:literal, |$m:ident, $q:ident, $v:ident, $a:ident, $o:ident| $call:expr, $out:expr, $qs:ident, $vs:ident, $as:ident) => {{
-        let mut rs = Vec::new();
-        for _ in 0..3 {
-            let (mut oa, mut ob) = ($out, $out);
-            rs.push(ratio(
-                |s| {
-                    let ($q, $v, $a) = (&$qs[s], &$vs[s], &$as[s]);
-                    use a as $m;
-                    let $o = &mut oa;
-                    $call;
-                    black_box(&mut oa);
-                },
-                |s| {
-                    let ($q, $v, $a) = (&$qs[s], &$vs[s], &$as[s]);
-                    use b as $m;
-                    let $o = &mut ob;
-                    $call;
-                    black_box(&mut ob);
-                },
-            ));
-        }
-        println!("{:20} B/A {:.3} {:.3} {:.3}", $name, rs[0], rs[1], rs[2]);
-    }};
-}
-
+#[allow(unused_variables)] // not every function reads every state
 fn main() {
     assert_eq!(
         (a::NQ, a::NV, a::N_PARAMS),
@@ -87,12 +75,17 @@ fn main() {
         "two robots"
     );
     let mut rng = Lcg(7);
-    let mut qs = vec![[0.0f64; a::NQ]; NS];
-    let mut vs = vec![[0.0f64; a::NV]; NS];
-    let mut as_ = vec![[0.0f64; a::NV]; NS];
-    for s in 0..NS {
+    let mut qs = vec![[0.0f64; a::NQ]; NSTATES];
+    let mut vs = vec![[0.0f64; a::NV]; NSTATES];
+    let mut as_ = vec![[0.0f64; a::NV]; NSTATES];
+    for s in 0..NSTATES {
         for i in 0..a::NQ {
-            qs[s][i] = 1.5 * rng.next();
+            qs[s][i] = 0.7 * rng.next();
+        }
+        if a::NQ == a::NV + 1 {
+            // free flyer: unit quaternion at q[3..7]
+            let n = qs[s][3..7].iter().map(|x| x * x).sum::<f64>().sqrt();
+            qs[s][3..7].iter_mut().for_each(|x| *x /= n);
         }
         for i in 0..a::NV {
             vs[s][i] = rng.next();
@@ -100,84 +93,47 @@ fn main() {
         }
     }
     let p = a::NOMINAL_PARAMS;
-    cmp!(
-        "regressor_nonzeros",
-        |m, q, v, a, o| m::regressor_nonzeros(q, v, a, o),
-        [0.0f64; a::REGRESSOR_NNZ],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "regressor",
-        |m, q, v, a, o| m::regressor(q, v, a, o),
-        [[0.0f64; a::N_PARAMS]; a::NV],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "base_regressor",
-        |m, q, v, a, o| m::base_regressor(q, v, a, o),
-        [[0.0f64; a::N_BASE]; a::NV],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "inverse_dynamics",
-        |m, q, v, a, o| m::inverse_dynamics(q, v, a, o),
-        [0.0f64; a::NV],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "torques",
-        |m, q, v, a, o| m::torques(q, v, a, &p, o),
-        [0.0f64; a::NV],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "nonlinear_effects",
-        |m, q, v, a, o| m::nonlinear_effects(q, v, o),
-        [0.0f64; a::NV],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "gravity",
-        |m, q, v, a, o| m::gravity(q, o),
-        [0.0f64; a::NV],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "mass_matrix",
-        |m, q, v, a, o| m::mass_matrix(q, o),
-        [[0.0f64; a::NV]; a::NV],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "coriolis_matrix",
-        |m, q, v, a, o| m::coriolis_matrix(q, v, o),
-        [[0.0f64; a::NV]; a::NV],
-        qs,
-        vs,
-        as_
-    );
-    cmp!(
-        "forward_dynamics",
-        |m, q, v, a, o| m::forward_dynamics(q, v, a, o),
-        [0.0f64; a::NV],
-        qs,
-        vs,
-        as_
-    );
+    // `m` is the module, `o` its output (`view` of `buf` at the shape `$shape`, the
+    // module's own, so that A and B may differ in size), the states `q`, `v`, `x` (the
+    // accelerations). One buffer for both: two arrays at different addresses measured the
+    // same function up to 1.28x apart from itself (their offsets against the callee's
+    // stack frame, presumably 4K aliasing).
+    let buf = std::cell::RefCell::new(vec![0.0f64; 1 << 16]);
+    macro_rules! cmp {
+        ($name:literal, |$m:ident, $q:ident, $v:ident, $x:ident, $o:ident| [$r:expr, $c:expr] $call:expr) => {{
+            let mut rs = Vec::new();
+            for _ in 0..3 {
+                rs.push(ratio(
+                    |s| {
+                        let ($q, $v, $x) = (&qs[s], &vs[s], &as_[s]);
+                        use a as $m;
+                        let mut guard = buf.borrow_mut();
+                        let $o = view::<{ $r }, { $c }>(&mut guard);
+                        $call;
+                        black_box($o);
+                    },
+                    |s| {
+                        let ($q, $v, $x) = (&qs[s], &vs[s], &as_[s]);
+                        use b as $m;
+                        let mut guard = buf.borrow_mut();
+                        let $o = view::<{ $r }, { $c }>(&mut guard);
+                        $call;
+                        black_box($o);
+                    },
+                ));
+            }
+            println!("{:20} B/A {:.3} {:.3} {:.3}", $name, rs[0], rs[1], rs[2]);
+        }};
+    }
+    // Flat outputs as one row.
+    cmp!("regressor_nonzeros", |m, q, v, x, o| [1, m::REGRESSOR_NNZ] m::regressor_nonzeros(q, v, x, &mut o[0]));
+    cmp!("regressor", |m, q, v, x, o| [m::NV, m::N_PARAMS] m::regressor(q, v, x, o));
+    cmp!("base_regressor", |m, q, v, x, o| [m::NV, m::N_BASE] m::base_regressor(q, v, x, o));
+    cmp!("inverse_dynamics", |m, q, v, x, o| [1, m::NV] m::inverse_dynamics(q, v, x, &mut o[0]));
+    cmp!("torques", |m, q, v, x, o| [1, m::NV] m::torques(q, v, x, &p, &mut o[0]));
+    cmp!("nonlinear_effects", |m, q, v, x, o| [1, m::NV] m::nonlinear_effects(q, v, &mut o[0]));
+    cmp!("gravity", |m, q, v, x, o| [1, m::NV] m::gravity(q, &mut o[0]));
+    cmp!("mass_matrix", |m, q, v, x, o| [m::NV, m::NV] m::mass_matrix(q, o));
+    cmp!("coriolis_matrix", |m, q, v, x, o| [m::NV, m::NV] m::coriolis_matrix(q, v, o));
+    cmp!("forward_dynamics", |m, q, v, x, o| [1, m::NV] m::forward_dynamics(q, v, x, &mut o[0]));
 }
