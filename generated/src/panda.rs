@@ -980,13 +980,42 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     t: &mut [f64; 101],
     out: &mut O,
 ) {
-    let (x30, x31) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
-    let (x40, x41) = rt::sin_cos(q[4]);
-    let (x44, x45) = rt::sin_cos(q[5]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[0] = x45;
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[2] = x48;
     t[1] = x47;
     let x51 = q[7] * 0.7071067811865475;
@@ -4276,13 +4305,42 @@ fn base_regressor_part0(
     t: &mut [f64; 54],
     out: &mut [[f64; N_BASE]; NV],
 ) {
-    let (x30, x31) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
-    let (x40, x41) = rt::sin_cos(q[4]);
-    let (x44, x45) = rt::sin_cos(q[5]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[0] = x45;
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x51 = q[7] * 0.7071067811865475;
     let x53 = q[7] * 0.7071067811865476;
     let x55 = q[8] * 0.7071067811865475;
@@ -6837,12 +6895,41 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     out[8][10] = 0.0;
     out[8][11] = 0.0;
     out[8][12] = 0.0;
-    let (x12, x13) = rt::sin_cos(q[1]);
-    let (x16, x17) = rt::sin_cos(q[2]);
-    let (x19, x20) = rt::sin_cos(q[3]);
-    let (x22, x23) = rt::sin_cos(q[4]);
-    let (x26, x27) = rt::sin_cos(q[5]);
-    let (x29, x30) = rt::sin_cos(q[6]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x12, x13) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x16, x17) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x19, x20) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x22, x23) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x26, x27) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x29, x30) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x33 = q[7] * 0.7071067811865475;
     let x35 = q[7] * 0.7071067811865476;
     let x37 = q[8] * 0.7071067811865475;
@@ -7535,12 +7622,41 @@ pub fn torques(
     params: &[f64; N_PARAMS],
     out: &mut [f64; NV],
 ) {
-    let (x120, x121) = rt::sin_cos(q[1]);
-    let (x124, x125) = rt::sin_cos(q[2]);
-    let (x127, x128) = rt::sin_cos(q[3]);
-    let (x130, x131) = rt::sin_cos(q[4]);
-    let (x134, x135) = rt::sin_cos(q[5]);
-    let (x137, x138) = rt::sin_cos(q[6]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x120, x121) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x124, x125) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x127, x128) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x130, x131) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x134, x135) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x137, x138) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x141 = q[7] * 0.7071067811865475;
     let x143 = q[7] * 0.7071067811865476;
     let x145 = q[8] * 0.7071067811865475;
@@ -8978,7 +9094,16 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[1][2][2] = 1.0;
     out[1][2][3] = 0.333;
     out[2][2][3] = 0.333;
-    let (x9, x10) = rt::sin_cos(q[0]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[0])
+    };
     out[1][0][0] = x10;
     out[1][1][1] = x10;
     out[2][1][2] = x10;
@@ -8986,17 +9111,41 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x11 = -x9;
     out[1][0][1] = x11;
     out[2][0][2] = x11;
-    let (x12, x13) = rt::sin_cos(q[1]);
+    let (x12, x13) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[1])
+    };
     out[3][2][2] = x13;
     let x14 = -x12;
     out[2][2][0] = x14;
     let x15 = -x13;
     out[2][2][1] = x15;
-    let (x16, x17) = rt::sin_cos(q[2]);
-    let (x19, x20) = rt::sin_cos(q[3]);
-    let (x22, x23) = rt::sin_cos(q[4]);
-    let (x26, x27) = rt::sin_cos(q[5]);
-    let (x29, x30) = rt::sin_cos(q[6]);
+    let (x16, x17) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x19, x20) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x22, x23) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x26, x27) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x29, x30) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x33 = q[7] * 0.7071067811865475;
     let x35 = q[7] * 0.7071067811865476;
     let x37 = q[8] * 0.7071067811865475;
@@ -9442,13 +9591,46 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     out[5][48] = 0.0;
     out[5][49] = 0.0;
     out[5][50] = 0.0;
-    let (x9, x10) = rt::sin_cos(q[0]);
-    let (x12, x13) = rt::sin_cos(q[1]);
-    let (x16, x17) = rt::sin_cos(q[2]);
-    let (x19, x20) = rt::sin_cos(q[3]);
-    let (x22, x23) = rt::sin_cos(q[4]);
-    let (x26, x27) = rt::sin_cos(q[5]);
-    let (x29, x30) = rt::sin_cos(q[6]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[0])
+    };
+    let (x12, x13) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x16, x17) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x19, x20) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x22, x23) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x26, x27) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x29, x30) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x37 = q[8] * 0.7071067811865475;
     let x39 = q[8] * 0.7071067811865476;
     let x41 = x10 * x13;
@@ -10350,12 +10532,41 @@ pub fn inverse_dynamics(
     a: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (x30, x31) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
-    let (x40, x41) = rt::sin_cos(q[4]);
-    let (x44, x45) = rt::sin_cos(q[5]);
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x51 = q[7] * 0.7071067811865475;
     let x53 = q[7] * 0.7071067811865476;
     let x55 = q[8] * 0.7071067811865475;
@@ -11610,12 +11821,41 @@ pub fn inverse_dynamics(
 ///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
 #[allow(unused_variables)]
 pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
-    let (x30, x31) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
-    let (x40, x41) = rt::sin_cos(q[4]);
-    let (x44, x45) = rt::sin_cos(q[5]);
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x51 = q[7] * 0.7071067811865475;
     let x53 = q[7] * 0.7071067811865476;
     let x55 = q[8] * 0.7071067811865475;
@@ -11891,12 +12131,41 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
 ///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
 #[allow(unused_variables)]
 pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
-    let (x30, x31) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
-    let (x40, x41) = rt::sin_cos(q[4]);
-    let (x44, x45) = rt::sin_cos(q[5]);
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x51 = q[7] * 0.7071067811865475;
     let x53 = q[7] * 0.7071067811865476;
     let x55 = q[8] * 0.7071067811865475;
@@ -13131,12 +13400,41 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     out[8][7] = 0.0;
     out[7][7] = 0.015;
     out[8][8] = 0.015;
-    let (x30, x31) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
-    let (x40, x41) = rt::sin_cos(q[4]);
-    let (x44, x45) = rt::sin_cos(q[5]);
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x51 = q[7] * 0.7071067811865475;
     let x53 = q[7] * 0.7071067811865476;
     let x55 = q[8] * 0.7071067811865475;
@@ -13942,22 +14240,51 @@ fn coriolis_matrix_part0(
     t: &mut [f64; 118],
     out: &mut [[f64; NV]; NV],
 ) {
-    let (x30, x31) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     t[1] = x31;
     t[0] = x30;
-    let (x34, x35) = rt::sin_cos(q[2]);
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[3] = x35;
     t[2] = x34;
-    let (x37, x38) = rt::sin_cos(q[3]);
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x38;
     t[4] = x37;
-    let (x40, x41) = rt::sin_cos(q[4]);
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[7] = x41;
     t[6] = x40;
-    let (x44, x45) = rt::sin_cos(q[5]);
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[9] = x45;
     t[8] = x44;
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x51 = q[7] * 0.7071067811865475;
     let x53 = q[7] * 0.7071067811865476;
     let x55 = q[8] * 0.7071067811865475;
@@ -17213,12 +17540,41 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     out[5][8] = 0.0;
     out[1][8] = -1.0;
     out[5][6] = 1.0;
-    let (x30, x31) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
-    let (x40, x41) = rt::sin_cos(q[4]);
-    let (x44, x45) = rt::sin_cos(q[5]);
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x55 = q[8] * 0.7071067811865475;
     let x57 = q[8] * 0.7071067811865476;
     let x59 = x30 * x35;
@@ -17630,22 +17986,51 @@ fn forward_dynamics_part0(
     t: &mut [f64; 130],
     out: &mut [f64; NV],
 ) {
-    let (x30, x31) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     t[1] = x31;
     t[0] = x30;
-    let (x34, x35) = rt::sin_cos(q[2]);
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[3] = x35;
     t[2] = x34;
-    let (x37, x38) = rt::sin_cos(q[3]);
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x38;
     t[4] = x37;
-    let (x40, x41) = rt::sin_cos(q[4]);
+    let (x40, x41) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[7] = x41;
     t[6] = x40;
-    let (x44, x45) = rt::sin_cos(q[5]);
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[9] = x45;
     t[8] = x44;
-    let (x47, x48) = rt::sin_cos(q[6]);
+    let (x47, x48) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[11] = x48;
     t[10] = x47;
     let x51 = q[7] * 0.7071067811865475;
@@ -20684,15 +21069,44 @@ fn slotine_li_regressor_part0(
     t: &mut [f64; 200],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    let (x39, x40) = rt::sin_cos(q[1]);
-    let (x43, x44) = rt::sin_cos(q[2]);
-    let (x46, x47) = rt::sin_cos(q[3]);
-    let (x49, x50) = rt::sin_cos(q[4]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x39, x40) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x43, x44) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x46, x47) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x49, x50) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[0] = x50;
-    let (x53, x54) = rt::sin_cos(q[5]);
+    let (x53, x54) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[2] = x54;
     t[1] = x53;
-    let (x56, x57) = rt::sin_cos(q[6]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[4] = x57;
     t[3] = x56;
     let x60 = q[7] * 0.7071067811865475;
@@ -25894,13 +26308,42 @@ fn slotine_li_base_regressor_part0(
     t: &mut [f64; 100],
     out: &mut [[f64; N_BASE]; NV],
 ) {
-    let (x39, x40) = rt::sin_cos(q[1]);
-    let (x43, x44) = rt::sin_cos(q[2]);
-    let (x46, x47) = rt::sin_cos(q[3]);
-    let (x49, x50) = rt::sin_cos(q[4]);
-    let (x53, x54) = rt::sin_cos(q[5]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x39, x40) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x43, x44) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x46, x47) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
+    let (x49, x50) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x53, x54) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[0] = x54;
-    let (x56, x57) = rt::sin_cos(q[6]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[2] = x57;
     t[1] = x56;
     let x60 = q[7] * 0.7071067811865475;

@@ -571,15 +571,40 @@ pub fn regressor_nonzeros(
     out: &mut [f64; REGRESSOR_NNZ],
 ) {
     out[0] = a[0];
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -2212,15 +2237,40 @@ pub fn regressor(
     out[5][50] = 0.0;
     out[5][53] = 0.0;
     out[0][9] = a[0];
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -3792,15 +3842,40 @@ pub fn base_regressor(
     out[5][27] = 0.0;
     out[5][28] = 0.0;
     out[0][0] = a[0];
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -5042,15 +5117,40 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     out[5][5] = 0.0;
     out[5][6] = 0.0;
     out[5][7] = 0.0;
-    let (x9, x10) = rt::sin_cos(q[1]);
-    let (x16, x17) = rt::sin_cos(q[2]);
-    let (x19, x20) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x16, x17) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x19, x20) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x22 = 0.0000000000048965888601467475 * x19;
     let x23 = 0.0000000000048965888601467475 * x20;
-    let (x24, x25) = rt::sin_cos(q[4]);
+    let (x24, x25) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x27 = 0.0000000000048965888601467475 * x24;
     let x28 = 0.0000000000048965888601467475 * x25;
-    let (x30, x31) = rt::sin_cos(q[5]);
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x35 = x30 * -0.00000000000020682310711021444;
     let x36 = x35 - x31;
     let x37 = x31 * -0.00000000000020682310711021444;
@@ -5302,15 +5402,40 @@ pub fn torques(
     params: &[f64; N_PARAMS],
     out: &mut [f64; NV],
 ) {
-    let (x81, x82) = rt::sin_cos(q[1]);
-    let (x88, x89) = rt::sin_cos(q[2]);
-    let (x91, x92) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x81, x82) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x88, x89) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x91, x92) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x94 = 0.0000000000048965888601467475 * x91;
     let x95 = 0.0000000000048965888601467475 * x92;
-    let (x96, x97) = rt::sin_cos(q[4]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x99 = 0.0000000000048965888601467475 * x96;
     let x100 = 0.0000000000048965888601467475 * x97;
-    let (x102, x103) = rt::sin_cos(q[5]);
+    let (x102, x103) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x107 = x102 * -0.00000000000020682310711021444;
     let x108 = x107 - x103;
     let x109 = x103 * -0.00000000000020682310711021444;
@@ -6279,7 +6404,16 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[2][2][2] = 0.0000000000048965888601467475;
     out[2][2][3] = 0.32;
     out[3][2][2] = 0.0000000000048965888601467475;
-    let (x6, x7) = rt::sin_cos(q[0]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x6, x7) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[0])
+    };
     out[1][0][0] = x7;
     out[1][1][1] = x7;
     out[2][1][2] = x7;
@@ -6289,21 +6423,41 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[1][0][1] = x8;
     out[2][0][2] = x8;
     out[3][0][2] = x8;
-    let (x9, x10) = rt::sin_cos(q[1]);
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x11 = -x9;
     out[2][2][0] = x11;
     let x13 = x9 * 0.0000000000048965888601467475;
     let x14 = x10 * 0.0000000000048965888601467475;
     let x15 = -x10;
     out[2][2][1] = x15;
-    let (x16, x17) = rt::sin_cos(q[2]);
-    let (x19, x20) = rt::sin_cos(q[3]);
+    let (x16, x17) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x19, x20) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x22 = 0.0000000000048965888601467475 * x19;
     let x23 = 0.0000000000048965888601467475 * x20;
-    let (x24, x25) = rt::sin_cos(q[4]);
+    let (x24, x25) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x27 = 0.0000000000048965888601467475 * x24;
     let x28 = 0.0000000000048965888601467475 * x25;
-    let (x30, x31) = rt::sin_cos(q[5]);
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x35 = x30 * -0.00000000000020682310711021444;
     let x36 = x35 - x31;
     let x37 = x31 * -0.00000000000020682310711021444;
@@ -6623,18 +6777,47 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     out[5][30] = 0.0;
     out[5][31] = 0.0;
     out[5][32] = 0.0;
-    let (x6, x7) = rt::sin_cos(q[0]);
-    let (x9, x10) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x6, x7) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[0])
+    };
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x13 = x9 * 0.0000000000048965888601467475;
     let x14 = x10 * 0.0000000000048965888601467475;
-    let (x16, x17) = rt::sin_cos(q[2]);
-    let (x19, x20) = rt::sin_cos(q[3]);
+    let (x16, x17) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x19, x20) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x22 = 0.0000000000048965888601467475 * x19;
     let x23 = 0.0000000000048965888601467475 * x20;
-    let (x24, x25) = rt::sin_cos(q[4]);
+    let (x24, x25) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x27 = 0.0000000000048965888601467475 * x24;
     let x28 = 0.0000000000048965888601467475 * x25;
-    let (x30, x31) = rt::sin_cos(q[5]);
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x35 = x30 * -0.00000000000020682310711021444;
     let x36 = x35 - x31;
     let x37 = x31 * -0.00000000000020682310711021444;
@@ -7328,27 +7511,52 @@ fn base_regressor_vjp_part0(
     t: &mut [f64; 169],
     out: &mut [f64; N_STATE],
 ) {
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     t[1] = x22;
     t[0] = x21;
-    let (x28, x29) = rt::sin_cos(q[2]);
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[3] = x29;
     t[2] = x28;
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x32;
     t[4] = x31;
     let x34 = 0.0000000000048965888601467475 * x31;
     t[6] = x34;
     let x35 = 0.0000000000048965888601467475 * x32;
     t[7] = x35;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[9] = x37;
     t[8] = x36;
     let x39 = 0.0000000000048965888601467475 * x36;
     t[10] = x39;
     let x40 = 0.0000000000048965888601467475 * x37;
     t[11] = x40;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[13] = x43;
     t[12] = x42;
     let x47 = x42 * -0.00000000000020682310711021444;
@@ -10256,15 +10464,40 @@ pub fn static_base_regressor_vjp(
     out: &mut [f64; NQ],
 ) {
     out[0] = 0.0;
-    let (x9, x10) = rt::sin_cos(q[1]);
-    let (x16, x17) = rt::sin_cos(q[2]);
-    let (x19, x20) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x16, x17) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x19, x20) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x22 = 0.0000000000048965888601467475 * x19;
     let x23 = 0.0000000000048965888601467475 * x20;
-    let (x24, x25) = rt::sin_cos(q[4]);
+    let (x24, x25) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x27 = 0.0000000000048965888601467475 * x24;
     let x28 = 0.0000000000048965888601467475 * x25;
-    let (x30, x31) = rt::sin_cos(q[5]);
+    let (x30, x31) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x35 = x30 * -0.00000000000020682310711021444;
     let x36 = x35 - x31;
     let x37 = x31 * -0.00000000000020682310711021444;
@@ -10846,25 +11079,50 @@ fn torques_vjp_part0(
     t: &mut [f64; 97],
     out: &mut [f64; N_STATE],
 ) {
-    let (x81, x82) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x81, x82) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     t[1] = x82;
     t[0] = x81;
-    let (x88, x89) = rt::sin_cos(q[2]);
+    let (x88, x89) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[3] = x89;
     t[2] = x88;
-    let (x91, x92) = rt::sin_cos(q[3]);
+    let (x91, x92) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x92;
     t[4] = x91;
     let x94 = 0.0000000000048965888601467475 * x91;
     t[6] = x94;
     let x95 = 0.0000000000048965888601467475 * x92;
     t[7] = x95;
-    let (x96, x97) = rt::sin_cos(q[4]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[9] = x97;
     t[8] = x96;
     let x99 = 0.0000000000048965888601467475 * x96;
     let x100 = 0.0000000000048965888601467475 * x97;
-    let (x102, x103) = rt::sin_cos(q[5]);
+    let (x102, x103) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[11] = x103;
     t[10] = x102;
     let x107 = x102 * -0.00000000000020682310711021444;
@@ -13293,15 +13551,40 @@ pub fn inverse_dynamics(
     a: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -14177,15 +14460,40 @@ pub fn inverse_dynamics(
 #[allow(unused_variables)]
 pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     out[5] = 0.0;
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -14422,15 +14730,40 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
 ///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
 #[allow(unused_variables)]
 pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -15277,15 +15610,40 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     out[5][3] = 0.0;
     out[5][4] = 0.0;
     out[5][5] = 0.0;
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -15720,15 +16078,40 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
 #[allow(unused_variables)]
 pub fn coriolis_matrix(q: &[f64; NQ], v: &[f64; NV], out: &mut [[f64; NV]; NV]) {
     out[5][5] = 0.0;
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -17736,16 +18119,41 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     out[4][5] = 0.0;
     out[5][4] = -0.0000000000048965888601467475;
     out[5][5] = 1.0;
-    let (x21, x22) = rt::sin_cos(q[1]);
-    let (x28, x29) = rt::sin_cos(q[2]);
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     out[5][3] = x37;
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -17984,27 +18392,52 @@ fn forward_dynamics_part0(
     t: &mut [f64; 83],
     out: &mut [f64; NV],
 ) {
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     t[1] = x22;
     t[0] = x21;
-    let (x28, x29) = rt::sin_cos(q[2]);
+    let (x28, x29) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[3] = x29;
     t[2] = x28;
-    let (x31, x32) = rt::sin_cos(q[3]);
+    let (x31, x32) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x32;
     t[4] = x31;
     let x34 = 0.0000000000048965888601467475 * x31;
     t[6] = x34;
     let x35 = 0.0000000000048965888601467475 * x32;
     t[7] = x35;
-    let (x36, x37) = rt::sin_cos(q[4]);
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[9] = x37;
     t[8] = x36;
     let x39 = 0.0000000000048965888601467475 * x36;
     t[10] = x39;
     let x40 = 0.0000000000048965888601467475 * x37;
     t[11] = x40;
-    let (x42, x43) = rt::sin_cos(q[5]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x47 = x42 * -0.00000000000020682310711021444;
     let x48 = x47 - x43;
     let x49 = x43 * -0.00000000000020682310711021444;
@@ -20447,16 +20880,41 @@ fn slotine_li_regressor_part0(
     t: &mut [f64; 92],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    let (x27, x28) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x27, x28) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x40 = 0.0000000000048965888601467475 * x37;
     let x41 = 0.0000000000048965888601467475 * x38;
-    let (x42, x43) = rt::sin_cos(q[4]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[0] = x43;
     let x45 = 0.0000000000048965888601467475 * x42;
     let x46 = 0.0000000000048965888601467475 * x43;
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x53 = x48 * -0.00000000000020682310711021444;
     let x54 = x53 - x49;
     let x55 = x49 * -0.00000000000020682310711021444;
@@ -23209,15 +23667,40 @@ pub fn slotine_li_base_regressor(
     out[5][27] = 0.0;
     out[5][28] = 0.0;
     out[0][0] = a_ref[0];
-    let (x27, x28) = rt::sin_cos(q[1]);
-    let (x34, x35) = rt::sin_cos(q[2]);
-    let (x37, x38) = rt::sin_cos(q[3]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x27, x28) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
+    let (x34, x35) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x37, x38) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x40 = 0.0000000000048965888601467475 * x37;
     let x41 = 0.0000000000048965888601467475 * x38;
-    let (x42, x43) = rt::sin_cos(q[4]);
+    let (x42, x43) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x45 = 0.0000000000048965888601467475 * x42;
     let x46 = 0.0000000000048965888601467475 * x43;
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x53 = x48 * -0.00000000000020682310711021444;
     let x54 = x53 - x49;
     let x55 = x49 * -0.00000000000020682310711021444;

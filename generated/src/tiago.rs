@@ -1051,17 +1051,34 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     t: &mut [f64; 74],
     out: &mut O,
 ) {
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x61 = x56 * -0.0000000000048965888601467475;
     let x62 = x59 + x61;
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     let x72 = x68 + x71;
     let x73 = 0.0000000000048965888601467475 * x68;
@@ -1070,10 +1087,18 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[1] = x87;
     t[0] = x86;
     let x89 = -0.0000000000048965888601467475 * x87;
@@ -1083,7 +1108,11 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     t[2] = x92;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     t[4] = x97;
     t[3] = x96;
     let x99 = 0.0000000000048965888601467475 * x97;
@@ -1096,7 +1125,11 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
     t[8] = x105;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     t[10] = x110;
     t[9] = x109;
     let x112 = 0.0000000000048965888601467475 * x109;
@@ -4238,17 +4271,34 @@ fn base_regressor_part0(
     t: &mut [f64; 47],
     out: &mut [[f64; N_BASE]; NV],
 ) {
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x61 = x56 * -0.0000000000048965888601467475;
     let x62 = x59 + x61;
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     let x72 = x68 + x71;
     let x73 = 0.0000000000048965888601467475 * x68;
@@ -4257,17 +4307,29 @@ fn base_regressor_part0(
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x89 = -0.0000000000048965888601467475 * x87;
     let x90 = 0.0000000000048965888601467475 * x86;
     let x91 = x89 + x90;
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     t[1] = x97;
     t[0] = x96;
     let x99 = 0.0000000000048965888601467475 * x97;
@@ -4276,7 +4338,11 @@ fn base_regressor_part0(
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     t[3] = x110;
     t[2] = x109;
     let x112 = 0.0000000000048965888601467475 * x109;
@@ -6899,16 +6965,33 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     out[11][15] = 0.0;
     out[11][16] = 0.0;
     out[0][0] = 9.81;
-    let (x27, x28) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x27, x28) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x31 = 0.0000000000048965888601467475 * x28;
-    let (x32, x33) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x35 = 0.0000000000048965888601467475 * x33;
     let x37 = x32 * -0.0000000000048965888601467475;
     let x38 = x35 + x37;
     let x39 = 0.0000000000048965888601467475 * x32;
     let x41 = x33 * -0.0000000000048965888601467475;
     let x42 = x41 - x39;
-    let (x44, x45) = rt::sin_cos(q[4]);
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x47 = 0.0000000000048965888601467475 * x45;
     let x48 = x44 + x47;
     let x49 = 0.0000000000048965888601467475 * x44;
@@ -6917,24 +7000,40 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     let x53 = x45 + x52;
     let x54 = -0.0000000000048965888601467475 * x45;
     let x55 = x54 - x44;
-    let (x56, x57) = rt::sin_cos(q[5]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x60 = 0.0000000000048965888601467475 * x56;
-    let (x62, x63) = rt::sin_cos(q[6]);
+    let (x62, x63) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x65 = -0.0000000000048965888601467475 * x63;
     let x66 = 0.0000000000048965888601467475 * x62;
     let x67 = x65 + x66;
     let x68 = -0.0000000000048965888601467475 * x62;
     let x70 = 0.0000000000048965888601467475 * x63;
     let x71 = x70 - x68;
-    let (x72, x73) = rt::sin_cos(q[7]);
+    let (x72, x73) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x75 = 0.0000000000048965888601467475 * x73;
     let x76 = -0.0000000000048965888601467475 * x72;
     let x77 = x75 + x76;
     let x78 = 0.0000000000048965888601467475 * x72;
     let x80 = -0.0000000000048965888601467475 * x73;
     let x81 = x80 - x78;
-    let (x85, x86) = rt::sin_cos(q[9]);
+    let (x85, x86) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     let x99 = x27 * 9.81;
     let x100 = x28 * 9.81;
     out[2][1] = x100;
@@ -7394,17 +7493,34 @@ pub fn torques(
     params: &[f64; N_PARAMS],
     out: &mut [f64; NV],
 ) {
-    let (x171, x172) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x171, x172) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x174 = 0.0000000000048965888601467475 * x171;
     let x175 = 0.0000000000048965888601467475 * x172;
-    let (x176, x177) = rt::sin_cos(q[3]);
+    let (x176, x177) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x179 = 0.0000000000048965888601467475 * x177;
     let x181 = x176 * -0.0000000000048965888601467475;
     let x182 = x179 + x181;
     let x183 = 0.0000000000048965888601467475 * x176;
     let x185 = x177 * -0.0000000000048965888601467475;
     let x186 = x185 - x183;
-    let (x188, x189) = rt::sin_cos(q[4]);
+    let (x188, x189) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x191 = 0.0000000000048965888601467475 * x189;
     let x192 = x188 + x191;
     let x193 = 0.0000000000048965888601467475 * x188;
@@ -7413,24 +7529,40 @@ pub fn torques(
     let x197 = x189 + x196;
     let x198 = -0.0000000000048965888601467475 * x189;
     let x199 = x198 - x188;
-    let (x200, x201) = rt::sin_cos(q[5]);
+    let (x200, x201) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x203 = 0.0000000000048965888601467475 * x201;
     let x204 = 0.0000000000048965888601467475 * x200;
-    let (x206, x207) = rt::sin_cos(q[6]);
+    let (x206, x207) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x209 = -0.0000000000048965888601467475 * x207;
     let x210 = 0.0000000000048965888601467475 * x206;
     let x211 = x209 + x210;
     let x212 = -0.0000000000048965888601467475 * x206;
     let x214 = 0.0000000000048965888601467475 * x207;
     let x215 = x214 - x212;
-    let (x216, x217) = rt::sin_cos(q[7]);
+    let (x216, x217) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x219 = 0.0000000000048965888601467475 * x217;
     let x220 = -0.0000000000048965888601467475 * x216;
     let x221 = x219 + x220;
     let x222 = 0.0000000000048965888601467475 * x216;
     let x224 = -0.0000000000048965888601467475 * x217;
     let x225 = x224 - x222;
-    let (x229, x230) = rt::sin_cos(q[9]);
+    let (x229, x230) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     let x232 = 0.0000000000048965888601467475 * x229;
     let x233 = 0.0000000000048965888601467475 * x230;
     let x243 = a[0] + 9.81;
@@ -9262,10 +9394,19 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[37][0][3] = -0.9;
     out[37][1][1] = 1.0;
     out[37][2][2] = 1.0;
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9]])
+    } else {
+        ([0.0; 9], [0.0; 9])
+    };
     let x15 = q[0] + 0.8885;
     out[15][2][3] = x15;
     out[26][2][3] = x15;
-    let (x16, x17) = rt::sin_cos(q[1]);
+    let (x16, x17) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x20 = x17 * 0.0000000000048965888601467475;
     let x21 = x16 + x20;
     out[16][0][0] = x21;
@@ -9276,19 +9417,31 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x26 = x22 - x17;
     out[16][1][0] = x26;
     out[17][0][2] = x26;
-    let (x27, x28) = rt::sin_cos(q[2]);
+    let (x27, x28) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
     out[17][2][1] = x28;
     out[17][2][0] = x27;
     let x30 = 0.0000000000048965888601467475 * x27;
     let x31 = 0.0000000000048965888601467475 * x28;
-    let (x32, x33) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x35 = 0.0000000000048965888601467475 * x33;
     let x37 = x32 * -0.0000000000048965888601467475;
     let x38 = x35 + x37;
     let x39 = 0.0000000000048965888601467475 * x32;
     let x41 = x33 * -0.0000000000048965888601467475;
     let x42 = x41 - x39;
-    let (x44, x45) = rt::sin_cos(q[4]);
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x47 = 0.0000000000048965888601467475 * x45;
     let x48 = x44 + x47;
     let x49 = 0.0000000000048965888601467475 * x44;
@@ -9297,31 +9450,51 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x53 = x45 + x52;
     let x54 = -0.0000000000048965888601467475 * x45;
     let x55 = x54 - x44;
-    let (x56, x57) = rt::sin_cos(q[5]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x60 = 0.0000000000048965888601467475 * x56;
-    let (x62, x63) = rt::sin_cos(q[6]);
+    let (x62, x63) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x65 = -0.0000000000048965888601467475 * x63;
     let x66 = 0.0000000000048965888601467475 * x62;
     let x67 = x65 + x66;
     let x68 = -0.0000000000048965888601467475 * x62;
     let x70 = 0.0000000000048965888601467475 * x63;
     let x71 = x70 - x68;
-    let (x72, x73) = rt::sin_cos(q[7]);
+    let (x72, x73) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x75 = 0.0000000000048965888601467475 * x73;
     let x76 = -0.0000000000048965888601467475 * x72;
     let x77 = x75 + x76;
     let x78 = 0.0000000000048965888601467475 * x72;
     let x80 = -0.0000000000048965888601467475 * x73;
     let x81 = x80 - x78;
-    let (x82, x83) = rt::sin_cos(q[8]);
+    let (x82, x83) = if cfg!(target_feature = "avx2") {
+        (sin_n[7], cos_n[7])
+    } else {
+        rt::sin_cos(q[8])
+    };
     out[26][0][0] = x83;
     out[26][1][1] = x83;
     out[26][1][0] = x82;
     out[27][0][2] = x82;
     let x84 = -x82;
     out[26][0][1] = x84;
-    let (x85, x86) = rt::sin_cos(q[9]);
+    let (x85, x86) = if cfg!(target_feature = "avx2") {
+        (sin_n[8], cos_n[8])
+    } else {
+        rt::sin_cos(q[9])
+    };
     out[27][2][1] = x86;
     out[28][2][2] = x86;
     out[29][2][2] = x86;
@@ -10518,14 +10691,27 @@ fn base_regressor_vjp_part0(
     t: &mut [f64; 474],
     out: &mut [f64; N_STATE],
 ) {
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[1] = x52;
     t[0] = x51;
     let x54 = 0.0000000000048965888601467475 * x51;
     t[2] = x54;
     let x55 = 0.0000000000048965888601467475 * x52;
     t[3] = x55;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x57;
     t[4] = x56;
     let x59 = 0.0000000000048965888601467475 * x57;
@@ -10536,7 +10722,11 @@ fn base_regressor_vjp_part0(
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
     t[7] = x66;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[9] = x69;
     t[8] = x68;
     let x71 = 0.0000000000048965888601467475 * x69;
@@ -10553,14 +10743,22 @@ fn base_regressor_vjp_part0(
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
     t[15] = x79;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[17] = x81;
     t[16] = x80;
     let x83 = 0.0000000000048965888601467475 * x81;
     t[18] = x83;
     let x84 = 0.0000000000048965888601467475 * x80;
     t[19] = x84;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[21] = x87;
     t[20] = x86;
     let x89 = -0.0000000000048965888601467475 * x87;
@@ -10571,7 +10769,11 @@ fn base_regressor_vjp_part0(
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
     t[23] = x95;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     t[25] = x97;
     t[24] = x96;
     let x99 = 0.0000000000048965888601467475 * x97;
@@ -10582,7 +10784,11 @@ fn base_regressor_vjp_part0(
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
     t[27] = x105;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     t[29] = x110;
     t[28] = x109;
     let x112 = 0.0000000000048965888601467475 * x109;
@@ -16451,16 +16657,33 @@ pub fn static_base_regressor_vjp(
     out[0] = 0.0;
     out[1] = 0.0;
     out[8] = 0.0;
-    let (x27, x28) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x27, x28) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x31 = 0.0000000000048965888601467475 * x28;
-    let (x32, x33) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x35 = 0.0000000000048965888601467475 * x33;
     let x37 = x32 * -0.0000000000048965888601467475;
     let x38 = x35 + x37;
     let x39 = 0.0000000000048965888601467475 * x32;
     let x41 = x33 * -0.0000000000048965888601467475;
     let x42 = x41 - x39;
-    let (x44, x45) = rt::sin_cos(q[4]);
+    let (x44, x45) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x47 = 0.0000000000048965888601467475 * x45;
     let x48 = x44 + x47;
     let x49 = 0.0000000000048965888601467475 * x44;
@@ -16469,24 +16692,40 @@ pub fn static_base_regressor_vjp(
     let x53 = x45 + x52;
     let x54 = -0.0000000000048965888601467475 * x45;
     let x55 = x54 - x44;
-    let (x56, x57) = rt::sin_cos(q[5]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x60 = 0.0000000000048965888601467475 * x56;
-    let (x62, x63) = rt::sin_cos(q[6]);
+    let (x62, x63) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x65 = -0.0000000000048965888601467475 * x63;
     let x66 = 0.0000000000048965888601467475 * x62;
     let x67 = x65 + x66;
     let x68 = -0.0000000000048965888601467475 * x62;
     let x70 = 0.0000000000048965888601467475 * x63;
     let x71 = x70 - x68;
-    let (x72, x73) = rt::sin_cos(q[7]);
+    let (x72, x73) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x75 = 0.0000000000048965888601467475 * x73;
     let x76 = -0.0000000000048965888601467475 * x72;
     let x77 = x75 + x76;
     let x78 = 0.0000000000048965888601467475 * x72;
     let x80 = -0.0000000000048965888601467475 * x73;
     let x81 = x80 - x78;
-    let (x85, x86) = rt::sin_cos(q[9]);
+    let (x85, x86) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     let x99 = x27 * 9.81;
     let x100 = x28 * 9.81;
     let x101 = x38 * x99;
@@ -17619,14 +17858,27 @@ fn torques_vjp_part0(
     t: &mut [f64; 269],
     out: &mut [f64; N_STATE],
 ) {
-    let (x171, x172) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x171, x172) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[1] = x172;
     t[0] = x171;
     let x174 = 0.0000000000048965888601467475 * x171;
     t[2] = x174;
     let x175 = 0.0000000000048965888601467475 * x172;
     t[3] = x175;
-    let (x176, x177) = rt::sin_cos(q[3]);
+    let (x176, x177) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x177;
     t[4] = x176;
     let x179 = 0.0000000000048965888601467475 * x177;
@@ -17637,7 +17889,11 @@ fn torques_vjp_part0(
     let x185 = x177 * -0.0000000000048965888601467475;
     let x186 = x185 - x183;
     t[7] = x186;
-    let (x188, x189) = rt::sin_cos(q[4]);
+    let (x188, x189) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[9] = x189;
     t[8] = x188;
     let x191 = 0.0000000000048965888601467475 * x189;
@@ -17654,14 +17910,22 @@ fn torques_vjp_part0(
     let x198 = -0.0000000000048965888601467475 * x189;
     let x199 = x198 - x188;
     t[15] = x199;
-    let (x200, x201) = rt::sin_cos(q[5]);
+    let (x200, x201) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[17] = x201;
     t[16] = x200;
     let x203 = 0.0000000000048965888601467475 * x201;
     t[18] = x203;
     let x204 = 0.0000000000048965888601467475 * x200;
     t[19] = x204;
-    let (x206, x207) = rt::sin_cos(q[6]);
+    let (x206, x207) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[21] = x207;
     t[20] = x206;
     let x209 = -0.0000000000048965888601467475 * x207;
@@ -17672,7 +17936,11 @@ fn torques_vjp_part0(
     let x214 = 0.0000000000048965888601467475 * x207;
     let x215 = x214 - x212;
     t[23] = x215;
-    let (x216, x217) = rt::sin_cos(q[7]);
+    let (x216, x217) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     t[25] = x217;
     t[24] = x216;
     let x219 = 0.0000000000048965888601467475 * x217;
@@ -17683,7 +17951,11 @@ fn torques_vjp_part0(
     let x224 = -0.0000000000048965888601467475 * x217;
     let x225 = x224 - x222;
     t[27] = x225;
-    let (x229, x230) = rt::sin_cos(q[9]);
+    let (x229, x230) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     t[29] = x230;
     t[28] = x229;
     let x232 = 0.0000000000048965888601467475 * x229;
@@ -21806,17 +22078,34 @@ pub fn inverse_dynamics(
     a: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x61 = x56 * -0.0000000000048965888601467475;
     let x62 = x59 + x61;
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     let x72 = x68 + x71;
     let x73 = 0.0000000000048965888601467475 * x68;
@@ -21825,24 +22114,40 @@ pub fn inverse_dynamics(
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x89 = -0.0000000000048965888601467475 * x87;
     let x90 = 0.0000000000048965888601467475 * x86;
     let x91 = x89 + x90;
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x99 = 0.0000000000048965888601467475 * x97;
     let x100 = -0.0000000000048965888601467475 * x96;
     let x101 = x99 + x100;
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     let x112 = 0.0000000000048965888601467475 * x109;
     let x113 = 0.0000000000048965888601467475 * x110;
     let x123 = a[0] + 9.81;
@@ -23419,17 +23724,34 @@ pub fn inverse_dynamics(
 pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     out[10] = 0.0;
     out[11] = 0.0;
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x61 = x56 * -0.0000000000048965888601467475;
     let x62 = x59 + x61;
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     let x72 = x68 + x71;
     let x73 = 0.0000000000048965888601467475 * x68;
@@ -23438,24 +23760,40 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x89 = -0.0000000000048965888601467475 * x87;
     let x90 = 0.0000000000048965888601467475 * x86;
     let x91 = x89 + x90;
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x99 = 0.0000000000048965888601467475 * x97;
     let x100 = -0.0000000000048965888601467475 * x96;
     let x101 = x99 + x100;
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     let x112 = 0.0000000000048965888601467475 * x109;
     let x113 = 0.0000000000048965888601467475 * x110;
     let x123 = x51 * 9.81;
@@ -23858,17 +24196,34 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
 pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     out[10] = 0.0;
     out[11] = 0.0;
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x61 = x56 * -0.0000000000048965888601467475;
     let x62 = x59 + x61;
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     let x72 = x68 + x71;
     let x73 = 0.0000000000048965888601467475 * x68;
@@ -23877,24 +24232,40 @@ pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x89 = -0.0000000000048965888601467475 * x87;
     let x90 = 0.0000000000048965888601467475 * x86;
     let x91 = x89 + x90;
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x99 = 0.0000000000048965888601467475 * x97;
     let x100 = -0.0000000000048965888601467475 * x96;
     let x101 = x99 + x100;
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     let x112 = 0.0000000000048965888601467475 * x109;
     let x113 = 0.0000000000048965888601467475 * x110;
     let x122 = v[1] * x51;
@@ -25471,17 +25842,34 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     out[9][9] = 0.009515753649022102;
     out[10][10] = 0.00839239692;
     out[11][11] = 0.00839239692;
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x61 = x56 * -0.0000000000048965888601467475;
     let x62 = x59 + x61;
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     let x72 = x68 + x71;
     let x73 = 0.0000000000048965888601467475 * x68;
@@ -25490,24 +25878,40 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     let x89 = -0.0000000000048965888601467475 * x87;
     let x90 = 0.0000000000048965888601467475 * x86;
     let x91 = x89 + x90;
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x99 = 0.0000000000048965888601467475 * x97;
     let x100 = -0.0000000000048965888601467475 * x96;
     let x101 = x99 + x100;
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     let x125 = x109 * 0.04942417800000001;
     let x129 = x109 * -0.0000000000002645214942564271;
     let x131 = x110 * 0.00000000000024200987941671;
@@ -26749,14 +27153,27 @@ fn coriolis_matrix_part0(
     t: &mut [f64; 178],
     out: &mut [[f64; NV]; NV],
 ) {
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[1] = x52;
     t[0] = x51;
     let x54 = 0.0000000000048965888601467475 * x51;
     t[2] = x54;
     let x55 = 0.0000000000048965888601467475 * x52;
     t[3] = x55;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x57;
     t[4] = x56;
     let x59 = 0.0000000000048965888601467475 * x57;
@@ -26767,7 +27184,11 @@ fn coriolis_matrix_part0(
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
     t[7] = x66;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     t[8] = x71;
     let x72 = x68 + x71;
@@ -26782,14 +27203,22 @@ fn coriolis_matrix_part0(
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
     t[13] = x79;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[15] = x81;
     t[14] = x80;
     let x83 = 0.0000000000048965888601467475 * x81;
     t[16] = x83;
     let x84 = 0.0000000000048965888601467475 * x80;
     t[17] = x84;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[19] = x87;
     t[18] = x86;
     let x89 = -0.0000000000048965888601467475 * x87;
@@ -26800,14 +27229,22 @@ fn coriolis_matrix_part0(
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
     t[21] = x95;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     let x99 = 0.0000000000048965888601467475 * x97;
     let x100 = -0.0000000000048965888601467475 * x96;
     let x101 = x99 + x100;
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     let x112 = 0.0000000000048965888601467475 * x109;
     let x113 = 0.0000000000048965888601467475 * x110;
     let x122 = v[1] * x51;
@@ -31484,14 +31921,27 @@ fn forward_dynamics_part0(
     t: &mut [f64; 228],
     out: &mut [f64; NV],
 ) {
-    let (x51, x52) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[1] = x52;
     t[0] = x51;
     let x54 = 0.0000000000048965888601467475 * x51;
     t[2] = x54;
     let x55 = 0.0000000000048965888601467475 * x52;
     t[3] = x55;
-    let (x56, x57) = rt::sin_cos(q[3]);
+    let (x56, x57) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[5] = x57;
     t[4] = x56;
     let x59 = 0.0000000000048965888601467475 * x57;
@@ -31502,7 +31952,11 @@ fn forward_dynamics_part0(
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
     t[7] = x66;
-    let (x68, x69) = rt::sin_cos(q[4]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[9] = x69;
     t[8] = x68;
     let x71 = 0.0000000000048965888601467475 * x69;
@@ -31519,14 +31973,22 @@ fn forward_dynamics_part0(
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
     t[15] = x79;
-    let (x80, x81) = rt::sin_cos(q[5]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[17] = x81;
     t[16] = x80;
     let x83 = 0.0000000000048965888601467475 * x81;
     t[18] = x83;
     let x84 = 0.0000000000048965888601467475 * x80;
     t[19] = x84;
-    let (x86, x87) = rt::sin_cos(q[6]);
+    let (x86, x87) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[21] = x87;
     t[20] = x86;
     let x89 = -0.0000000000048965888601467475 * x87;
@@ -31537,7 +31999,11 @@ fn forward_dynamics_part0(
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
     t[23] = x95;
-    let (x96, x97) = rt::sin_cos(q[7]);
+    let (x96, x97) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     t[25] = x97;
     t[24] = x96;
     let x99 = 0.0000000000048965888601467475 * x97;
@@ -31548,7 +32014,11 @@ fn forward_dynamics_part0(
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
     t[27] = x105;
-    let (x109, x110) = rt::sin_cos(q[9]);
+    let (x109, x110) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     t[29] = x110;
     t[28] = x109;
     let x112 = 0.0000000000048965888601467475 * x109;
@@ -36326,17 +36796,34 @@ fn slotine_li_regressor_part0(
     t: &mut [f64; 167],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    let (x63, x64) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x63, x64) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x66 = 0.0000000000048965888601467475 * x63;
     let x67 = 0.0000000000048965888601467475 * x64;
-    let (x68, x69) = rt::sin_cos(q[3]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     let x73 = x68 * -0.0000000000048965888601467475;
     let x74 = x71 + x73;
     let x75 = 0.0000000000048965888601467475 * x68;
     let x77 = x69 * -0.0000000000048965888601467475;
     let x78 = x77 - x75;
-    let (x80, x81) = rt::sin_cos(q[4]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = x80 + x83;
     let x85 = 0.0000000000048965888601467475 * x80;
@@ -36346,12 +36833,20 @@ fn slotine_li_regressor_part0(
     t[0] = x89;
     let x90 = -0.0000000000048965888601467475 * x81;
     let x91 = x90 - x80;
-    let (x92, x93) = rt::sin_cos(q[5]);
+    let (x92, x93) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[2] = x93;
     t[1] = x92;
     let x95 = 0.0000000000048965888601467475 * x93;
     let x96 = 0.0000000000048965888601467475 * x92;
-    let (x98, x99) = rt::sin_cos(q[6]);
+    let (x98, x99) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[4] = x99;
     t[3] = x98;
     let x101 = -0.0000000000048965888601467475 * x99;
@@ -36365,7 +36860,11 @@ fn slotine_li_regressor_part0(
     t[8] = x106;
     let x107 = x106 - x104;
     t[9] = x107;
-    let (x108, x109) = rt::sin_cos(q[7]);
+    let (x108, x109) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     t[11] = x109;
     t[10] = x108;
     let x111 = 0.0000000000048965888601467475 * x109;
@@ -36378,7 +36877,11 @@ fn slotine_li_regressor_part0(
     let x116 = -0.0000000000048965888601467475 * x109;
     let x117 = x116 - x114;
     t[15] = x117;
-    let (x121, x122) = rt::sin_cos(q[9]);
+    let (x121, x122) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     t[17] = x122;
     t[16] = x121;
     let x124 = 0.0000000000048965888601467475 * x121;
@@ -41400,17 +41903,34 @@ fn slotine_li_base_regressor_part0(
     t: &mut [f64; 68],
     out: &mut [[f64; N_BASE]; NV],
 ) {
-    let (x63, x64) = rt::sin_cos(q[2]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
+    } else {
+        ([0.0; 7], [0.0; 7])
+    };
+    let (x63, x64) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[2])
+    };
     let x66 = 0.0000000000048965888601467475 * x63;
     let x67 = 0.0000000000048965888601467475 * x64;
-    let (x68, x69) = rt::sin_cos(q[3]);
+    let (x68, x69) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x71 = 0.0000000000048965888601467475 * x69;
     let x73 = x68 * -0.0000000000048965888601467475;
     let x74 = x71 + x73;
     let x75 = 0.0000000000048965888601467475 * x68;
     let x77 = x69 * -0.0000000000048965888601467475;
     let x78 = x77 - x75;
-    let (x80, x81) = rt::sin_cos(q[4]);
+    let (x80, x81) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[4])
+    };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = x80 + x83;
     let x85 = 0.0000000000048965888601467475 * x80;
@@ -41420,12 +41940,20 @@ fn slotine_li_base_regressor_part0(
     t[0] = x89;
     let x90 = -0.0000000000048965888601467475 * x81;
     let x91 = x90 - x80;
-    let (x92, x93) = rt::sin_cos(q[5]);
+    let (x92, x93) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[2] = x93;
     t[1] = x92;
     let x95 = 0.0000000000048965888601467475 * x93;
     let x96 = 0.0000000000048965888601467475 * x92;
-    let (x98, x99) = rt::sin_cos(q[6]);
+    let (x98, x99) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[6])
+    };
     t[4] = x99;
     t[3] = x98;
     let x101 = -0.0000000000048965888601467475 * x99;
@@ -41439,7 +41967,11 @@ fn slotine_li_base_regressor_part0(
     t[8] = x106;
     let x107 = x106 - x104;
     t[9] = x107;
-    let (x108, x109) = rt::sin_cos(q[7]);
+    let (x108, x109) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[7])
+    };
     t[11] = x109;
     t[10] = x108;
     let x111 = 0.0000000000048965888601467475 * x109;
@@ -41452,7 +41984,11 @@ fn slotine_li_base_regressor_part0(
     let x116 = -0.0000000000048965888601467475 * x109;
     let x117 = x116 - x114;
     t[15] = x117;
-    let (x121, x122) = rt::sin_cos(q[9]);
+    let (x121, x122) = if cfg!(target_feature = "avx2") {
+        (sin_n[6], cos_n[6])
+    } else {
+        rt::sin_cos(q[9])
+    };
     t[17] = x122;
     t[16] = x121;
     let x124 = 0.0000000000048965888601467475 * x121;

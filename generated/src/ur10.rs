@@ -592,23 +592,48 @@ pub fn regressor_nonzeros(
 ) {
     out[0] = a[0];
     out[55] = a[1];
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x51 = v[0] * x31;
     let x52 = v[0] * x26;
     let x54 = v[0] * 0.220941;
@@ -1960,23 +1985,48 @@ pub fn regressor(
     out[5][52] = 0.0;
     out[0][9] = a[0];
     out[1][16] = a[1];
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x51 = v[0] * x31;
     let x52 = v[0] * x26;
     let x54 = v[0] * 0.220941;
@@ -3269,23 +3319,48 @@ pub fn base_regressor(
     out[5][28] = 0.0;
     out[0][0] = a[0];
     out[1][5] = a[1];
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x51 = v[0] * x31;
     let x52 = v[0] * x26;
     let x54 = v[0] * 0.220941;
@@ -4260,22 +4335,47 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     out[5][5] = 0.0;
     out[5][6] = 0.0;
     out[5][7] = 0.0;
-    let (x9, x10) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x13 = x10 * 0.0000000000048965888601467475;
     let x14 = x13 - x9;
     let x15 = x9 * 0.0000000000048965888601467475;
     let x17 = -x10;
     let x19 = x17 - x15;
-    let (x20, x21) = rt::sin_cos(q[2]);
-    let (x23, x24) = rt::sin_cos(q[3]);
+    let (x20, x21) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x23, x24) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x26 = 0.0000000000048965888601467475 * x24;
     let x27 = x26 - x23;
     let x28 = 0.0000000000048965888601467475 * x23;
     let x29 = x24 + x28;
     let x30 = -x24;
     let x32 = x30 - x28;
-    let (x33, x34) = rt::sin_cos(q[4]);
-    let (x36, x37) = rt::sin_cos(q[5]);
+    let (x33, x34) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x40 = x19 * 9.81;
     out[1][1] = x40;
     let x41 = x14 * 9.81;
@@ -4399,23 +4499,48 @@ pub fn torques(
     params: &[f64; N_PARAMS],
     out: &mut [f64; NV],
 ) {
-    let (x81, x82) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x81, x82) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x85 = x82 * 0.0000000000048965888601467475;
     let x86 = x85 - x81;
     let x87 = x81 * 0.0000000000048965888601467475;
     let x88 = x82 + x87;
     let x89 = -x82;
     let x91 = x89 - x87;
-    let (x92, x93) = rt::sin_cos(q[2]);
-    let (x95, x96) = rt::sin_cos(q[3]);
+    let (x92, x93) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x95, x96) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x98 = 0.0000000000048965888601467475 * x96;
     let x99 = x98 - x95;
     let x100 = 0.0000000000048965888601467475 * x95;
     let x101 = x96 + x100;
     let x102 = -x96;
     let x104 = x102 - x100;
-    let (x105, x106) = rt::sin_cos(q[4]);
-    let (x108, x109) = rt::sin_cos(q[5]);
+    let (x105, x106) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x108, x109) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x111 = v[0] * x91;
     let x112 = v[0] * x86;
     let x114 = v[0] * 0.220941;
@@ -5361,7 +5486,16 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[3][2][2] = 1.0;
     out[3][2][3] = 0.1273;
     out[4][2][3] = 0.1273;
-    let (x6, x7) = rt::sin_cos(q[0]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x6, x7) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[0])
+    };
     out[3][0][0] = x7;
     out[3][1][1] = x7;
     out[4][1][1] = x7;
@@ -5373,7 +5507,11 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[4][0][1] = x8;
     out[5][0][1] = x8;
     out[6][0][1] = x8;
-    let (x9, x10) = rt::sin_cos(q[1]);
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x13 = x10 * 0.0000000000048965888601467475;
     let x14 = x13 - x9;
     out[4][2][2] = x14;
@@ -5382,16 +5520,32 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x17 = -x10;
     let x19 = x17 - x15;
     out[4][2][0] = x19;
-    let (x20, x21) = rt::sin_cos(q[2]);
-    let (x23, x24) = rt::sin_cos(q[3]);
+    let (x20, x21) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x23, x24) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x26 = 0.0000000000048965888601467475 * x24;
     let x27 = x26 - x23;
     let x28 = 0.0000000000048965888601467475 * x23;
     let x29 = x24 + x28;
     let x30 = -x24;
     let x32 = x30 - x28;
-    let (x33, x34) = rt::sin_cos(q[4]);
-    let (x36, x37) = rt::sin_cos(q[5]);
+    let (x33, x34) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x39 = x7 * x14;
     out[4][0][0] = x39;
     let x40 = x7 * x16;
@@ -5661,24 +5815,53 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     out[5][30] = 0.0;
     out[5][31] = 0.0;
     out[5][32] = 0.0;
-    let (x6, x7) = rt::sin_cos(q[0]);
-    let (x9, x10) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 6], [0.0; 6])
+    };
+    let (x6, x7) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[0])
+    };
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x13 = x10 * 0.0000000000048965888601467475;
     let x14 = x13 - x9;
     let x15 = x9 * 0.0000000000048965888601467475;
     let x16 = x10 + x15;
     let x17 = -x10;
     let x19 = x17 - x15;
-    let (x20, x21) = rt::sin_cos(q[2]);
-    let (x23, x24) = rt::sin_cos(q[3]);
+    let (x20, x21) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x23, x24) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x26 = 0.0000000000048965888601467475 * x24;
     let x27 = x26 - x23;
     let x28 = 0.0000000000048965888601467475 * x23;
     let x29 = x24 + x28;
     let x30 = -x24;
     let x32 = x30 - x28;
-    let (x33, x34) = rt::sin_cos(q[4]);
-    let (x36, x37) = rt::sin_cos(q[5]);
+    let (x33, x34) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[5], cos_n[5])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x39 = x7 * x14;
     let x40 = x7 * x16;
     let x41 = x6 * x14;
@@ -6436,7 +6619,16 @@ fn base_regressor_vjp_part0(
     t: &mut [f64; 60],
     out: &mut [f64; N_STATE],
 ) {
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     t[1] = x22;
     t[0] = x21;
     let x25 = x22 * 0.0000000000048965888601467475;
@@ -6448,10 +6640,18 @@ fn base_regressor_vjp_part0(
     let x29 = -x22;
     let x31 = x29 - x27;
     t[4] = x31;
-    let (x32, x33) = rt::sin_cos(q[2]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[6] = x33;
     t[5] = x32;
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[8] = x36;
     t[7] = x35;
     let x38 = 0.0000000000048965888601467475 * x36;
@@ -6460,10 +6660,18 @@ fn base_regressor_vjp_part0(
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[10] = x46;
     t[9] = x45;
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[12] = x49;
     t[11] = x48;
     let x51 = v[0] * x31;
@@ -8688,22 +8896,47 @@ pub fn static_base_regressor_vjp(
     out: &mut [f64; NQ],
 ) {
     out[0] = 0.0;
-    let (x9, x10) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x9, x10) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x13 = x10 * 0.0000000000048965888601467475;
     let x14 = x13 - x9;
     let x15 = x9 * 0.0000000000048965888601467475;
     let x17 = -x10;
     let x19 = x17 - x15;
-    let (x20, x21) = rt::sin_cos(q[2]);
-    let (x23, x24) = rt::sin_cos(q[3]);
+    let (x20, x21) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x23, x24) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x26 = 0.0000000000048965888601467475 * x24;
     let x27 = x26 - x23;
     let x28 = 0.0000000000048965888601467475 * x23;
     let x29 = x24 + x28;
     let x30 = -x24;
     let x32 = x30 - x28;
-    let (x33, x34) = rt::sin_cos(q[4]);
-    let (x36, x37) = rt::sin_cos(q[5]);
+    let (x33, x34) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x36, x37) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x40 = x19 * 9.81;
     let x41 = x14 * 9.81;
     let x42 = x21 * x40;
@@ -8995,7 +9228,16 @@ fn torques_vjp_part0(
     t: &mut [f64; 65],
     out: &mut [f64; N_STATE],
 ) {
-    let (x81, x82) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x81, x82) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     t[1] = x82;
     t[0] = x81;
     let x85 = x82 * 0.0000000000048965888601467475;
@@ -9007,10 +9249,18 @@ fn torques_vjp_part0(
     let x89 = -x82;
     let x91 = x89 - x87;
     t[4] = x91;
-    let (x92, x93) = rt::sin_cos(q[2]);
+    let (x92, x93) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
     t[6] = x93;
     t[5] = x92;
-    let (x95, x96) = rt::sin_cos(q[3]);
+    let (x95, x96) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     t[8] = x96;
     t[7] = x95;
     let x98 = 0.0000000000048965888601467475 * x96;
@@ -9019,10 +9269,18 @@ fn torques_vjp_part0(
     let x101 = x96 + x100;
     let x102 = -x96;
     let x104 = x102 - x100;
-    let (x105, x106) = rt::sin_cos(q[4]);
+    let (x105, x106) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[10] = x106;
     t[9] = x105;
-    let (x108, x109) = rt::sin_cos(q[5]);
+    let (x108, x109) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[12] = x109;
     t[11] = x108;
     let x111 = v[0] * x91;
@@ -11271,23 +11529,48 @@ pub fn inverse_dynamics(
     a: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x51 = v[0] * x31;
     let x52 = v[0] * x26;
     let x54 = v[0] * 0.220941;
@@ -11863,23 +12146,48 @@ pub fn inverse_dynamics(
 pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     out[4] = 0.0;
     out[5] = 0.0;
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x52 = x31 * 9.81;
     let x53 = x26 * 9.81;
     let x54 = x33 * x52;
@@ -12005,23 +12313,48 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
 ///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
 #[allow(unused_variables)]
 pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x51 = v[0] * x31;
     let x52 = v[0] * x26;
     let x54 = v[0] * 0.220941;
@@ -12564,23 +12897,48 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     out[4][5] = 0.0;
     out[5][4] = 0.0;
     out[5][5] = 0.000526462289415;
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x52 = x45 * 0.000526462289415;
     let x54 = x46 * 0.000526462289415;
     out[1][5] = x54;
@@ -12850,23 +13208,48 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
 #[allow(unused_variables)]
 pub fn coriolis_matrix(q: &[f64; NQ], v: &[f64; NV], out: &mut [[f64; NV]; NV]) {
     out[5][5] = 0.0;
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x51 = v[0] * x31;
     let x52 = v[0] * x26;
     let x54 = v[0] * 0.220941;
@@ -14128,23 +14511,48 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     out[3][5] = 0.0;
     out[4][5] = 0.0000000000048965888601467475;
     out[5][5] = 1.0;
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x50 = -x48;
     out[3][4] = x50;
     let x52 = x26 * -0.220941;
@@ -14336,23 +14744,48 @@ pub fn forward_dynamics(
     tau: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (x21, x22) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x21, x22) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x25 = x22 * 0.0000000000048965888601467475;
     let x26 = x25 - x21;
     let x27 = x21 * 0.0000000000048965888601467475;
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = rt::sin_cos(q[2]);
-    let (x35, x36) = rt::sin_cos(q[3]);
+    let (x32, x33) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x35, x36) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x38 = 0.0000000000048965888601467475 * x36;
     let x39 = x38 - x35;
     let x40 = 0.0000000000048965888601467475 * x35;
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = rt::sin_cos(q[4]);
-    let (x48, x49) = rt::sin_cos(q[5]);
+    let (x45, x46) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x48, x49) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x51 = v[0] * x31;
     let x52 = v[0] * x26;
     let x54 = v[0] * 0.220941;
@@ -15955,24 +16388,49 @@ fn slotine_li_regressor_part0(
     t: &mut [f64; 50],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    let (x27, x28) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x27, x28) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x31 = x28 * 0.0000000000048965888601467475;
     let x32 = x31 - x27;
     let x33 = x27 * 0.0000000000048965888601467475;
     let x34 = x28 + x33;
     let x35 = -x28;
     let x37 = x35 - x33;
-    let (x38, x39) = rt::sin_cos(q[2]);
-    let (x41, x42) = rt::sin_cos(q[3]);
+    let (x38, x39) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x41, x42) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x44 = 0.0000000000048965888601467475 * x42;
     let x45 = x44 - x41;
     let x46 = 0.0000000000048965888601467475 * x41;
     let x47 = x42 + x46;
     let x48 = -x42;
     let x50 = x48 - x46;
-    let (x51, x52) = rt::sin_cos(q[4]);
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
     t[0] = x52;
-    let (x54, x55) = rt::sin_cos(q[5]);
+    let (x54, x55) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     t[2] = x55;
     t[1] = x54;
     let x69 = v[0] * x37;
@@ -18398,23 +18856,48 @@ pub fn slotine_li_base_regressor(
     out[5][27] = 0.0;
     out[5][28] = 0.0;
     out[0][0] = a_ref[0];
-    let (x27, x28) = rt::sin_cos(q[1]);
+    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+        rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
+    } else {
+        ([0.0; 5], [0.0; 5])
+    };
+    let (x27, x28) = if cfg!(target_feature = "avx2") {
+        (sin_n[0], cos_n[0])
+    } else {
+        rt::sin_cos(q[1])
+    };
     let x31 = x28 * 0.0000000000048965888601467475;
     let x32 = x31 - x27;
     let x33 = x27 * 0.0000000000048965888601467475;
     let x34 = x28 + x33;
     let x35 = -x28;
     let x37 = x35 - x33;
-    let (x38, x39) = rt::sin_cos(q[2]);
-    let (x41, x42) = rt::sin_cos(q[3]);
+    let (x38, x39) = if cfg!(target_feature = "avx2") {
+        (sin_n[1], cos_n[1])
+    } else {
+        rt::sin_cos(q[2])
+    };
+    let (x41, x42) = if cfg!(target_feature = "avx2") {
+        (sin_n[2], cos_n[2])
+    } else {
+        rt::sin_cos(q[3])
+    };
     let x44 = 0.0000000000048965888601467475 * x42;
     let x45 = x44 - x41;
     let x46 = 0.0000000000048965888601467475 * x41;
     let x47 = x42 + x46;
     let x48 = -x42;
     let x50 = x48 - x46;
-    let (x51, x52) = rt::sin_cos(q[4]);
-    let (x54, x55) = rt::sin_cos(q[5]);
+    let (x51, x52) = if cfg!(target_feature = "avx2") {
+        (sin_n[3], cos_n[3])
+    } else {
+        rt::sin_cos(q[4])
+    };
+    let (x54, x55) = if cfg!(target_feature = "avx2") {
+        (sin_n[4], cos_n[4])
+    } else {
+        rt::sin_cos(q[5])
+    };
     let x69 = v[0] * x37;
     let x70 = v[0] * x32;
     let x72 = v[0] * 0.220941;

@@ -1,5 +1,6 @@
 //! End-to-end tests: one binary, one module per concern.
 
+mod avx2_variant;
 mod calibration;
 mod calibration_pinocchio;
 mod calibration_regressor;

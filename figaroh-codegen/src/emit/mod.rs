@@ -200,13 +200,16 @@ impl Emitter<'_> {
 
     /// The `sin_cos` calls of part `part` whose argument is known when the part starts
     /// (an input, or a value of an earlier part), as one `rt::sin_cos_n` at its top,
-    /// appended to `out`, if there are at least [`MIN_SIN_COS_BATCH`]; returns each
-    /// batched node's lane (a pair under its first node).
+    /// appended to `out`, if there are at least [`MIN_SIN_COS_BATCH`], or at least
+    /// [`MIN_SIN_COS_BATCH_AVX2`] for a target with AVX2 (then the batch and the calls
+    /// one by one are both emitted, chosen by `cfg!(target_feature = "avx2")`, so that
+    /// every build type-checks both). Returns each batched node's lane (a pair under
+    /// its first node) and how the batch is chosen.
     fn sin_cos_batch(
         &self,
         part: usize,
         out: &mut TokenStream,
-    ) -> std::collections::BTreeMap<NodeId, usize> {
+    ) -> (std::collections::BTreeMap<NodeId, usize>, Batch) {
         let mut lane = std::collections::BTreeMap::new();
         let mut args = Vec::new();
         for &id in &self.order {
@@ -228,18 +231,29 @@ impl Emitter<'_> {
                 args.push(self.read(a, part));
             }
         }
-        if args.len() < MIN_SIN_COS_BATCH {
-            return std::collections::BTreeMap::new();
+        if args.len() >= MIN_SIN_COS_BATCH {
+            out.extend(quote!(let (sin_n, cos_n) = rt::sin_cos_n([#(#args),*]);));
+            (lane, Batch::Always)
+        } else if args.len() >= MIN_SIN_COS_BATCH_AVX2 {
+            let n = Literal::usize_unsuffixed(args.len());
+            out.extend(quote!(
+                let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+                    rt::sin_cos_n([#(#args),*])
+                } else {
+                    ([0.0; #n], [0.0; #n])
+                };
+            ));
+            (lane, Batch::Avx2)
+        } else {
+            (std::collections::BTreeMap::new(), Batch::Always)
         }
-        out.extend(quote!(let (sin_n, cos_n) = rt::sin_cos_n([#(#args),*]);));
-        lane
     }
 
     /// The `let` statements of part `part`, each value's output stores right after it
     /// (`stores[node]`).
     fn part_body(&self, part: usize, stores: &[TokenStream]) -> TokenStream {
         let mut out = TokenStream::new();
-        let lane = self.sin_cos_batch(part, &mut out);
+        let (lane, batch) = self.sin_cos_batch(part, &mut out);
         for &id in &self.order {
             let i = id.0 as usize;
             let n = &self.nodes[i];
@@ -292,9 +306,19 @@ impl Emitter<'_> {
                             } else {
                                 (ident(other), ident(id))
                             };
-                            let mut st = match &batched {
-                                Some(l) => quote!(let (#s, #c) = (sin_n[#l], cos_n[#l]);),
-                                None => {
+                            let mut st = match (&batched, batch) {
+                                (Some(l), Batch::Always) => {
+                                    quote!(let (#s, #c) = (sin_n[#l], cos_n[#l]);)
+                                }
+                                (Some(l), Batch::Avx2) => {
+                                    let a = r(a);
+                                    quote!(let (#s, #c) = if cfg!(target_feature = "avx2") {
+                                        (sin_n[#l], cos_n[#l])
+                                    } else {
+                                        rt::sin_cos(#a)
+                                    };)
+                                }
+                                (None, _) => {
                                     let a = r(a);
                                     quote!(let (#s, #c) = rt::sin_cos(#a);)
                                 }
@@ -314,9 +338,17 @@ impl Emitter<'_> {
                             } else {
                                 (quote!(cos_n), quote!(1))
                             };
-                            match &batched {
-                                Some(l) => quote!(let #x = #lanes[#l];),
-                                None => {
+                            match (&batched, batch) {
+                                (Some(l), Batch::Always) => quote!(let #x = #lanes[#l];),
+                                (Some(l), Batch::Avx2) => {
+                                    let a = r(a);
+                                    quote!(let #x = if cfg!(target_feature = "avx2") {
+                                        #lanes[#l]
+                                    } else {
+                                        rt::sin_cos(#a).#field
+                                    };)
+                                }
+                                (None, _) => {
                                     let a = r(a);
                                     quote!(let #x = rt::sin_cos(#a).#field;)
                                 }
@@ -337,14 +369,29 @@ impl Emitter<'_> {
     }
 }
 
-/// The fewest `sin_cos` calls of one part emitted as one vectorised `rt::sin_cos_n`.
-/// The calls one by one, spread over straight-line code, stay scalar; batched, the
-/// compiler runs them two or four at a time, but all the sines and cosines are then
-/// live from the part's top. Measured (docs/benchmarks.md): TALOS's 44 joints, 0-11%
-/// faster on every controller function and regressor with the default target, 6-21%
-/// built for the CPU; on the arms (5 to 12 calls) from 30% faster to 13% slower
-/// depending on the function, so they stay scalar.
+/// The fewest `sin_cos` calls of one part emitted as one vectorised `rt::sin_cos_n` on
+/// every target. The calls one by one, spread over straight-line code, stay scalar;
+/// batched, the compiler runs them two or four at a time, but all the sines and cosines
+/// are then live from the part's top. Measured (docs/benchmarks.md): TALOS's 44 joints,
+/// 0-11% faster on every controller function and regressor with the default target,
+/// 6-21% built for the CPU; on the arms (5 to 12 calls) with the default target (two
+/// lanes, SSE2) a median 1.01x the time over their 40 functions (0.68-1.97x).
 const MIN_SIN_COS_BATCH: usize = 16;
+
+/// The fewest `sin_cos` calls of one part batched where the code is built for AVX2 (four
+/// lanes). Measured (docs/benchmarks.md, `tools/bench/ab.sh` built for the CPU): on the
+/// four arms' 40 functions a median 0.94x the time of the calls one by one (0.79-1.06x;
+/// the UR10's `regressor_nonzeros` 0.92x, its `inverse_dynamics` 0.80x).
+const MIN_SIN_COS_BATCH_AVX2: usize = 5;
+
+/// How a part's batch of `sin_cos` calls is chosen.
+#[derive(Clone, Copy)]
+enum Batch {
+    /// Batched on every target (or no batch).
+    Always,
+    /// Batched where the code is built for AVX2, the calls one by one elsewhere.
+    Avx2,
+}
 
 /// Emits `f` (a `pub fn` plus its parts). `max_ops` bounds the operations per part.
 ///
