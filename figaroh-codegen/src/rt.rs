@@ -4,6 +4,13 @@
 //! into every generated module as `mod rt`, so that generated code needs neither
 //! `std` nor `libm` for its transcendental functions.
 
+/// Whether a part's 5 to 15 `sin_cos` calls go through [`sin_cos_n`]: where the code is
+/// built for AVX2 (four lanes), where they were faster batched; elsewhere one by one
+/// (the emitter's `MIN_SIN_COS_BATCH_AVX2`). Generated code reads it in `if` branches
+/// that both type-check.
+#[allow(dead_code)]
+pub const BATCH_SIN_COS: bool = cfg!(target_feature = "avx2");
+
 /// `2 / pi`.
 const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
 /// `pi / 2` split in three parts (33 + 33 + 53 bits) for Cody-Waite reduction: the

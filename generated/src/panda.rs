@@ -980,38 +980,38 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     t: &mut [f64; 101],
     out: &mut O,
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
     t[0] = x45;
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -4305,38 +4305,38 @@ fn base_regressor_part0(
     t: &mut [f64; 54],
     out: &mut [[f64; N_BASE]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
     t[0] = x45;
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -6895,37 +6895,37 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     out[8][10] = 0.0;
     out[8][11] = 0.0;
     out[8][12] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x12, x13) = if cfg!(target_feature = "avx2") {
+    let (x12, x13) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x16, x17) = if cfg!(target_feature = "avx2") {
+    let (x16, x17) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x19, x20) = if cfg!(target_feature = "avx2") {
+    let (x19, x20) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x22, x23) = if cfg!(target_feature = "avx2") {
+    let (x22, x23) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x26, x27) = if cfg!(target_feature = "avx2") {
+    let (x26, x27) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x29, x30) = if cfg!(target_feature = "avx2") {
+    let (x29, x30) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -7622,37 +7622,37 @@ pub fn torques(
     params: &[f64; N_PARAMS],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x120, x121) = if cfg!(target_feature = "avx2") {
+    let (x120, x121) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x124, x125) = if cfg!(target_feature = "avx2") {
+    let (x124, x125) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x127, x128) = if cfg!(target_feature = "avx2") {
+    let (x127, x128) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x130, x131) = if cfg!(target_feature = "avx2") {
+    let (x130, x131) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x134, x135) = if cfg!(target_feature = "avx2") {
+    let (x134, x135) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x137, x138) = if cfg!(target_feature = "avx2") {
+    let (x137, x138) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -9094,12 +9094,12 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[1][2][2] = 1.0;
     out[1][2][3] = 0.333;
     out[2][2][3] = 0.333;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[0])
@@ -9111,7 +9111,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x11 = -x9;
     out[1][0][1] = x11;
     out[2][0][2] = x11;
-    let (x12, x13) = if cfg!(target_feature = "avx2") {
+    let (x12, x13) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[1])
@@ -9121,27 +9121,27 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[2][2][0] = x14;
     let x15 = -x13;
     out[2][2][1] = x15;
-    let (x16, x17) = if cfg!(target_feature = "avx2") {
+    let (x16, x17) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x19, x20) = if cfg!(target_feature = "avx2") {
+    let (x19, x20) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x22, x23) = if cfg!(target_feature = "avx2") {
+    let (x22, x23) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x26, x27) = if cfg!(target_feature = "avx2") {
+    let (x26, x27) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x29, x30) = if cfg!(target_feature = "avx2") {
+    let (x29, x30) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[6])
@@ -9591,42 +9591,42 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     out[5][48] = 0.0;
     out[5][49] = 0.0;
     out[5][50] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[0])
     };
-    let (x12, x13) = if cfg!(target_feature = "avx2") {
+    let (x12, x13) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x16, x17) = if cfg!(target_feature = "avx2") {
+    let (x16, x17) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x19, x20) = if cfg!(target_feature = "avx2") {
+    let (x19, x20) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x22, x23) = if cfg!(target_feature = "avx2") {
+    let (x22, x23) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x26, x27) = if cfg!(target_feature = "avx2") {
+    let (x26, x27) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x29, x30) = if cfg!(target_feature = "avx2") {
+    let (x29, x30) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[6])
@@ -10532,37 +10532,37 @@ pub fn inverse_dynamics(
     a: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -11821,37 +11821,37 @@ pub fn inverse_dynamics(
 ///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
 #[allow(unused_variables)]
 pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -12131,37 +12131,37 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
 ///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
 #[allow(unused_variables)]
 pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -13400,37 +13400,37 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     out[8][7] = 0.0;
     out[7][7] = 0.015;
     out[8][8] = 0.015;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -14240,47 +14240,47 @@ fn coriolis_matrix_part0(
     t: &mut [f64; 118],
     out: &mut [[f64; NV]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
     t[1] = x31;
     t[0] = x30;
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
     t[3] = x35;
     t[2] = x34;
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     t[5] = x38;
     t[4] = x37;
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     t[7] = x41;
     t[6] = x40;
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
     t[9] = x45;
     t[8] = x44;
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -17540,37 +17540,37 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     out[5][8] = 0.0;
     out[1][8] = -1.0;
     out[5][6] = 1.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -17986,47 +17986,47 @@ fn forward_dynamics_part0(
     t: &mut [f64; 130],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
     t[1] = x31;
     t[0] = x30;
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
     t[3] = x35;
     t[2] = x34;
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     t[5] = x38;
     t[4] = x37;
-    let (x40, x41) = if cfg!(target_feature = "avx2") {
+    let (x40, x41) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     t[7] = x41;
     t[6] = x40;
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
     t[9] = x45;
     t[8] = x44;
-    let (x47, x48) = if cfg!(target_feature = "avx2") {
+    let (x47, x48) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -21069,40 +21069,40 @@ fn slotine_li_regressor_part0(
     t: &mut [f64; 200],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x39, x40) = if cfg!(target_feature = "avx2") {
+    let (x39, x40) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x43, x44) = if cfg!(target_feature = "avx2") {
+    let (x43, x44) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x46, x47) = if cfg!(target_feature = "avx2") {
+    let (x46, x47) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x49, x50) = if cfg!(target_feature = "avx2") {
+    let (x49, x50) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     t[0] = x50;
-    let (x53, x54) = if cfg!(target_feature = "avx2") {
+    let (x53, x54) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
     t[2] = x54;
     t[1] = x53;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -26308,38 +26308,38 @@ fn slotine_li_base_regressor_part0(
     t: &mut [f64; 100],
     out: &mut [[f64; N_BASE]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x39, x40) = if cfg!(target_feature = "avx2") {
+    let (x39, x40) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x43, x44) = if cfg!(target_feature = "avx2") {
+    let (x43, x44) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x46, x47) = if cfg!(target_feature = "avx2") {
+    let (x46, x47) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
-    let (x49, x50) = if cfg!(target_feature = "avx2") {
+    let (x49, x50) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x53, x54) = if cfg!(target_feature = "avx2") {
+    let (x53, x54) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
     t[0] = x54;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -30216,6 +30216,12 @@ fn slotine_li_base_regressor_part1(
 /// Numeric helpers (`core` only): `sin_cos`, `sign`, `sqrt`.
 #[allow(dead_code, clippy::excessive_precision, clippy::approx_constant)]
 mod rt {
+    /// Whether a part's 5 to 15 `sin_cos` calls go through [`sin_cos_n`]: where the code is
+    /// built for AVX2 (four lanes), where they were faster batched; elsewhere one by one
+    /// (the emitter's `MIN_SIN_COS_BATCH_AVX2`). Generated code reads it in `if` branches
+    /// that both type-check.
+    #[allow(dead_code)]
+    pub const BATCH_SIN_COS: bool = cfg!(target_feature = "avx2");
     /// `2 / pi`.
     const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
     /// `pi / 2` split in three parts (33 + 33 + 53 bits) for Cody-Waite reduction: the

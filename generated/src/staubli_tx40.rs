@@ -571,36 +571,36 @@ pub fn regressor_nonzeros(
     out: &mut [f64; REGRESSOR_NNZ],
 ) {
     out[0] = a[0];
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -2237,36 +2237,36 @@ pub fn regressor(
     out[5][50] = 0.0;
     out[5][53] = 0.0;
     out[0][9] = a[0];
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -3842,36 +3842,36 @@ pub fn base_regressor(
     out[5][27] = 0.0;
     out[5][28] = 0.0;
     out[0][0] = a[0];
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -5117,36 +5117,36 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     out[5][5] = 0.0;
     out[5][6] = 0.0;
     out[5][7] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x16, x17) = if cfg!(target_feature = "avx2") {
+    let (x16, x17) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x19, x20) = if cfg!(target_feature = "avx2") {
+    let (x19, x20) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x22 = 0.0000000000048965888601467475 * x19;
     let x23 = 0.0000000000048965888601467475 * x20;
-    let (x24, x25) = if cfg!(target_feature = "avx2") {
+    let (x24, x25) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x27 = 0.0000000000048965888601467475 * x24;
     let x28 = 0.0000000000048965888601467475 * x25;
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -5402,36 +5402,36 @@ pub fn torques(
     params: &[f64; N_PARAMS],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x81, x82) = if cfg!(target_feature = "avx2") {
+    let (x81, x82) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x88, x89) = if cfg!(target_feature = "avx2") {
+    let (x88, x89) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x91, x92) = if cfg!(target_feature = "avx2") {
+    let (x91, x92) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x94 = 0.0000000000048965888601467475 * x91;
     let x95 = 0.0000000000048965888601467475 * x92;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x99 = 0.0000000000048965888601467475 * x96;
     let x100 = 0.0000000000048965888601467475 * x97;
-    let (x102, x103) = if cfg!(target_feature = "avx2") {
+    let (x102, x103) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -6404,12 +6404,12 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[2][2][2] = 0.0000000000048965888601467475;
     out[2][2][3] = 0.32;
     out[3][2][2] = 0.0000000000048965888601467475;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x6, x7) = if cfg!(target_feature = "avx2") {
+    let (x6, x7) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[0])
@@ -6423,7 +6423,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[1][0][1] = x8;
     out[2][0][2] = x8;
     out[3][0][2] = x8;
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[1])
@@ -6434,26 +6434,26 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x14 = x10 * 0.0000000000048965888601467475;
     let x15 = -x10;
     out[2][2][1] = x15;
-    let (x16, x17) = if cfg!(target_feature = "avx2") {
+    let (x16, x17) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x19, x20) = if cfg!(target_feature = "avx2") {
+    let (x19, x20) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[3])
     };
     let x22 = 0.0000000000048965888601467475 * x19;
     let x23 = 0.0000000000048965888601467475 * x20;
-    let (x24, x25) = if cfg!(target_feature = "avx2") {
+    let (x24, x25) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[4])
     };
     let x27 = 0.0000000000048965888601467475 * x24;
     let x28 = 0.0000000000048965888601467475 * x25;
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[5])
@@ -6777,43 +6777,43 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     out[5][30] = 0.0;
     out[5][31] = 0.0;
     out[5][32] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x6, x7) = if cfg!(target_feature = "avx2") {
+    let (x6, x7) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[0])
     };
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[1])
     };
     let x13 = x9 * 0.0000000000048965888601467475;
     let x14 = x10 * 0.0000000000048965888601467475;
-    let (x16, x17) = if cfg!(target_feature = "avx2") {
+    let (x16, x17) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x19, x20) = if cfg!(target_feature = "avx2") {
+    let (x19, x20) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[3])
     };
     let x22 = 0.0000000000048965888601467475 * x19;
     let x23 = 0.0000000000048965888601467475 * x20;
-    let (x24, x25) = if cfg!(target_feature = "avx2") {
+    let (x24, x25) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[4])
     };
     let x27 = 0.0000000000048965888601467475 * x24;
     let x28 = 0.0000000000048965888601467475 * x25;
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[5])
@@ -7511,26 +7511,26 @@ fn base_regressor_vjp_part0(
     t: &mut [f64; 169],
     out: &mut [f64; N_STATE],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
     t[1] = x22;
     t[0] = x21;
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
     t[3] = x29;
     t[2] = x28;
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -7541,7 +7541,7 @@ fn base_regressor_vjp_part0(
     t[6] = x34;
     let x35 = 0.0000000000048965888601467475 * x32;
     t[7] = x35;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
@@ -7552,7 +7552,7 @@ fn base_regressor_vjp_part0(
     t[10] = x39;
     let x40 = 0.0000000000048965888601467475 * x37;
     t[11] = x40;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -10464,36 +10464,36 @@ pub fn static_base_regressor_vjp(
     out: &mut [f64; NQ],
 ) {
     out[0] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x16, x17) = if cfg!(target_feature = "avx2") {
+    let (x16, x17) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x19, x20) = if cfg!(target_feature = "avx2") {
+    let (x19, x20) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x22 = 0.0000000000048965888601467475 * x19;
     let x23 = 0.0000000000048965888601467475 * x20;
-    let (x24, x25) = if cfg!(target_feature = "avx2") {
+    let (x24, x25) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x27 = 0.0000000000048965888601467475 * x24;
     let x28 = 0.0000000000048965888601467475 * x25;
-    let (x30, x31) = if cfg!(target_feature = "avx2") {
+    let (x30, x31) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -11079,26 +11079,26 @@ fn torques_vjp_part0(
     t: &mut [f64; 97],
     out: &mut [f64; N_STATE],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x81, x82) = if cfg!(target_feature = "avx2") {
+    let (x81, x82) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
     t[1] = x82;
     t[0] = x81;
-    let (x88, x89) = if cfg!(target_feature = "avx2") {
+    let (x88, x89) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
     t[3] = x89;
     t[2] = x88;
-    let (x91, x92) = if cfg!(target_feature = "avx2") {
+    let (x91, x92) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -11109,7 +11109,7 @@ fn torques_vjp_part0(
     t[6] = x94;
     let x95 = 0.0000000000048965888601467475 * x92;
     t[7] = x95;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
@@ -11118,7 +11118,7 @@ fn torques_vjp_part0(
     t[8] = x96;
     let x99 = 0.0000000000048965888601467475 * x96;
     let x100 = 0.0000000000048965888601467475 * x97;
-    let (x102, x103) = if cfg!(target_feature = "avx2") {
+    let (x102, x103) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -13551,36 +13551,36 @@ pub fn inverse_dynamics(
     a: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -14460,36 +14460,36 @@ pub fn inverse_dynamics(
 #[allow(unused_variables)]
 pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     out[5] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -14730,36 +14730,36 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
 ///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
 #[allow(unused_variables)]
 pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -15610,36 +15610,36 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     out[5][3] = 0.0;
     out[5][4] = 0.0;
     out[5][5] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -16078,36 +16078,36 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
 #[allow(unused_variables)]
 pub fn coriolis_matrix(q: &[f64; NQ], v: &[f64; NV], out: &mut [[f64; NV]; NV]) {
     out[5][5] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -18119,29 +18119,29 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     out[4][5] = 0.0;
     out[5][4] = -0.0000000000048965888601467475;
     out[5][5] = 1.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x34 = 0.0000000000048965888601467475 * x31;
     let x35 = 0.0000000000048965888601467475 * x32;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
@@ -18149,7 +18149,7 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     out[5][3] = x37;
     let x39 = 0.0000000000048965888601467475 * x36;
     let x40 = 0.0000000000048965888601467475 * x37;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -18392,26 +18392,26 @@ fn forward_dynamics_part0(
     t: &mut [f64; 83],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
     t[1] = x22;
     t[0] = x21;
-    let (x28, x29) = if cfg!(target_feature = "avx2") {
+    let (x28, x29) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
     t[3] = x29;
     t[2] = x28;
-    let (x31, x32) = if cfg!(target_feature = "avx2") {
+    let (x31, x32) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -18422,7 +18422,7 @@ fn forward_dynamics_part0(
     t[6] = x34;
     let x35 = 0.0000000000048965888601467475 * x32;
     t[7] = x35;
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
@@ -18433,7 +18433,7 @@ fn forward_dynamics_part0(
     t[10] = x39;
     let x40 = 0.0000000000048965888601467475 * x37;
     t[11] = x40;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -20880,29 +20880,29 @@ fn slotine_li_regressor_part0(
     t: &mut [f64; 92],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x27, x28) = if cfg!(target_feature = "avx2") {
+    let (x27, x28) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x40 = 0.0000000000048965888601467475 * x37;
     let x41 = 0.0000000000048965888601467475 * x38;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
@@ -20910,7 +20910,7 @@ fn slotine_li_regressor_part0(
     t[0] = x43;
     let x45 = 0.0000000000048965888601467475 * x42;
     let x46 = 0.0000000000048965888601467475 * x43;
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -23667,36 +23667,36 @@ pub fn slotine_li_base_regressor(
     out[5][27] = 0.0;
     out[5][28] = 0.0;
     out[0][0] = a_ref[0];
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x27, x28) = if cfg!(target_feature = "avx2") {
+    let (x27, x28) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
     };
-    let (x34, x35) = if cfg!(target_feature = "avx2") {
+    let (x34, x35) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x37, x38) = if cfg!(target_feature = "avx2") {
+    let (x37, x38) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
     };
     let x40 = 0.0000000000048965888601467475 * x37;
     let x41 = 0.0000000000048965888601467475 * x38;
-    let (x42, x43) = if cfg!(target_feature = "avx2") {
+    let (x42, x43) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     let x45 = 0.0000000000048965888601467475 * x42;
     let x46 = 0.0000000000048965888601467475 * x43;
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -25633,6 +25633,12 @@ pub fn slotine_li_base_regressor(
 /// Numeric helpers (`core` only): `sin_cos`, `sign`, `sqrt`.
 #[allow(dead_code, clippy::excessive_precision, clippy::approx_constant)]
 mod rt {
+    /// Whether a part's 5 to 15 `sin_cos` calls go through [`sin_cos_n`]: where the code is
+    /// built for AVX2 (four lanes), where they were faster batched; elsewhere one by one
+    /// (the emitter's `MIN_SIN_COS_BATCH_AVX2`). Generated code reads it in `if` branches
+    /// that both type-check.
+    #[allow(dead_code)]
+    pub const BATCH_SIN_COS: bool = cfg!(target_feature = "avx2");
     /// `2 / pi`.
     const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
     /// `pi / 2` split in three parts (33 + 33 + 53 bits) for Cody-Waite reduction: the

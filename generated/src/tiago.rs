@@ -1051,19 +1051,19 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     t: &mut [f64; 74],
     out: &mut O,
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -1074,7 +1074,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -1087,14 +1087,14 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -1108,7 +1108,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     t[2] = x92;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -1125,7 +1125,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
     t[8] = x105;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -4271,19 +4271,19 @@ fn base_regressor_part0(
     t: &mut [f64; 47],
     out: &mut [[f64; N_BASE]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -4294,7 +4294,7 @@ fn base_regressor_part0(
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -4307,14 +4307,14 @@ fn base_regressor_part0(
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -4325,7 +4325,7 @@ fn base_regressor_part0(
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -4338,7 +4338,7 @@ fn base_regressor_part0(
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -6965,18 +6965,18 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     out[11][15] = 0.0;
     out[11][16] = 0.0;
     out[0][0] = 9.81;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x27, x28) = if cfg!(target_feature = "avx2") {
+    let (x27, x28) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x31 = 0.0000000000048965888601467475 * x28;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -6987,7 +6987,7 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     let x39 = 0.0000000000048965888601467475 * x32;
     let x41 = x33 * -0.0000000000048965888601467475;
     let x42 = x41 - x39;
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -7000,14 +7000,14 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     let x53 = x45 + x52;
     let x54 = -0.0000000000048965888601467475 * x45;
     let x55 = x54 - x44;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x60 = 0.0000000000048965888601467475 * x56;
-    let (x62, x63) = if cfg!(target_feature = "avx2") {
+    let (x62, x63) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -7018,7 +7018,7 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     let x68 = -0.0000000000048965888601467475 * x62;
     let x70 = 0.0000000000048965888601467475 * x63;
     let x71 = x70 - x68;
-    let (x72, x73) = if cfg!(target_feature = "avx2") {
+    let (x72, x73) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -7029,7 +7029,7 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     let x78 = 0.0000000000048965888601467475 * x72;
     let x80 = -0.0000000000048965888601467475 * x73;
     let x81 = x80 - x78;
-    let (x85, x86) = if cfg!(target_feature = "avx2") {
+    let (x85, x86) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -7493,19 +7493,19 @@ pub fn torques(
     params: &[f64; N_PARAMS],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x171, x172) = if cfg!(target_feature = "avx2") {
+    let (x171, x172) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x174 = 0.0000000000048965888601467475 * x171;
     let x175 = 0.0000000000048965888601467475 * x172;
-    let (x176, x177) = if cfg!(target_feature = "avx2") {
+    let (x176, x177) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -7516,7 +7516,7 @@ pub fn torques(
     let x183 = 0.0000000000048965888601467475 * x176;
     let x185 = x177 * -0.0000000000048965888601467475;
     let x186 = x185 - x183;
-    let (x188, x189) = if cfg!(target_feature = "avx2") {
+    let (x188, x189) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -7529,14 +7529,14 @@ pub fn torques(
     let x197 = x189 + x196;
     let x198 = -0.0000000000048965888601467475 * x189;
     let x199 = x198 - x188;
-    let (x200, x201) = if cfg!(target_feature = "avx2") {
+    let (x200, x201) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x203 = 0.0000000000048965888601467475 * x201;
     let x204 = 0.0000000000048965888601467475 * x200;
-    let (x206, x207) = if cfg!(target_feature = "avx2") {
+    let (x206, x207) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -7547,7 +7547,7 @@ pub fn torques(
     let x212 = -0.0000000000048965888601467475 * x206;
     let x214 = 0.0000000000048965888601467475 * x207;
     let x215 = x214 - x212;
-    let (x216, x217) = if cfg!(target_feature = "avx2") {
+    let (x216, x217) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -7558,7 +7558,7 @@ pub fn torques(
     let x222 = 0.0000000000048965888601467475 * x216;
     let x224 = -0.0000000000048965888601467475 * x217;
     let x225 = x224 - x222;
-    let (x229, x230) = if cfg!(target_feature = "avx2") {
+    let (x229, x230) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -9394,7 +9394,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[37][0][3] = -0.9;
     out[37][1][1] = 1.0;
     out[37][2][2] = 1.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9]])
     } else {
         ([0.0; 9], [0.0; 9])
@@ -9402,7 +9402,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x15 = q[0] + 0.8885;
     out[15][2][3] = x15;
     out[26][2][3] = x15;
-    let (x16, x17) = if cfg!(target_feature = "avx2") {
+    let (x16, x17) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -9417,7 +9417,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x26 = x22 - x17;
     out[16][1][0] = x26;
     out[17][0][2] = x26;
-    let (x27, x28) = if cfg!(target_feature = "avx2") {
+    let (x27, x28) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
@@ -9426,7 +9426,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[17][2][0] = x27;
     let x30 = 0.0000000000048965888601467475 * x27;
     let x31 = 0.0000000000048965888601467475 * x28;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -9437,7 +9437,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x39 = 0.0000000000048965888601467475 * x32;
     let x41 = x33 * -0.0000000000048965888601467475;
     let x42 = x41 - x39;
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
@@ -9450,14 +9450,14 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x53 = x45 + x52;
     let x54 = -0.0000000000048965888601467475 * x45;
     let x55 = x54 - x44;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
     };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x60 = 0.0000000000048965888601467475 * x56;
-    let (x62, x63) = if cfg!(target_feature = "avx2") {
+    let (x62, x63) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[6])
@@ -9468,7 +9468,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x68 = -0.0000000000048965888601467475 * x62;
     let x70 = 0.0000000000048965888601467475 * x63;
     let x71 = x70 - x68;
-    let (x72, x73) = if cfg!(target_feature = "avx2") {
+    let (x72, x73) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[7])
@@ -9479,7 +9479,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x78 = 0.0000000000048965888601467475 * x72;
     let x80 = -0.0000000000048965888601467475 * x73;
     let x81 = x80 - x78;
-    let (x82, x83) = if cfg!(target_feature = "avx2") {
+    let (x82, x83) = if rt::BATCH_SIN_COS {
         (sin_n[7], cos_n[7])
     } else {
         rt::sin_cos(q[8])
@@ -9490,7 +9490,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[27][0][2] = x82;
     let x84 = -x82;
     out[26][0][1] = x84;
-    let (x85, x86) = if cfg!(target_feature = "avx2") {
+    let (x85, x86) = if rt::BATCH_SIN_COS {
         (sin_n[8], cos_n[8])
     } else {
         rt::sin_cos(q[9])
@@ -10691,12 +10691,12 @@ fn base_regressor_vjp_part0(
     t: &mut [f64; 474],
     out: &mut [f64; N_STATE],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
@@ -10707,7 +10707,7 @@ fn base_regressor_vjp_part0(
     t[2] = x54;
     let x55 = 0.0000000000048965888601467475 * x52;
     t[3] = x55;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -10722,7 +10722,7 @@ fn base_regressor_vjp_part0(
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
     t[7] = x66;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -10743,7 +10743,7 @@ fn base_regressor_vjp_part0(
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
     t[15] = x79;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
@@ -10754,7 +10754,7 @@ fn base_regressor_vjp_part0(
     t[18] = x83;
     let x84 = 0.0000000000048965888601467475 * x80;
     t[19] = x84;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -10769,7 +10769,7 @@ fn base_regressor_vjp_part0(
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
     t[23] = x95;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -10784,7 +10784,7 @@ fn base_regressor_vjp_part0(
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
     t[27] = x105;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -16657,18 +16657,18 @@ pub fn static_base_regressor_vjp(
     out[0] = 0.0;
     out[1] = 0.0;
     out[8] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x27, x28) = if cfg!(target_feature = "avx2") {
+    let (x27, x28) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x31 = 0.0000000000048965888601467475 * x28;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -16679,7 +16679,7 @@ pub fn static_base_regressor_vjp(
     let x39 = 0.0000000000048965888601467475 * x32;
     let x41 = x33 * -0.0000000000048965888601467475;
     let x42 = x41 - x39;
-    let (x44, x45) = if cfg!(target_feature = "avx2") {
+    let (x44, x45) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -16692,14 +16692,14 @@ pub fn static_base_regressor_vjp(
     let x53 = x45 + x52;
     let x54 = -0.0000000000048965888601467475 * x45;
     let x55 = x54 - x44;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x59 = 0.0000000000048965888601467475 * x57;
     let x60 = 0.0000000000048965888601467475 * x56;
-    let (x62, x63) = if cfg!(target_feature = "avx2") {
+    let (x62, x63) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -16710,7 +16710,7 @@ pub fn static_base_regressor_vjp(
     let x68 = -0.0000000000048965888601467475 * x62;
     let x70 = 0.0000000000048965888601467475 * x63;
     let x71 = x70 - x68;
-    let (x72, x73) = if cfg!(target_feature = "avx2") {
+    let (x72, x73) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -16721,7 +16721,7 @@ pub fn static_base_regressor_vjp(
     let x78 = 0.0000000000048965888601467475 * x72;
     let x80 = -0.0000000000048965888601467475 * x73;
     let x81 = x80 - x78;
-    let (x85, x86) = if cfg!(target_feature = "avx2") {
+    let (x85, x86) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -17858,12 +17858,12 @@ fn torques_vjp_part0(
     t: &mut [f64; 269],
     out: &mut [f64; N_STATE],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x171, x172) = if cfg!(target_feature = "avx2") {
+    let (x171, x172) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
@@ -17874,7 +17874,7 @@ fn torques_vjp_part0(
     t[2] = x174;
     let x175 = 0.0000000000048965888601467475 * x172;
     t[3] = x175;
-    let (x176, x177) = if cfg!(target_feature = "avx2") {
+    let (x176, x177) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -17889,7 +17889,7 @@ fn torques_vjp_part0(
     let x185 = x177 * -0.0000000000048965888601467475;
     let x186 = x185 - x183;
     t[7] = x186;
-    let (x188, x189) = if cfg!(target_feature = "avx2") {
+    let (x188, x189) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -17910,7 +17910,7 @@ fn torques_vjp_part0(
     let x198 = -0.0000000000048965888601467475 * x189;
     let x199 = x198 - x188;
     t[15] = x199;
-    let (x200, x201) = if cfg!(target_feature = "avx2") {
+    let (x200, x201) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
@@ -17921,7 +17921,7 @@ fn torques_vjp_part0(
     t[18] = x203;
     let x204 = 0.0000000000048965888601467475 * x200;
     t[19] = x204;
-    let (x206, x207) = if cfg!(target_feature = "avx2") {
+    let (x206, x207) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -17936,7 +17936,7 @@ fn torques_vjp_part0(
     let x214 = 0.0000000000048965888601467475 * x207;
     let x215 = x214 - x212;
     t[23] = x215;
-    let (x216, x217) = if cfg!(target_feature = "avx2") {
+    let (x216, x217) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -17951,7 +17951,7 @@ fn torques_vjp_part0(
     let x224 = -0.0000000000048965888601467475 * x217;
     let x225 = x224 - x222;
     t[27] = x225;
-    let (x229, x230) = if cfg!(target_feature = "avx2") {
+    let (x229, x230) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -22078,19 +22078,19 @@ pub fn inverse_dynamics(
     a: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -22101,7 +22101,7 @@ pub fn inverse_dynamics(
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -22114,14 +22114,14 @@ pub fn inverse_dynamics(
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -22132,7 +22132,7 @@ pub fn inverse_dynamics(
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -22143,7 +22143,7 @@ pub fn inverse_dynamics(
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -23724,19 +23724,19 @@ pub fn inverse_dynamics(
 pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     out[10] = 0.0;
     out[11] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -23747,7 +23747,7 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -23760,14 +23760,14 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -23778,7 +23778,7 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -23789,7 +23789,7 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -24196,19 +24196,19 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
 pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     out[10] = 0.0;
     out[11] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -24219,7 +24219,7 @@ pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -24232,14 +24232,14 @@ pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -24250,7 +24250,7 @@ pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -24261,7 +24261,7 @@ pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -25842,19 +25842,19 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     out[9][9] = 0.009515753649022102;
     out[10][10] = 0.00839239692;
     out[11][11] = 0.00839239692;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x54 = 0.0000000000048965888601467475 * x51;
     let x55 = 0.0000000000048965888601467475 * x52;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -25865,7 +25865,7 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     let x63 = 0.0000000000048965888601467475 * x56;
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -25878,14 +25878,14 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     let x77 = x69 + x76;
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
     };
     let x83 = 0.0000000000048965888601467475 * x81;
     let x84 = 0.0000000000048965888601467475 * x80;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -25896,7 +25896,7 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     let x92 = -0.0000000000048965888601467475 * x86;
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -25907,7 +25907,7 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -27153,12 +27153,12 @@ fn coriolis_matrix_part0(
     t: &mut [f64; 178],
     out: &mut [[f64; NV]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
@@ -27169,7 +27169,7 @@ fn coriolis_matrix_part0(
     t[2] = x54;
     let x55 = 0.0000000000048965888601467475 * x52;
     t[3] = x55;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -27184,7 +27184,7 @@ fn coriolis_matrix_part0(
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
     t[7] = x66;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -27203,7 +27203,7 @@ fn coriolis_matrix_part0(
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
     t[13] = x79;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
@@ -27214,7 +27214,7 @@ fn coriolis_matrix_part0(
     t[16] = x83;
     let x84 = 0.0000000000048965888601467475 * x80;
     t[17] = x84;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -27229,7 +27229,7 @@ fn coriolis_matrix_part0(
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
     t[21] = x95;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -27240,7 +27240,7 @@ fn coriolis_matrix_part0(
     let x102 = 0.0000000000048965888601467475 * x96;
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -31921,12 +31921,12 @@ fn forward_dynamics_part0(
     t: &mut [f64; 228],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
@@ -31937,7 +31937,7 @@ fn forward_dynamics_part0(
     t[2] = x54;
     let x55 = 0.0000000000048965888601467475 * x52;
     t[3] = x55;
-    let (x56, x57) = if cfg!(target_feature = "avx2") {
+    let (x56, x57) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -31952,7 +31952,7 @@ fn forward_dynamics_part0(
     let x65 = x57 * -0.0000000000048965888601467475;
     let x66 = x65 - x63;
     t[7] = x66;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -31973,7 +31973,7 @@ fn forward_dynamics_part0(
     let x78 = -0.0000000000048965888601467475 * x69;
     let x79 = x78 - x68;
     t[15] = x79;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
@@ -31984,7 +31984,7 @@ fn forward_dynamics_part0(
     t[18] = x83;
     let x84 = 0.0000000000048965888601467475 * x80;
     t[19] = x84;
-    let (x86, x87) = if cfg!(target_feature = "avx2") {
+    let (x86, x87) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -31999,7 +31999,7 @@ fn forward_dynamics_part0(
     let x94 = 0.0000000000048965888601467475 * x87;
     let x95 = x94 - x92;
     t[23] = x95;
-    let (x96, x97) = if cfg!(target_feature = "avx2") {
+    let (x96, x97) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -32014,7 +32014,7 @@ fn forward_dynamics_part0(
     let x104 = -0.0000000000048965888601467475 * x97;
     let x105 = x104 - x102;
     t[27] = x105;
-    let (x109, x110) = if cfg!(target_feature = "avx2") {
+    let (x109, x110) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -36796,19 +36796,19 @@ fn slotine_li_regressor_part0(
     t: &mut [f64; 167],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x63, x64) = if cfg!(target_feature = "avx2") {
+    let (x63, x64) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x66 = 0.0000000000048965888601467475 * x63;
     let x67 = 0.0000000000048965888601467475 * x64;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -36819,7 +36819,7 @@ fn slotine_li_regressor_part0(
     let x75 = 0.0000000000048965888601467475 * x68;
     let x77 = x69 * -0.0000000000048965888601467475;
     let x78 = x77 - x75;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -36833,7 +36833,7 @@ fn slotine_li_regressor_part0(
     t[0] = x89;
     let x90 = -0.0000000000048965888601467475 * x81;
     let x91 = x90 - x80;
-    let (x92, x93) = if cfg!(target_feature = "avx2") {
+    let (x92, x93) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
@@ -36842,7 +36842,7 @@ fn slotine_li_regressor_part0(
     t[1] = x92;
     let x95 = 0.0000000000048965888601467475 * x93;
     let x96 = 0.0000000000048965888601467475 * x92;
-    let (x98, x99) = if cfg!(target_feature = "avx2") {
+    let (x98, x99) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -36860,7 +36860,7 @@ fn slotine_li_regressor_part0(
     t[8] = x106;
     let x107 = x106 - x104;
     t[9] = x107;
-    let (x108, x109) = if cfg!(target_feature = "avx2") {
+    let (x108, x109) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -36877,7 +36877,7 @@ fn slotine_li_regressor_part0(
     let x116 = -0.0000000000048965888601467475 * x109;
     let x117 = x116 - x114;
     t[15] = x117;
-    let (x121, x122) = if cfg!(target_feature = "avx2") {
+    let (x121, x122) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -41903,19 +41903,19 @@ fn slotine_li_base_regressor_part0(
     t: &mut [f64; 68],
     out: &mut [[f64; N_BASE]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[2], q[3], q[4], q[5], q[6], q[7], q[9]])
     } else {
         ([0.0; 7], [0.0; 7])
     };
-    let (x63, x64) = if cfg!(target_feature = "avx2") {
+    let (x63, x64) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[2])
     };
     let x66 = 0.0000000000048965888601467475 * x63;
     let x67 = 0.0000000000048965888601467475 * x64;
-    let (x68, x69) = if cfg!(target_feature = "avx2") {
+    let (x68, x69) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[3])
@@ -41926,7 +41926,7 @@ fn slotine_li_base_regressor_part0(
     let x75 = 0.0000000000048965888601467475 * x68;
     let x77 = x69 * -0.0000000000048965888601467475;
     let x78 = x77 - x75;
-    let (x80, x81) = if cfg!(target_feature = "avx2") {
+    let (x80, x81) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[4])
@@ -41940,7 +41940,7 @@ fn slotine_li_base_regressor_part0(
     t[0] = x89;
     let x90 = -0.0000000000048965888601467475 * x81;
     let x91 = x90 - x80;
-    let (x92, x93) = if cfg!(target_feature = "avx2") {
+    let (x92, x93) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[5])
@@ -41949,7 +41949,7 @@ fn slotine_li_base_regressor_part0(
     t[1] = x92;
     let x95 = 0.0000000000048965888601467475 * x93;
     let x96 = 0.0000000000048965888601467475 * x92;
-    let (x98, x99) = if cfg!(target_feature = "avx2") {
+    let (x98, x99) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[6])
@@ -41967,7 +41967,7 @@ fn slotine_li_base_regressor_part0(
     t[8] = x106;
     let x107 = x106 - x104;
     t[9] = x107;
-    let (x108, x109) = if cfg!(target_feature = "avx2") {
+    let (x108, x109) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[7])
@@ -41984,7 +41984,7 @@ fn slotine_li_base_regressor_part0(
     let x116 = -0.0000000000048965888601467475 * x109;
     let x117 = x116 - x114;
     t[15] = x117;
-    let (x121, x122) = if cfg!(target_feature = "avx2") {
+    let (x121, x122) = if rt::BATCH_SIN_COS {
         (sin_n[6], cos_n[6])
     } else {
         rt::sin_cos(q[9])
@@ -45647,6 +45647,12 @@ fn slotine_li_base_regressor_part1(
 /// Numeric helpers (`core` only): `sin_cos`, `sign`, `sqrt`.
 #[allow(dead_code, clippy::excessive_precision, clippy::approx_constant)]
 mod rt {
+    /// Whether a part's 5 to 15 `sin_cos` calls go through [`sin_cos_n`]: where the code is
+    /// built for AVX2 (four lanes), where they were faster batched; elsewhere one by one
+    /// (the emitter's `MIN_SIN_COS_BATCH_AVX2`). Generated code reads it in `if` branches
+    /// that both type-check.
+    #[allow(dead_code)]
+    pub const BATCH_SIN_COS: bool = cfg!(target_feature = "avx2");
     /// `2 / pi`.
     const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
     /// `pi / 2` split in three parts (33 + 33 + 53 bits) for Cody-Waite reduction: the

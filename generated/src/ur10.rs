@@ -592,12 +592,12 @@ pub fn regressor_nonzeros(
 ) {
     out[0] = a[0];
     out[55] = a[1];
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -608,12 +608,12 @@ pub fn regressor_nonzeros(
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -624,12 +624,12 @@ pub fn regressor_nonzeros(
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -1985,12 +1985,12 @@ pub fn regressor(
     out[5][52] = 0.0;
     out[0][9] = a[0];
     out[1][16] = a[1];
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -2001,12 +2001,12 @@ pub fn regressor(
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -2017,12 +2017,12 @@ pub fn regressor(
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -3319,12 +3319,12 @@ pub fn base_regressor(
     out[5][28] = 0.0;
     out[0][0] = a[0];
     out[1][5] = a[1];
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -3335,12 +3335,12 @@ pub fn base_regressor(
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -3351,12 +3351,12 @@ pub fn base_regressor(
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -4335,12 +4335,12 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     out[5][5] = 0.0;
     out[5][6] = 0.0;
     out[5][7] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -4350,12 +4350,12 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     let x15 = x9 * 0.0000000000048965888601467475;
     let x17 = -x10;
     let x19 = x17 - x15;
-    let (x20, x21) = if cfg!(target_feature = "avx2") {
+    let (x20, x21) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x23, x24) = if cfg!(target_feature = "avx2") {
+    let (x23, x24) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -4366,12 +4366,12 @@ pub fn static_base_regressor(q: &[f64; NQ], out: &mut [[f64; N_BASE_STATIC]; NV]
     let x29 = x24 + x28;
     let x30 = -x24;
     let x32 = x30 - x28;
-    let (x33, x34) = if cfg!(target_feature = "avx2") {
+    let (x33, x34) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -4499,12 +4499,12 @@ pub fn torques(
     params: &[f64; N_PARAMS],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x81, x82) = if cfg!(target_feature = "avx2") {
+    let (x81, x82) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -4515,12 +4515,12 @@ pub fn torques(
     let x88 = x82 + x87;
     let x89 = -x82;
     let x91 = x89 - x87;
-    let (x92, x93) = if cfg!(target_feature = "avx2") {
+    let (x92, x93) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x95, x96) = if cfg!(target_feature = "avx2") {
+    let (x95, x96) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -4531,12 +4531,12 @@ pub fn torques(
     let x101 = x96 + x100;
     let x102 = -x96;
     let x104 = x102 - x100;
-    let (x105, x106) = if cfg!(target_feature = "avx2") {
+    let (x105, x106) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x108, x109) = if cfg!(target_feature = "avx2") {
+    let (x108, x109) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -5486,12 +5486,12 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[3][2][2] = 1.0;
     out[3][2][3] = 0.1273;
     out[4][2][3] = 0.1273;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x6, x7) = if cfg!(target_feature = "avx2") {
+    let (x6, x7) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[0])
@@ -5507,7 +5507,7 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     out[4][0][1] = x8;
     out[5][0][1] = x8;
     out[6][0][1] = x8;
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[1])
@@ -5520,12 +5520,12 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x17 = -x10;
     let x19 = x17 - x15;
     out[4][2][0] = x19;
-    let (x20, x21) = if cfg!(target_feature = "avx2") {
+    let (x20, x21) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x23, x24) = if cfg!(target_feature = "avx2") {
+    let (x23, x24) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[3])
@@ -5536,12 +5536,12 @@ pub fn frame_placements(q: &[f64; NQ], out: &mut [[[f64; FOUR]; THREE]; N_FRAMES
     let x29 = x24 + x28;
     let x30 = -x24;
     let x32 = x30 - x28;
-    let (x33, x34) = if cfg!(target_feature = "avx2") {
+    let (x33, x34) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[5])
@@ -5815,17 +5815,17 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     out[5][30] = 0.0;
     out[5][31] = 0.0;
     out[5][32] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[0], q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 6], [0.0; 6])
     };
-    let (x6, x7) = if cfg!(target_feature = "avx2") {
+    let (x6, x7) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[0])
     };
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[1])
@@ -5836,12 +5836,12 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     let x16 = x10 + x15;
     let x17 = -x10;
     let x19 = x17 - x15;
-    let (x20, x21) = if cfg!(target_feature = "avx2") {
+    let (x20, x21) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x23, x24) = if cfg!(target_feature = "avx2") {
+    let (x23, x24) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[3])
@@ -5852,12 +5852,12 @@ pub fn kinematic_regressor(q: &[f64; NQ], out: &mut [[f64; N_KINEMATIC_PARAMS]; 
     let x29 = x24 + x28;
     let x30 = -x24;
     let x32 = x30 - x28;
-    let (x33, x34) = if cfg!(target_feature = "avx2") {
+    let (x33, x34) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[5], cos_n[5])
     } else {
         rt::sin_cos(q[5])
@@ -6619,12 +6619,12 @@ fn base_regressor_vjp_part0(
     t: &mut [f64; 60],
     out: &mut [f64; N_STATE],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -6640,14 +6640,14 @@ fn base_regressor_vjp_part0(
     let x29 = -x22;
     let x31 = x29 - x27;
     t[4] = x31;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
     t[6] = x33;
     t[5] = x32;
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -6660,14 +6660,14 @@ fn base_regressor_vjp_part0(
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     t[10] = x46;
     t[9] = x45;
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -8896,12 +8896,12 @@ pub fn static_base_regressor_vjp(
     out: &mut [f64; NQ],
 ) {
     out[0] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x9, x10) = if cfg!(target_feature = "avx2") {
+    let (x9, x10) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -8911,12 +8911,12 @@ pub fn static_base_regressor_vjp(
     let x15 = x9 * 0.0000000000048965888601467475;
     let x17 = -x10;
     let x19 = x17 - x15;
-    let (x20, x21) = if cfg!(target_feature = "avx2") {
+    let (x20, x21) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x23, x24) = if cfg!(target_feature = "avx2") {
+    let (x23, x24) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -8927,12 +8927,12 @@ pub fn static_base_regressor_vjp(
     let x29 = x24 + x28;
     let x30 = -x24;
     let x32 = x30 - x28;
-    let (x33, x34) = if cfg!(target_feature = "avx2") {
+    let (x33, x34) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x36, x37) = if cfg!(target_feature = "avx2") {
+    let (x36, x37) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -9228,12 +9228,12 @@ fn torques_vjp_part0(
     t: &mut [f64; 65],
     out: &mut [f64; N_STATE],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x81, x82) = if cfg!(target_feature = "avx2") {
+    let (x81, x82) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -9249,14 +9249,14 @@ fn torques_vjp_part0(
     let x89 = -x82;
     let x91 = x89 - x87;
     t[4] = x91;
-    let (x92, x93) = if cfg!(target_feature = "avx2") {
+    let (x92, x93) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
     t[6] = x93;
     t[5] = x92;
-    let (x95, x96) = if cfg!(target_feature = "avx2") {
+    let (x95, x96) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -9269,14 +9269,14 @@ fn torques_vjp_part0(
     let x101 = x96 + x100;
     let x102 = -x96;
     let x104 = x102 - x100;
-    let (x105, x106) = if cfg!(target_feature = "avx2") {
+    let (x105, x106) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     t[10] = x106;
     t[9] = x105;
-    let (x108, x109) = if cfg!(target_feature = "avx2") {
+    let (x108, x109) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -11529,12 +11529,12 @@ pub fn inverse_dynamics(
     a: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -11545,12 +11545,12 @@ pub fn inverse_dynamics(
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -11561,12 +11561,12 @@ pub fn inverse_dynamics(
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -12146,12 +12146,12 @@ pub fn inverse_dynamics(
 pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     out[4] = 0.0;
     out[5] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -12162,12 +12162,12 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -12178,12 +12178,12 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -12313,12 +12313,12 @@ pub fn gravity(q: &[f64; NQ], out: &mut [f64; NV]) {
 ///All inputs must be finite (the generated arithmetic assumes `0 * x = 0`).
 #[allow(unused_variables)]
 pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -12329,12 +12329,12 @@ pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -12345,12 +12345,12 @@ pub fn nonlinear_effects(q: &[f64; NQ], v: &[f64; NV], out: &mut [f64; NV]) {
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -12897,12 +12897,12 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     out[4][5] = 0.0;
     out[5][4] = 0.0;
     out[5][5] = 0.000526462289415;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -12913,12 +12913,12 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -12929,12 +12929,12 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -13208,12 +13208,12 @@ pub fn mass_matrix(q: &[f64; NQ], out: &mut [[f64; NV]; NV]) {
 #[allow(unused_variables)]
 pub fn coriolis_matrix(q: &[f64; NQ], v: &[f64; NV], out: &mut [[f64; NV]; NV]) {
     out[5][5] = 0.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -13224,12 +13224,12 @@ pub fn coriolis_matrix(q: &[f64; NQ], v: &[f64; NV], out: &mut [[f64; NV]; NV]) 
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -13240,12 +13240,12 @@ pub fn coriolis_matrix(q: &[f64; NQ], v: &[f64; NV], out: &mut [[f64; NV]; NV]) 
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -14511,12 +14511,12 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     out[3][5] = 0.0;
     out[4][5] = 0.0000000000048965888601467475;
     out[5][5] = 1.0;
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -14527,12 +14527,12 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -14543,12 +14543,12 @@ pub fn frame_jacobian(q: &[f64; NQ], out: &mut [[f64; NV]; SIX]) {
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -14744,12 +14744,12 @@ pub fn forward_dynamics(
     tau: &[f64; NV],
     out: &mut [f64; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x21, x22) = if cfg!(target_feature = "avx2") {
+    let (x21, x22) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -14760,12 +14760,12 @@ pub fn forward_dynamics(
     let x28 = x22 + x27;
     let x29 = -x22;
     let x31 = x29 - x27;
-    let (x32, x33) = if cfg!(target_feature = "avx2") {
+    let (x32, x33) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x35, x36) = if cfg!(target_feature = "avx2") {
+    let (x35, x36) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -14776,12 +14776,12 @@ pub fn forward_dynamics(
     let x41 = x36 + x40;
     let x42 = -x36;
     let x44 = x42 - x40;
-    let (x45, x46) = if cfg!(target_feature = "avx2") {
+    let (x45, x46) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x48, x49) = if cfg!(target_feature = "avx2") {
+    let (x48, x49) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -16388,12 +16388,12 @@ fn slotine_li_regressor_part0(
     t: &mut [f64; 50],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x27, x28) = if cfg!(target_feature = "avx2") {
+    let (x27, x28) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -16404,12 +16404,12 @@ fn slotine_li_regressor_part0(
     let x34 = x28 + x33;
     let x35 = -x28;
     let x37 = x35 - x33;
-    let (x38, x39) = if cfg!(target_feature = "avx2") {
+    let (x38, x39) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x41, x42) = if cfg!(target_feature = "avx2") {
+    let (x41, x42) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -16420,13 +16420,13 @@ fn slotine_li_regressor_part0(
     let x47 = x42 + x46;
     let x48 = -x42;
     let x50 = x48 - x46;
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
     t[0] = x52;
-    let (x54, x55) = if cfg!(target_feature = "avx2") {
+    let (x54, x55) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -18856,12 +18856,12 @@ pub fn slotine_li_base_regressor(
     out[5][27] = 0.0;
     out[5][28] = 0.0;
     out[0][0] = a_ref[0];
-    let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+    let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
         rt::sin_cos_n([q[1], q[2], q[3], q[4], q[5]])
     } else {
         ([0.0; 5], [0.0; 5])
     };
-    let (x27, x28) = if cfg!(target_feature = "avx2") {
+    let (x27, x28) = if rt::BATCH_SIN_COS {
         (sin_n[0], cos_n[0])
     } else {
         rt::sin_cos(q[1])
@@ -18872,12 +18872,12 @@ pub fn slotine_li_base_regressor(
     let x34 = x28 + x33;
     let x35 = -x28;
     let x37 = x35 - x33;
-    let (x38, x39) = if cfg!(target_feature = "avx2") {
+    let (x38, x39) = if rt::BATCH_SIN_COS {
         (sin_n[1], cos_n[1])
     } else {
         rt::sin_cos(q[2])
     };
-    let (x41, x42) = if cfg!(target_feature = "avx2") {
+    let (x41, x42) = if rt::BATCH_SIN_COS {
         (sin_n[2], cos_n[2])
     } else {
         rt::sin_cos(q[3])
@@ -18888,12 +18888,12 @@ pub fn slotine_li_base_regressor(
     let x47 = x42 + x46;
     let x48 = -x42;
     let x50 = x48 - x46;
-    let (x51, x52) = if cfg!(target_feature = "avx2") {
+    let (x51, x52) = if rt::BATCH_SIN_COS {
         (sin_n[3], cos_n[3])
     } else {
         rt::sin_cos(q[4])
     };
-    let (x54, x55) = if cfg!(target_feature = "avx2") {
+    let (x54, x55) = if rt::BATCH_SIN_COS {
         (sin_n[4], cos_n[4])
     } else {
         rt::sin_cos(q[5])
@@ -20566,6 +20566,12 @@ pub fn slotine_li_base_regressor(
 /// Numeric helpers (`core` only): `sin_cos`, `sign`, `sqrt`.
 #[allow(dead_code, clippy::excessive_precision, clippy::approx_constant)]
 mod rt {
+    /// Whether a part's 5 to 15 `sin_cos` calls go through [`sin_cos_n`]: where the code is
+    /// built for AVX2 (four lanes), where they were faster batched; elsewhere one by one
+    /// (the emitter's `MIN_SIN_COS_BATCH_AVX2`). Generated code reads it in `if` branches
+    /// that both type-check.
+    #[allow(dead_code)]
+    pub const BATCH_SIN_COS: bool = cfg!(target_feature = "avx2");
     /// `2 / pi`.
     const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
     /// `pi / 2` split in three parts (33 + 33 + 53 bits) for Cody-Waite reduction: the

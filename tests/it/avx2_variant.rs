@@ -1,7 +1,7 @@
 //! The generated code's variant for targets with AVX2: a part with 5 to 15 `sin_cos`
-//! calls batches them into one `rt::sin_cos_n` only where `cfg!(target_feature = "avx2")`
-//! holds, so the tests, built for the default target, run the calls one by one. Here the
-//! shipped UR10 module is compiled again by `rustc -C target-feature=+avx2` into a child
+//! calls batches them into one `rt::sin_cos_n` only where `rt::BATCH_SIN_COS`
+//! (`cfg!(target_feature = "avx2")`) holds, so the tests, built for the default target,
+//! run the calls one by one. Here the shipped UR10 module is compiled again by `rustc -C target-feature=+avx2` into a child
 //! program, which prints every public function's outputs at 8 states; they must be
 //! bitwise the default build's (the batch computes the same `sin_cos`, lane by lane).
 //! Skipped (with a message) where the CPU has no AVX2 or `rustc` is not on the path.
@@ -25,17 +25,20 @@ fn avx2_build_of_the_ur10_module_is_bitwise_the_default_build() {
     let module = root.join("../generated/src/ur10.rs");
     let source = std::fs::read_to_string(&module).expect("the shipped UR10 module");
     assert!(
-        source.contains("cfg!(target_feature = \"avx2\")"),
+        source.contains("if rt::BATCH_SIN_COS"),
         "the UR10 module has no AVX2 variant: nothing to test"
     );
     let dir = std::env::temp_dir().join(format!("figaroh-avx2-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("m.rs"), &source).unwrap();
-    std::fs::copy(root.join("it/avx2/probe.rs"), dir.join("probe.rs")).unwrap();
+    // The child reads the module and the probe where they are (`{:?}`: as string literals).
     std::fs::write(
         dir.join("main.rs"),
-        "#[allow(dead_code, unused)]\n#[path = \"m.rs\"]\nmod m;\ninclude!(\"probe.rs\");\n\
-         fn main() {\n    print!(\"{}\", probe_outputs());\n}\n",
+        format!(
+            "#[allow(dead_code, unused)]\n#[path = {:?}]\nmod m;\ninclude!({:?});\n\
+             fn main() {{\n    print!(\"{{}}\", probe_outputs());\n}}\n",
+            module.display().to_string(),
+            root.join("it/avx2/probe.rs").display().to_string(),
+        ),
     )
     .unwrap();
     let exe = dir.join("probe");

@@ -202,8 +202,8 @@ impl Emitter<'_> {
     /// (an input, or a value of an earlier part), as one `rt::sin_cos_n` at its top,
     /// appended to `out`, if there are at least [`MIN_SIN_COS_BATCH`], or at least
     /// [`MIN_SIN_COS_BATCH_AVX2`] for a target with AVX2 (then the batch and the calls
-    /// one by one are both emitted, chosen by `cfg!(target_feature = "avx2")`, so that
-    /// every build type-checks both). Returns each batched node's lane (a pair under
+    /// one by one are both emitted, chosen by `rt::BATCH_SIN_COS`, so that every build
+    /// type-checks both). Returns each batched node's lane (a pair under
     /// its first node) and how the batch is chosen.
     fn sin_cos_batch(
         &self,
@@ -237,7 +237,7 @@ impl Emitter<'_> {
         } else if args.len() >= MIN_SIN_COS_BATCH_AVX2 {
             let n = Literal::usize_unsuffixed(args.len());
             out.extend(quote!(
-                let (sin_n, cos_n) = if cfg!(target_feature = "avx2") {
+                let (sin_n, cos_n) = if rt::BATCH_SIN_COS {
                     rt::sin_cos_n([#(#args),*])
                 } else {
                     ([0.0; #n], [0.0; #n])
@@ -306,23 +306,12 @@ impl Emitter<'_> {
                             } else {
                                 (ident(other), ident(id))
                             };
-                            let mut st = match (&batched, batch) {
-                                (Some(l), Batch::Always) => {
-                                    quote!(let (#s, #c) = (sin_n[#l], cos_n[#l]);)
-                                }
-                                (Some(l), Batch::Avx2) => {
-                                    let a = r(a);
-                                    quote!(let (#s, #c) = if cfg!(target_feature = "avx2") {
-                                        (sin_n[#l], cos_n[#l])
-                                    } else {
-                                        rt::sin_cos(#a)
-                                    };)
-                                }
-                                (None, _) => {
-                                    let a = r(a);
-                                    quote!(let (#s, #c) = rt::sin_cos(#a);)
-                                }
-                            };
+                            let a = r(a);
+                            let value = batch.pick(
+                                batched.map(|l| quote!((sin_n[#l], cos_n[#l]))),
+                                quote!(rt::sin_cos(#a)),
+                            );
+                            let mut st = quote!(let (#s, #c) = #value;);
                             // The partner may need its own slot and stores too.
                             if let Home::Op { slot: Some(ps), .. } = self.home[other.0 as usize] {
                                 let ps = Literal::usize_unsuffixed(ps);
@@ -338,21 +327,12 @@ impl Emitter<'_> {
                             } else {
                                 (quote!(cos_n), quote!(1))
                             };
-                            match (&batched, batch) {
-                                (Some(l), Batch::Always) => quote!(let #x = #lanes[#l];),
-                                (Some(l), Batch::Avx2) => {
-                                    let a = r(a);
-                                    quote!(let #x = if cfg!(target_feature = "avx2") {
-                                        #lanes[#l]
-                                    } else {
-                                        rt::sin_cos(#a).#field
-                                    };)
-                                }
-                                (None, _) => {
-                                    let a = r(a);
-                                    quote!(let #x = rt::sin_cos(#a).#field;)
-                                }
-                            }
+                            let a = r(a);
+                            let value = batch.pick(
+                                batched.map(|l| quote!(#lanes[#l])),
+                                quote!(rt::sin_cos(#a).#field),
+                            );
+                            quote!(let #x = #value;)
                         }
                     }
                 }
@@ -389,8 +369,20 @@ const MIN_SIN_COS_BATCH_AVX2: usize = 5;
 enum Batch {
     /// Batched on every target (or no batch).
     Always,
-    /// Batched where the code is built for AVX2, the calls one by one elsewhere.
+    /// Batched where `rt::BATCH_SIN_COS` (built for AVX2), the calls one by one elsewhere.
     Avx2,
+}
+
+impl Batch {
+    /// The expression of one `sin_cos` value: its lane of the batch (`lane`, when the
+    /// call is batched) or the call itself (`scalar`), or both under `rt::BATCH_SIN_COS`.
+    fn pick(self, lane: Option<TokenStream>, scalar: TokenStream) -> TokenStream {
+        match (lane, self) {
+            (Some(l), Batch::Always) => l,
+            (Some(l), Batch::Avx2) => quote!(if rt::BATCH_SIN_COS { #l } else { #scalar }),
+            (None, _) => scalar,
+        }
+    }
 }
 
 /// Emits `f` (a `pub fn` plus its parts). `max_ops` bounds the operations per part.
