@@ -6,8 +6,11 @@
 # whose speed changes between runs, the paired ratios are the ones that do not move.
 #   bash tools/bench/paired.sh ANCHORS_DIR     (after the anchors' casadi/build.sh and pinocchio/build.sh)
 # RUSTFLAGS_BENCH="-C target-cpu=native" builds our code for the CPU, as the anchors are.
+# ANCHOR_CFLAGS adds flags to the anchors' g++/gcc lines (objects kept apart per value), e.g.
+# ANCHOR_CFLAGS=-ffp-contract=off: gcc fuses a*b+c into FMAs by default, which Rust's `core`
+# cannot express (docs/benchmarks.md, "Fused multiply-add").
 # Prints the first run's table and the summary over RUNS runs; the JSON lines go to
-# $FIGAROH_ANCHORS/paired.jsonl. Run from the project
+# $FIGAROH_ANCHORS/paired.jsonl (paired-FLAGS.jsonl with ANCHOR_CFLAGS). Run from the project
 # root. A development tool: nothing at build or test time runs it.
 set -euo pipefail
 ANCHORS_DIR="${1:-}"
@@ -20,15 +23,16 @@ mkdir -p "$W/a"; cp "$ANCHORS_DIR/env.sh" "$W/a/env.sh"; ln -s "$PROJ/tests/fixt
 [ -d "$ANCHORS/casadi" ] || echo "no CasADi regressors in $ANCHORS/casadi (their casadi/build.sh): Pinocchio only" >&2
 # The anchors' objects, kept in $ANCHORS/paired-obj until anchors.cpp or a CasADi file changes
 # (anchors.cpp takes g++ about 5 minutes).
-OBJ="$ANCHORS/paired-obj"; mkdir -p "$OBJ" "$W/crate/src"
+XF="${ANCHOR_CFLAGS:-}"; SUF="${XF:+-$(printf %s "$XF" | tr -c 'A-Za-z0-9' _)}"
+OBJ="$ANCHORS/paired-obj$SUF"; mkdir -p "$OBJ" "$W/crate/src"
 if [ ! -f "$OBJ/anchors.o" ] || [ tools/bench/paired/anchors.cpp -nt "$OBJ/anchors.o" ]; then
-  g++ -std=c++17 -O3 -DNDEBUG -march=native -DEIGEN_DONT_VECTORIZE -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 \
+  g++ -std=c++17 -O3 -DNDEBUG -march=native -DEIGEN_DONT_VECTORIZE -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 $XF \
     "${PIN_DEFS[@]}" -c tools/bench/paired/anchors.cpp -o "$OBJ/anchors.o.tmp" && mv "$OBJ/anchors.o.tmp" "$OBJ/anchors.o"
 fi
 for c in "$ANCHORS"/casadi/*_regressor.c; do
   [ -f "$c" ] || continue
   o="$OBJ/$(basename "$c" .c).o"
-  [ -f "$o" ] && [ "$o" -nt "$c" ] || gcc -O3 -march=native -DNDEBUG -c "$c" -o "$o"
+  [ -f "$o" ] && [ "$o" -nt "$c" ] || gcc -O3 -march=native -DNDEBUG $XF -c "$c" -o "$o"
 done
 cp tools/bench/paired/paired.rs "$W/crate/src/main.rs"
 cat > "$W/crate/build.rs" <<'RS'
@@ -53,15 +57,15 @@ TOML
 # The objects themselves, not an archive: the linker does not take an archive's member for the
 # weak references anchors.cpp makes to the CasADi functions.
 export FA_LINK_ARGS="$(echo "$OBJ"/*.o) ${PIN_LIBS[*]} -lstdc++ -lm"
-(cd "$W/crate" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q --target-dir "$ANCHORS/paired-target")
+(cd "$W/crate" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q --target-dir "$ANCHORS/paired-target$SUF")
 # RUNS separate runs (default 5): the machine's speed changes over seconds to minutes, and
 # our straight-line code slows more than the anchors' when it is slow, so one run's ratios
 # depend on the state it met. The summary gives the median of the runs' paired ratios and
 # their range.
-LOG="$ANCHORS/paired.jsonl"; : > "$LOG"
+LOG="$ANCHORS/paired$SUF.jsonl"; : > "$LOG"
 for r in $(seq "${RUNS:-5}"); do
   echo "run $r of ${RUNS:-5}" >&2
-  "$ANCHORS/paired-target/release/figaroh-paired" "$PROJ/tests/fixtures/urdf" 2>> "$LOG" > "$W/run$r.txt"
+  "$ANCHORS/paired-target$SUF/release/figaroh-paired" "$PROJ/tests/fixtures/urdf" 2>> "$LOG" > "$W/run$r.txt"
 done
 cat "$W/run1.txt"
 python3 - "$LOG" <<'PY'
