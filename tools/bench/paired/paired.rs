@@ -171,6 +171,20 @@ macro_rules! robot {
             let mut nz = Box::new([0.0f64; r::REGRESSOR_NNZ]);
             let t = paired(|s| { r::regressor_nonzeros(&qs[s], &vs[s], &as_[s], &mut nz); black_box(&mut nz); }, &mut casadi);
             report($name, "regressor_nonzeros", "casadi", t, None);
+            // The base regressor (its columns BASE_COLUMNS of the full one) against CasADi's
+            // full regressor: no anchor has the base one; this pairs it with the one they have
+            // (issue 16's 100 ns target was set beside CasADi's 245-318 ns).
+            let mut yb = Box::new([[0.0f64; r::N_BASE]; r::NV]);
+            let d = ((nrow, ncol) == (r::NV as i64, r::N_PARAMS as i64)).then(|| {
+                (0..NSTATES).fold(0.0f64, |d, s| {
+                    casadi(s);
+                    r::base_regressor(&qs[s], &vs[s], &as_[s], &mut yb);
+                    let yt: Vec<f64> = (0..r::NV * r::N_BASE).map(|k| yc[r::BASE_COLUMNS[k % r::N_BASE] * r::NV + k / r::N_BASE]).collect();
+                    worst(d, max_diff(yb.as_flattened(), &yt))
+                })
+            });
+            let t = paired(|s| { r::base_regressor(&qs[s], &vs[s], &as_[s], &mut yb); black_box(&mut yb); }, &mut casadi);
+            report($name, "base_regressor (vs full)", "casadi", t, d);
         }
     }};
 }
