@@ -1231,7 +1231,7 @@ impl Emitted {
     /// `inverse_dynamics` of the identified model, `Y_b beta` for its base parameters
     /// `beta`: the layout's Newton-Euler torques (linear in the parameters) with `beta`
     /// at the base columns and 0 at the others, which is `Y_b beta + Y_d 0`; cheaper than
-    /// tracing the regressor and summing its columns (TX40: 852 against 1362 flops).
+    /// tracing the regressor and summing its columns (TX40: 728 flops, `base_regressor` alone 1067).
     fn identified_inverse_dynamics(&mut self, model: &Model, id: &Identified) {
         let (nq, nv, np) = (model.nq, model.nv, id.layout.len());
         let g = Graph::new();

@@ -38,7 +38,7 @@ pub use rnea::{rnea, rnea_into};
 
 use crate::model::Model;
 use crate::scalar::Scalar;
-use crate::spatial::{Force, Motion, Se3};
+use crate::spatial::{Force, Motion, Se3, Vec3};
 
 /// Standard gravity along `-z` of the world (m/s^2), as in FIGAROH and the fixtures.
 pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -172,6 +172,53 @@ fn support_columns<S: Scalar>(model: &Model, ws: &mut Workspace<S>, i: usize) {
             },
         );
     }
+}
+
+/// The classical motion of every body, each in its own frame: `[w, alpha, a']`, the
+/// angular velocity, the angular acceleration and the linear acceleration of the frame's
+/// origin (`a' = a_lin + w x v_lin` of the spatial pass, gravity folded in: the world's
+/// origin accelerates by `-g`). A body's Newton-Euler force needs these three only, so
+/// the spatial velocity's linear part is never formed: with `R`, `t` the joint frame's rotation and
+/// origin in the parent's, `v_J`, `a_J` the joint's motion (`S qd`, `S qdd`) and
+/// `w_p' = R^T w_p`,
+/// `w = w_p' + v_J.ang`, `alpha = R^T alpha_p + a_J.ang + w_p' x v_J.ang`,
+/// `a' = R^T (a'_p + alpha_p x t + w_p x (w_p x t)) + 2 w_p' x v_J.lin + a_J.lin +
+/// v_J.ang x v_J.lin` (the transport, Coriolis and joint terms). Sets `ws.li_m_i`.
+fn classical_pass<S: Scalar>(
+    model: &Model,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    v: &[S],
+    a: &[S],
+    gravity: [f64; 3],
+) -> Vec<[Vec3<S>; 3]> {
+    joint_placements(model, ws, q);
+    let mut out: Vec<[Vec3<S>; 3]> = Vec::with_capacity(model.joints.len());
+    for (j, joint) in model.joints.iter().enumerate() {
+        let r = joint.idx_v..joint.idx_v + joint.nv();
+        let v_j = joint.kind.motion(&v[r.clone()]);
+        let a_j = joint.kind.motion(&a[r]);
+        let m = &ws.li_m_i[j];
+        let [w_p, al_p, ap_p] = match joint.parent {
+            Some(p) => out[p],
+            None => [
+                Vec3::zero(),
+                Vec3::zero(),
+                Vec3::from_f64(gravity.map(|g| -g)),
+            ],
+        };
+        let t = &m.trans;
+        let transport = ap_p + al_p.cross(t) + w_p.cross(&w_p.cross(t));
+        let w_pl = m.rot.tr_mul_vec(&w_p);
+        let w = w_pl + v_j.ang;
+        let alpha = m.rot.tr_mul_vec(&al_p) + a_j.ang + w_pl.cross(&v_j.ang);
+        let ap = m.rot.tr_mul_vec(&transport)
+            + w_pl.cross(&v_j.lin).scale(S::from_f64(2.0))
+            + a_j.lin
+            + v_j.ang.cross(&v_j.lin);
+        out.push([w, alpha, ap]);
+    }
+    out
 }
 
 /// Forward pass of the recursive Newton-Euler algorithm: `li_m_i`, `v`, `a` of every

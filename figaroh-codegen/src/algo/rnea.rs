@@ -4,7 +4,7 @@
 //! body given (so the same code gives the nominal torques and, traced with symbolic
 //! parameters, the generated `torques` function).
 
-use super::{check_len, check_state, check_workspace, forward_pass, Workspace};
+use super::{check_len, check_state, check_workspace, classical_pass, Workspace};
 use crate::model::{project, Model};
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion, Vec3};
@@ -26,8 +26,31 @@ pub(super) fn inertia_mul<S: Scalar>(p: &[S], v: &Motion<S>) -> Force<S> {
     }
 }
 
+/// The net force `I a + v x* I v` on a body of standard parameters `p` (about its frame's
+/// origin, `h = m c`), from its classical motion (angular velocity `w`, angular
+/// acceleration `alpha`, linear acceleration of the origin `ap`, as
+/// [`classical_pass`](super::classical_pass) gives them): `[m ap + alpha x h + w x (w x
+/// h); I alpha + w x I w + h x ap]`, the body regressor's columns summed with `p`
+/// without forming the spatial velocity's linear part.
+fn body_force<S: Scalar>(p: &[S], w: &Vec3<S>, alpha: &Vec3<S>, ap: &Vec3<S>) -> Force<S> {
+    let m = p[0];
+    let h = Vec3([p[1], p[2], p[3]]);
+    let i_mul = |x: &Vec3<S>| {
+        let x = &x.0;
+        Vec3([
+            p[4] * x[0] + p[5] * x[1] + p[7] * x[2],
+            p[5] * x[0] + p[6] * x[1] + p[8] * x[2],
+            p[7] * x[0] + p[8] * x[1] + p[9] * x[2],
+        ])
+    };
+    Force {
+        lin: ap.scale(m) + alpha.cross(&h) + w.cross(&w.cross(&h)),
+        ang: i_mul(alpha) + w.cross(&i_mul(w)) + h.cross(ap),
+    }
+}
+
 /// Joint torques `tau` for `q`, `v`, `a`, standard parameters `params` and `gravity`.
-/// Overwrites `ws.li_m_i`, `ws.v`, `ws.a`, `ws.f`.
+/// Overwrites `ws.li_m_i`, `ws.f`.
 ///
 /// # Arguments
 /// - `model`: the robot.
@@ -58,12 +81,9 @@ pub fn rnea_into<S: Scalar>(
     const F: &str = "rnea_into";
     check_rnea_args(F, model, ws, params, q, v, a);
     check_len(F, "tau", tau.len(), "model.nv", model.nv);
-    forward_pass(model, ws, q, v, a, gravity);
-    for j in 0..model.joints.len() {
-        let p = &params[10 * j..10 * j + 10];
-        let ia = inertia_mul(p, &ws.a[j]);
-        let iv = inertia_mul(p, &ws.v[j]);
-        ws.f[j] = ia + ws.v[j].cross_force(&iv);
+    let motion = classical_pass(model, ws, q, v, a, gravity);
+    for (j, [w, alpha, ap]) in motion.into_iter().enumerate() {
+        ws.f[j] = body_force(&params[10 * j..10 * j + 10], &w, &alpha, &ap);
     }
     for j in (0..model.joints.len()).rev() {
         let joint = &model.joints[j];
