@@ -178,9 +178,9 @@ fn support_columns<S: Scalar>(model: &Model, ws: &mut Workspace<S>, i: usize) {
 /// angular velocity, the angular acceleration and the linear acceleration of the frame's
 /// origin (`a' = a_lin + w x v_lin` of the spatial pass, gravity folded in: the world's
 /// origin accelerates by `-g`). A body's Newton-Euler force needs these three only, so
-/// the spatial velocity's linear part is never formed: with `R`, `t` the joint frame's rotation and
-/// origin in the parent's, `v_J`, `a_J` the joint's motion (`S qd`, `S qdd`) and
-/// `w_p' = R^T w_p`,
+/// the spatial velocity's linear part is never formed: with `R`, `t` the joint frame's
+/// rotation and origin in the parent's, `v_J`, `a_J` the joint's motion (`S qd`,
+/// `S qdd`) and `w_p' = R^T w_p`,
 /// `w = w_p' + v_J.ang`, `alpha = R^T alpha_p + a_J.ang + w_p' x v_J.ang`,
 /// `a' = R^T (a'_p + alpha_p x t + w_p x (w_p x t)) + 2 w_p' x v_J.lin + a_J.lin +
 /// v_J.ang x v_J.lin` (the transport, Coriolis and joint terms). Sets `ws.li_m_i`.

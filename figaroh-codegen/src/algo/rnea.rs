@@ -26,29 +26,6 @@ pub(super) fn inertia_mul<S: Scalar>(p: &[S], v: &Motion<S>) -> Force<S> {
     }
 }
 
-/// The net force `I a + v x* I v` on a body of standard parameters `p` (about its frame's
-/// origin, `h = m c`), from its classical motion (angular velocity `w`, angular
-/// acceleration `alpha`, linear acceleration of the origin `ap`, as
-/// [`classical_pass`](super::classical_pass) gives them): `[m ap + alpha x h + w x (w x
-/// h); I alpha + w x I w + h x ap]`, the body regressor's columns summed with `p`
-/// without forming the spatial velocity's linear part.
-fn body_force<S: Scalar>(p: &[S], w: &Vec3<S>, alpha: &Vec3<S>, ap: &Vec3<S>) -> Force<S> {
-    let m = p[0];
-    let h = Vec3([p[1], p[2], p[3]]);
-    let i_mul = |x: &Vec3<S>| {
-        let x = &x.0;
-        Vec3([
-            p[4] * x[0] + p[5] * x[1] + p[7] * x[2],
-            p[5] * x[0] + p[6] * x[1] + p[8] * x[2],
-            p[7] * x[0] + p[8] * x[1] + p[9] * x[2],
-        ])
-    };
-    Force {
-        lin: ap.scale(m) + alpha.cross(&h) + w.cross(&w.cross(&h)),
-        ang: i_mul(alpha) + w.cross(&i_mul(w)) + h.cross(ap),
-    }
-}
-
 /// Joint torques `tau` for `q`, `v`, `a`, standard parameters `params` and `gravity`.
 /// Overwrites `ws.li_m_i`, `ws.f`.
 ///
@@ -81,9 +58,24 @@ pub fn rnea_into<S: Scalar>(
     const F: &str = "rnea_into";
     check_rnea_args(F, model, ws, params, q, v, a);
     check_len(F, "tau", tau.len(), "model.nv", model.nv);
+    // The net force `I a + v x* I v` is the same with the spatial velocity's linear part
+    // set to zero and the acceleration's replaced by the origin's, `a'` (both give
+    // `[m a' + alpha x h + w x (w x h); I alpha + w x I w + h x a']`), so the classical
+    // pass's three vectors are all it needs.
     let motion = classical_pass(model, ws, q, v, a, gravity);
     for (j, [w, alpha, ap]) in motion.into_iter().enumerate() {
-        ws.f[j] = body_force(&params[10 * j..10 * j + 10], &w, &alpha, &ap);
+        let p = &params[10 * j..10 * j + 10];
+        let (vj, aj) = (
+            Motion {
+                lin: Vec3::zero(),
+                ang: w,
+            },
+            Motion {
+                lin: ap,
+                ang: alpha,
+            },
+        );
+        ws.f[j] = inertia_mul(p, &aj) + vj.cross_force(&inertia_mul(p, &vj));
     }
     for j in (0..model.joints.len()).rev() {
         let joint = &model.joints[j];

@@ -157,34 +157,37 @@ macro_rules! robot {
                 black_box(*ycp);
             };
             let mut y = Box::new([[0.0f64; r::N_PARAMS]; r::NV]);
-            // Checked when the shapes agree (CasADi's is column-major).
-            let d = ((nrow, ncol) == (r::NV as i64, r::N_PARAMS as i64)).then(|| {
-                (0..NSTATES).fold(0.0f64, |d, s| {
+            // The base regressor (its columns BASE_COLUMNS of the full one) is paired with
+            // CasADi's full regressor too: no anchor has a base one (issue 16's 100 ns target
+            // was set beside CasADi's 245-318 ns).
+            let mut yb = Box::new([[0.0f64; r::N_BASE]; r::NV]);
+            // Both checked against CasADi's entries in one pass, when the shapes agree
+            // (CasADi's is column-major: entry (i, c) at c * NV + i).
+            let (d, db) = if (nrow, ncol) == (r::NV as i64, r::N_PARAMS as i64) {
+                // CasADi's entries at columns `cols`, row-major as ours.
+                let casadi_cols = |yc: &[f64], cols: &[usize]| -> Vec<f64> {
+                    (0..r::NV).flat_map(|i| cols.iter().map(move |&c| yc[c * r::NV + i])).collect()
+                };
+                let all: Vec<usize> = (0..r::N_PARAMS).collect();
+                let (d, db) = (0..NSTATES).fold((0.0f64, 0.0f64), |(d, db), s| {
                     casadi(s);
                     r::regressor(&qs[s], &vs[s], &as_[s], &mut y);
-                    let yt: Vec<f64> = (0..r::NV * r::N_PARAMS).map(|k| yc[(k % r::N_PARAMS) * r::NV + k / r::N_PARAMS]).collect();
-                    worst(d, max_diff(y.as_flattened(), &yt))
-                })
-            });
+                    r::base_regressor(&qs[s], &vs[s], &as_[s], &mut yb);
+                    let full = casadi_cols(&yc, &all);
+                    let base = casadi_cols(&yc, &r::BASE_COLUMNS);
+                    (worst(d, max_diff(y.as_flattened(), &full)), worst(db, max_diff(yb.as_flattened(), &base)))
+                });
+                (Some(d), Some(db))
+            } else {
+                (None, None)
+            };
             let t = paired(|s| { r::regressor(&qs[s], &vs[s], &as_[s], &mut y); black_box(&mut y); }, &mut casadi);
             report($name, "regressor", "casadi", t, d);
             let mut nz = Box::new([0.0f64; r::REGRESSOR_NNZ]);
             let t = paired(|s| { r::regressor_nonzeros(&qs[s], &vs[s], &as_[s], &mut nz); black_box(&mut nz); }, &mut casadi);
             report($name, "regressor_nonzeros", "casadi", t, None);
-            // The base regressor (its columns BASE_COLUMNS of the full one) against CasADi's
-            // full regressor: no anchor has the base one; this pairs it with the one they have
-            // (issue 16's 100 ns target was set beside CasADi's 245-318 ns).
-            let mut yb = Box::new([[0.0f64; r::N_BASE]; r::NV]);
-            let d = ((nrow, ncol) == (r::NV as i64, r::N_PARAMS as i64)).then(|| {
-                (0..NSTATES).fold(0.0f64, |d, s| {
-                    casadi(s);
-                    r::base_regressor(&qs[s], &vs[s], &as_[s], &mut yb);
-                    let yt: Vec<f64> = (0..r::NV * r::N_BASE).map(|k| yc[r::BASE_COLUMNS[k % r::N_BASE] * r::NV + k / r::N_BASE]).collect();
-                    worst(d, max_diff(yb.as_flattened(), &yt))
-                })
-            });
             let t = paired(|s| { r::base_regressor(&qs[s], &vs[s], &as_[s], &mut yb); black_box(&mut yb); }, &mut casadi);
-            report($name, "base_regressor (vs full)", "casadi", t, d);
+            report($name, "base_regressor (vs full)", "casadi", t, db);
         }
     }};
 }
