@@ -1031,6 +1031,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x65 = a[0] * x31;
     let x68 = x30 * 9.81;
     out.put(79, x68);
+    out.zeros(0, 0, 9);
     let x69 = -x68;
     let x70 = x31 * 9.81;
     let x71 = -x70;
@@ -1382,6 +1383,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     out.put(82, x471);
     let x472 = -x471;
     out.put(80, x472);
+    out.zeros(0, 10, 13);
     let x473 = a[1] + x471;
     let x478 = x59 * x59;
     let x482 = x76 - x72;
@@ -1440,6 +1442,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x544 = x128 - x538;
     let x545 = x129 + x540;
     out.put(156, x545);
+    out.zeros(1, 0, 11);
     let x546 = x70 + x543;
     let x547 = x85 * x85;
     let x548 = -x547;
@@ -1511,6 +1514,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x623 = x31 * x551;
     let x625 = x622 - x623;
     out.put(12, x625);
+    out.zeros(1, 13, 14);
     let x626 = x524 * x578;
     let x628 = x526 * x565;
     let x629 = x628 - x626;
@@ -1571,6 +1575,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x683 = x35 * x565;
     let x684 = x682 + x683;
     out.put(91, x684);
+    out.zeros(2, 0, 16);
     let x685 = x34 * x562;
     let x687 = x35 * x131;
     let x688 = x687 - x685;
@@ -1663,6 +1668,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x788 = x178 + x763;
     let x789 = x187 - x775;
     out.put(229, x789);
+    out.zeros(2, 16, 21);
     let x790 = x777 - x753;
     let x791 = x178 - x763;
     let x792 = x714 * x747;
@@ -1740,6 +1746,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x864 = x536 * x749;
     let x865 = x863 + x864;
     out.put(96, x865);
+    out.zeros(2, 23, 24);
     let x866 = x730 * x754;
     let x867 = x735 * x758;
     let x868 = x866 + x867;
@@ -1808,6 +1815,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     out.put(105, x935);
     let x936 = -0.0825 * x749;
     out.put(164, x936);
+    out.zeros(3, 0, 16);
     let x937 = -0.0825 * x759;
     let x938 = x38 * x760;
     let x939 = x937 + x938;
@@ -1919,6 +1927,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1058 = x280 + x1056;
     let x1062 = x192 * x197;
     out.put(286, x1062);
+    out.zeros(3, 16, 31);
     let x1063 = -x1052;
     let x1064 = x192 * x192;
     let x1065 = x1063 - x1064;
@@ -1995,6 +2004,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1135 = x704 * x1083;
     let x1136 = x1134 + x1135;
     out.put(33, x1136);
+    out.zeros(3, 33, 34);
     let x1137 = x970 * x1066;
     let x1139 = x256 * x975;
     let x1140 = x1139 - x1137;
@@ -2070,6 +2080,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1207 = x1206 - x1204;
     let x1208 = x1207 - x1195;
     out.put(112, x1208);
+    out.zeros(4, 0, 16);
     let x1209 = x998 * x1086;
     let x1210 = x1003 * x1085;
     let x1211 = x1209 + x1210;
@@ -2143,6 +2154,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1285 = x38 * x1087;
     let x1286 = x1284 + x1285;
     out.put(181, x1286);
+    out.zeros(4, 16, 32);
     let x1287 = x1024 * x1088;
     let x1288 = x1025 * x1089;
     let x1290 = x1287 - x1288;
@@ -2209,6 +2221,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1354 = x41 * x1089;
     let x1356 = x1353 - x1354;
     out.put(240, x1356);
+    out.zeros(4, 32, 41);
     let x1357 = x1334 - x1342;
     out.put(241, x1357);
     let x1358 = x45 * x970;
@@ -2320,6 +2333,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1476 = x1475 - x1473;
     let x1477 = x1472 + x1476;
     out.put(39, x1477);
+    out.zeros(4, 43, 44);
     let x1478 = x1368 * x1443;
     let x1479 = x1372 * x1440;
     let x1480 = x1478 + x1479;
@@ -2399,6 +2413,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1551 = x1548 - x1549;
     let x1552 = x1547 + x1551;
     out.put(118, x1552);
+    out.zeros(4, 50, 51);
     let x1553 = x1386 * x1452;
     let x1554 = x1390 * x1453;
     let x1555 = x1553 + x1554;
@@ -2478,6 +2493,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1630 = x1629 - x1627;
     let x1631 = x1626 + x1630;
     out.put(187, x1631);
+    out.zeros(5, 0, 16);
     let x1632 = x299 * x1394;
     let x1633 = x1398 * x1431;
     let x1634 = x1632 + x1633;
@@ -2554,6 +2570,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1702 = x41 * x1437;
     let x1704 = x1701 - x1702;
     out.put(246, x1704);
+    out.zeros(5, 16, 32);
     let x1705 = x1403 * x1457;
     let x1707 = x1405 * x1444;
     let x1708 = x1707 - x1705;
@@ -2603,6 +2620,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1747 = x45 * x300;
     let x1748 = x1747 - x1745;
     out.put(295, x1748);
+    out.zeros(5, 32, 48);
     let x1749 = x44 * x1459;
     let x1750 = x45 * x1458;
     let x1751 = x1749 + x1750;
@@ -2777,6 +2795,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1908 = x1768 * x1865;
     let x1910 = x1907 - x1908;
     out.put(48, x1910);
+    out.zeros(5, 48, 51);
     let x1911 = x1772 * x1870;
     let x1912 = x1776 * x1874;
     let x1913 = x1911 + x1912;
@@ -2847,6 +2866,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1976 = x1789 * x1865;
     let x1978 = x1975 - x1976;
     out.put(126, x1978);
+    out.zeros(5, 53, 54);
     let x1979 = x1793 * x1870;
     let x1980 = x1797 * x1874;
     let x1981 = x1979 + x1980;
@@ -2927,6 +2947,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2055 = x2053 + x2054;
     let x2056 = x2052 + x2055;
     out.put(195, x2056);
+    out.zeros(6, 0, 16);
     let x2057 = x1815 * x1885;
     let x2058 = x1819 * x1882;
     let x2059 = x2057 + x2058;
@@ -3007,6 +3028,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2135 = x2132 + x2133;
     let x2136 = x2131 + x2135;
     out.put(254, x2136);
+    out.zeros(6, 16, 32);
     let x2137 = x1836 * x1894;
     let x2138 = x1840 * x1895;
     let x2139 = x2137 + x2138;
@@ -3085,6 +3107,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2217 = x2214 - x2215;
     let x2218 = x2212 + x2217;
     out.put(302, x2218);
+    out.zeros(6, 32, 48);
     let x2219 = x354 * x1842;
     let x2220 = x1843 * x1873;
     let x2222 = x2219 - x2220;
@@ -3140,6 +3163,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2272 = x48 * x1873;
     let x2273 = x2271 + x2272;
     out.put(341, x2273);
+    out.zeros(6, 48, 61);
     let x2274 = x47 * x1899;
     let x2275 = x48 * x1886;
     let x2276 = x2274 + x2275;
@@ -3371,6 +3395,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2473 = x345 + x2470;
     t[100] = x2473;
     out.put(396, x2473);
+    out.zeros(6, 63, 64);
 }
 #[inline(never)]
 #[allow(unused_variables)]
@@ -3412,6 +3437,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2500 = t[56] * t[95];
     let x2501 = x2499 + x2500;
     out.put(58, x2501);
+    out.zeros(7, 0, 16);
     let x2502 = t[57] * t[97];
     let x2503 = t[58] * t[100];
     let x2504 = x2502 + x2503;
@@ -3469,6 +3495,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2552 = x2550 + x2551;
     out.put(65, x2552);
     out.put(75, x2552);
+    out.zeros(7, 16, 32);
     let x2553 = t[52] * x2495;
     let x2554 = t[53] * x2496;
     let x2555 = x2553 + x2554;
@@ -3530,6 +3557,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2606 = x2604 + x2605;
     out.put(141, x2606);
     out.put(151, x2606);
+    out.zeros(7, 32, 48);
     let x2607 = t[59] * x2478;
     let x2609 = t[10] * t[60];
     let x2610 = x2609 - x2607;
@@ -3570,6 +3598,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2638 = x2637 - x2635;
     let x2639 = x2634 + x2638;
     out.put(205, x2639);
+    out.zeros(7, 48, 64);
     let x2640 = t[71] * x2480;
     let x2641 = t[72] * x2477;
     let x2642 = x2640 + x2641;
@@ -3624,6 +3653,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2685 = x2683 + x2684;
     out.put(212, x2685);
     out.put(222, x2685);
+    out.zeros(7, 64, 70);
     let x2687 = x2671 - x2661;
     let x2688 = t[49] + x2687;
     out.put(213, x2688);
@@ -3679,6 +3709,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2736 = x2733 - x2734;
     out.put(267, x2736);
     out.put(277, x2736);
+    out.zeros(7, 74, 90);
     let x2737 = t[73] * x2478;
     let x2739 = t[10] * t[74];
     let x2740 = x2739 - x2737;
@@ -3720,6 +3751,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2771 = x2768 - x2769;
     let x2772 = x2766 + x2771;
     out.put(310, x2772);
+    out.zeros(8, 0, 16);
     let x2773 = t[85] * x2480;
     let x2774 = t[86] * x2477;
     let x2775 = x2773 + x2774;
@@ -3774,6 +3806,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2821 = x2818 - x2819;
     out.put(317, x2821);
     out.put(327, x2821);
+    out.zeros(8, 16, 32);
     let x2823 = x2805 - x2794;
     let x2824 = x2823 - t[51];
     out.put(318, x2824);
@@ -3820,6 +3853,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2860 = x2858 + x2859;
     out.put(352, x2860);
     out.put(362, x2860);
+    out.zeros(8, 32, 48);
     let x2861 = t[87] * x2478;
     let x2863 = t[10] * t[88];
     let x2864 = x2863 - x2861;
@@ -3846,6 +3880,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2876 = t[92] * x2480;
     let x2877 = x2876 - t[93];
     out.put(377, x2877);
+    out.zeros(8, 48, 64);
     let x2878 = t[92] * x2488;
     out.put(378, x2878);
     let x2879 = t[4] * t[20];
@@ -4029,6 +4064,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x3079 = x2932 * x3002;
     let x3080 = x3078 + x3079;
     out.put(214, x3080);
+    out.zeros(8, 64, 80);
     let x3081 = t[97] * x2935;
     let x3082 = t[100] * x2938;
     let x3083 = x3081 + x3082;
@@ -4133,6 +4169,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x3185 = x3184 - x3182;
     let x3186 = x3181 + x3185;
     out.put(322, x3186);
+    out.zeros(8, 84, 90);
     let x3187 = t[90] * x3000;
     let x3188 = t[91] * x3001;
     let x3189 = x3187 + x3188;
@@ -4174,12 +4211,16 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
 /// Where the parts of the non-zeros' function write.
 trait RegressorNonzerosOut {
     fn put(&mut self, k: usize, x: f64);
+    /// Entries `c0..c1` of row `r` of the dense output are structural zeros.
+    fn zeros(&mut self, r: usize, c0: usize, c1: usize);
 }
 impl RegressorNonzerosOut for [f64; REGRESSOR_NNZ] {
     #[inline(always)]
     fn put(&mut self, k: usize, x: f64) {
         self[k] = x;
     }
+    #[inline(always)]
+    fn zeros(&mut self, _r: usize, _c0: usize, _c1: usize) {}
 }
 /// The dense output: entry `k` of the non-zeros at its place.
 impl RegressorNonzerosOut for [[f64; N_PARAMS]; NV] {
@@ -4187,6 +4228,12 @@ impl RegressorNonzerosOut for [[f64; N_PARAMS]; NV] {
     fn put(&mut self, k: usize, x: f64) {
         let (r, c) = REGRESSOR_NZ[k];
         self[r][c] = x;
+    }
+    #[inline(always)]
+    fn zeros(&mut self, r: usize, c0: usize, c1: usize) {
+        if rt::SPREAD_ZEROS {
+            self[r][c0..c1].fill(0.0);
+        }
     }
 }
 ///The joint torque regressor `Y(q, v, a)`: `tau = Y * params`, rows = velocity
@@ -4202,25 +4249,27 @@ pub fn regressor(
     a: &[f64; NV],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    out[0][0..9].fill(0.0);
-    out[0][10..13].fill(0.0);
-    out[1][0..11].fill(0.0);
-    out[1][13..14].fill(0.0);
-    out[2][0..21].fill(0.0);
-    out[2][23..24].fill(0.0);
-    out[3][0..31].fill(0.0);
-    out[3][33..34].fill(0.0);
-    out[4][0..41].fill(0.0);
-    out[4][43..44].fill(0.0);
-    out[4][50..51].fill(0.0);
-    out[5][0..51].fill(0.0);
-    out[5][53..54].fill(0.0);
-    out[6][0..61].fill(0.0);
-    out[6][63..64].fill(0.0);
-    out[7][0..70].fill(0.0);
-    out[7][74..90].fill(0.0);
-    out[8][0..80].fill(0.0);
-    out[8][84..90].fill(0.0);
+    if !rt::SPREAD_ZEROS {
+        out[0][0..9].fill(0.0);
+        out[0][10..13].fill(0.0);
+        out[1][0..11].fill(0.0);
+        out[1][13..14].fill(0.0);
+        out[2][0..21].fill(0.0);
+        out[2][23..24].fill(0.0);
+        out[3][0..31].fill(0.0);
+        out[3][33..34].fill(0.0);
+        out[4][0..41].fill(0.0);
+        out[4][43..44].fill(0.0);
+        out[4][50..51].fill(0.0);
+        out[5][0..51].fill(0.0);
+        out[5][53..54].fill(0.0);
+        out[6][0..61].fill(0.0);
+        out[6][63..64].fill(0.0);
+        out[7][0..70].fill(0.0);
+        out[7][74..90].fill(0.0);
+        out[8][0..80].fill(0.0);
+        out[8][84..90].fill(0.0);
+    }
     out[0][9] = a[0];
     out[1][19] = a[1];
     let mut t = [0.0f64; 101];
@@ -29549,6 +29598,13 @@ mod rt {
     /// that both type-check.
     #[allow(dead_code)]
     pub const BATCH_SIN_COS: bool = cfg!(target_feature = "avx2");
+    /// Whether a dense twin's parts clear its structural zeros, 16 entries at a time
+    /// spread over their stores: where the code is built for AVX2, where that was faster
+    /// (TALOS's dense regressor 0.84x the time, TIAGo's and Panda's 0.92-0.93x); elsewhere
+    /// the dense function fills them first (spread, 1.01-1.08x there). Read in `if`
+    /// branches that both type-check.
+    #[allow(dead_code)]
+    pub const SPREAD_ZEROS: bool = cfg!(target_feature = "avx2");
     /// `2 / pi`.
     const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
     /// `pi / 2` split in three parts (33 + 33 + 53 bits) for Cody-Waite reduction: the

@@ -17257,6 +17257,13 @@ mod rt {
     /// that both type-check.
     #[allow(dead_code)]
     pub const BATCH_SIN_COS: bool = cfg!(target_feature = "avx2");
+    /// Whether a dense twin's parts clear its structural zeros, 16 entries at a time
+    /// spread over their stores: where the code is built for AVX2, where that was faster
+    /// (TALOS's dense regressor 0.84x the time, TIAGo's and Panda's 0.92-0.93x); elsewhere
+    /// the dense function fills them first (spread, 1.01-1.08x there). Read in `if`
+    /// branches that both type-check.
+    #[allow(dead_code)]
+    pub const SPREAD_ZEROS: bool = cfg!(target_feature = "avx2");
     /// `2 / pi`.
     const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
     /// `pi / 2` split in three parts (33 + 33 + 53 bits) for Cody-Waite reduction: the

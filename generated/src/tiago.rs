@@ -1138,6 +1138,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     out.put(0, x123);
     out.put(1, x123);
     out.put(26, x123);
+    out.zeros(0, 1, 10);
     let x124 = v[1] * x51;
     let x125 = v[1] * x52;
     let x126 = v[1] * 0.0000000000048965888601467475;
@@ -1175,6 +1176,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x168 = v[2] + x126;
     let x169 = a[2] + x149;
     out.put(99, x169);
+    out.zeros(0, 11, 20);
     let x170 = v[2] * x144;
     let x171 = v[2] * x138;
     let x173 = v[2] * x125;
@@ -1426,6 +1428,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x458 = v[5] + x385;
     let x459 = a[5] + x430;
     out.put(243, x459);
+    out.zeros(0, 24, 30);
     let x460 = v[5] * x412;
     let x461 = v[5] * x405;
     let x463 = v[5] * x382;
@@ -1626,6 +1629,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x651 = a[9] + x640;
     t[35] = x651;
     out.put(305, x651);
+    out.zeros(0, 34, 40);
     let x652 = v[9] * x636;
     let x653 = v[9] * x633;
     let x655 = v[9] * x626;
@@ -1646,6 +1650,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     out.put(306, x665);
     let x666 = q[13] * 9.81;
     out.put(310, x666);
+    out.zeros(0, 44, 50);
     let x668 = q[12] * 9.81;
     let x669 = -x668;
     out.put(309, x669);
@@ -1675,6 +1680,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x701 = x699 - x700;
     let x702 = x124 * x125;
     out.put(96, x702);
+    out.zeros(0, 54, 60);
     let x703 = -x702;
     out.put(94, x703);
     let x704 = x124 * x168;
@@ -1695,6 +1701,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x722 = x713 - x178;
     let x724 = x711 - x698;
     out.put(95, x724);
+    out.zeros(0, 64, 70);
     let x725 = x179 - x704;
     let x726 = x700 - x711;
     let x727 = x178 - x713;
@@ -1713,6 +1720,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x738 = 0.0000000000048965888601467475 * x706;
     let x739 = x737 + x738;
     out.put(3, x739);
+    out.zeros(0, 74, 80);
     let x740 = x51 * x715;
     let x741 = x52 * x712;
     let x742 = x740 + x741;
@@ -1731,6 +1739,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x754 = x695 * -0.125;
     let x755 = x752 + x754;
     out.put(32, x755);
+    out.zeros(0, 81, 90);
     let x756 = x679 * x701;
     let x757 = x683 * x705;
     let x758 = x756 + x757;
@@ -1761,6 +1770,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x784 = x783 - x781;
     let x785 = x780 + x784;
     out.put(35, x785);
+    out.zeros(0, 94, 110);
     let x786 = x51 * x178;
     let x787 = x52 * x704;
     let x788 = x786 + x787;
@@ -1778,6 +1788,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x800 = x799 - x797;
     let x801 = x789 + x800;
     out.put(38, x801);
+    out.zeros(0, 110, 120);
     let x802 = x51 * x705;
     let x803 = x52 * x726;
     let x804 = x802 + x803;
@@ -1793,6 +1804,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x813 = x797 - x787;
     let x814 = x243 + x813;
     out.put(41, x814);
+    out.zeros(1, 0, 16);
     let x815 = x51 * x62;
     let x816 = x52 * x57;
     let x817 = x815 + x816;
@@ -1867,6 +1879,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x898 = x885 - x282;
     let x900 = -x881;
     out.put(152, x900);
+    out.zeros(1, 16, 19);
     let x902 = x883 - x895;
     out.put(153, x902);
     let x903 = x283 - x875;
@@ -1878,6 +1891,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x908 = x273 - x881;
     let x909 = x283 + x875;
     out.put(156, x909);
+    out.zeros(1, 80, 96);
     let x910 = x818 * x865;
     let x911 = x824 * x866;
     let x912 = x910 + x911;
@@ -1896,6 +1910,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x923 = x825 * x888;
     let x924 = x922 + x923;
     out.put(8, x924);
+    out.zeros(1, 96, 112);
     let x925 = x818 * x897;
     let x926 = x824 * x898;
     let x927 = x925 + x926;
@@ -1918,6 +1933,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x943 = x942 - x940;
     let x944 = x939 + x943;
     out.put(43, x944);
+    out.zeros(1, 112, 120);
     let x945 = x840 * x887;
     let x946 = x847 * x884;
     let x947 = x945 + x946;
@@ -1944,6 +1960,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x968 = x825 * x881;
     let x970 = x967 - x968;
     out.put(46, x970);
+    out.zeros(2, 0, 16);
     let x971 = x818 * x903;
     let x972 = x824 * x888;
     let x973 = x971 + x972;
@@ -1961,6 +1978,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x984 = x825 * x906;
     let x985 = x983 + x984;
     out.put(49, x985);
+    out.zeros(2, 16, 21);
     let x986 = x818 * x907;
     let x987 = x824 * x908;
     let x988 = x986 + x987;
@@ -1987,6 +2005,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1010 = x1007 + x1009;
     let x1011 = x1006 + x1010;
     out.put(101, x1011);
+    out.zeros(2, 23, 24);
     let x1012 = x853 * x887;
     let x1013 = x854 * x884;
     let x1015 = x1012 - x1013;
@@ -2015,6 +2034,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1041 = 0.0000000000048965888601467475 * x881;
     let x1043 = x1040 - x1041;
     out.put(104, x1043);
+    out.zeros(2, 80, 96);
     let x1044 = x56 * x903;
     let x1045 = -x1044;
     let x1046 = x57 * x888;
@@ -2034,6 +2054,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1062 = 0.0000000000048965888601467475 * x906;
     let x1063 = x1061 + x1062;
     out.put(107, x1063);
+    out.zeros(2, 96, 112);
     let x1064 = x56 * x907;
     let x1065 = -x1064;
     let x1066 = x57 * x908;
@@ -2136,6 +2157,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1169 = x367 + x1162;
     let x1170 = x368 + x1165;
     out.put(198, x1170);
+    out.zeros(2, 112, 120);
     let x1171 = x358 + x1168;
     let x1172 = x365 - x332;
     let x1174 = x293 * x293;
@@ -2157,6 +2179,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1192 = x369 + x1189;
     let x1193 = -x1169;
     out.put(199, x1193);
+    out.zeros(3, 0, 16);
     let x1195 = -x1187;
     let x1196 = x1195 - x1174;
     let x1197 = x370 + x1180;
@@ -2176,6 +2199,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1209 = x1085 * x1171;
     let x1210 = x1208 + x1209;
     out.put(10, x1210);
+    out.zeros(3, 16, 31);
     let x1211 = x1078 * x1177;
     let x1212 = x1083 * x1181;
     let x1213 = x1211 + x1212;
@@ -2194,6 +2218,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1224 = x1085 * x1196;
     let x1225 = x1223 + x1224;
     out.put(13, x1225);
+    out.zeros(3, 33, 34);
     let x1226 = x1102 * x1169;
     let x1227 = x1107 * x1170;
     let x1228 = x1226 + x1227;
@@ -2220,6 +2245,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1249 = x1246 - x1247;
     let x1250 = x1245 + x1249;
     out.put(54, x1250);
+    out.zeros(3, 80, 96);
     let x1251 = x1102 * x1197;
     let x1252 = x1107 * x1198;
     let x1253 = x1251 + x1252;
@@ -2242,6 +2268,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1270 = x1085 * x1200;
     let x1271 = x1269 + x1270;
     out.put(57, x1271);
+    out.zeros(3, 96, 112);
     let x1272 = x1078 * x1189;
     let x1274 = x370 * x1083;
     let x1275 = x1274 - x1272;
@@ -2259,6 +2286,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1285 = x1085 * x1197;
     let x1286 = x1284 + x1285;
     out.put(60, x1286);
+    out.zeros(3, 112, 120);
     let x1288 = x1272 - x1262;
     let x1289 = x360 * x1085;
     let x1290 = x1288 + x1289;
@@ -2279,6 +2307,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1304 = x1303 - x1301;
     let x1305 = x1300 + x1304;
     out.put(111, x1305);
+    out.zeros(4, 0, 16);
     let x1306 = x1146 * x1191;
     let x1307 = x1151 * x1188;
     let x1308 = x1306 + x1307;
@@ -2311,6 +2340,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1335 = x1125 * x1200;
     let x1336 = x1334 + x1335;
     out.put(115, x1336);
+    out.zeros(4, 16, 32);
     let x1337 = x1116 * x1189;
     let x1339 = x370 * x1123;
     let x1340 = x1339 - x1337;
@@ -2328,6 +2358,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1350 = x1125 * x1197;
     let x1351 = x1349 + x1350;
     out.put(118, x1351);
+    out.zeros(4, 32, 41);
     let x1353 = x1337 - x1327;
     let x1354 = x360 * x1125;
     let x1355 = x1353 + x1354;
@@ -2346,6 +2377,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1367 = x79 * x1171;
     let x1369 = x1366 - x1367;
     out.put(159, x1369);
+    out.zeros(4, 43, 44);
     let x1370 = x1156 * x1191;
     let x1371 = x1159 * x1188;
     let x1372 = x1370 + x1371;
@@ -2368,6 +2400,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1388 = x79 * x1180;
     let x1389 = x1387 + x1388;
     out.put(162, x1389);
+    out.zeros(4, 80, 96);
     let x1390 = x77 * x1201;
     let x1391 = x79 * x1192;
     let x1392 = x1390 + x1391;
@@ -2380,6 +2413,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1398 = x79 * x1202;
     let x1399 = x1397 + x1398;
     out.put(165, x1399);
+    out.zeros(4, 96, 112);
     let x1400 = x77 * x1204;
     let x1401 = x79 * x1205;
     let x1402 = x1400 + x1401;
@@ -2504,6 +2538,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1537 = x466 + x1530;
     let x1538 = x467 + x1533;
     out.put(236, x1538);
+    out.zeros(4, 112, 120);
     let x1539 = x457 + x1536;
     let x1540 = x464 - x427;
     let x1541 = x380 - x379;
@@ -2532,6 +2567,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1569 = x1557 - x468;
     let x1571 = -x1553;
     out.put(238, x1571);
+    out.zeros(5, 0, 16);
     let x1572 = x1555 - x1566;
     out.put(239, x1572);
     let x1573 = x469 - x1547;
@@ -2547,6 +2583,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1582 = x1419 * x1539;
     let x1583 = x1581 + x1582;
     out.put(14, x1583);
+    out.zeros(5, 16, 32);
     let x1584 = x1409 * x1544;
     let x1585 = x1416 * x1548;
     let x1586 = x1584 + x1585;
@@ -2565,6 +2602,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1597 = x1419 * x1567;
     let x1598 = x1596 + x1597;
     out.put(17, x1598);
+    out.zeros(5, 32, 48);
     let x1599 = x1436 * x1537;
     let x1600 = x1443 * x1538;
     let x1601 = x1599 + x1600;
@@ -2591,6 +2629,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1622 = x1619 - x1620;
     let x1623 = x1618 + x1622;
     out.put(64, x1623);
+    out.zeros(5, 48, 51);
     let x1624 = x1436 * x1568;
     let x1625 = x1443 * x1569;
     let x1626 = x1624 + x1625;
@@ -2613,6 +2652,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1643 = x1419 * x1572;
     let x1644 = x1642 + x1643;
     out.put(67, x1644);
+    out.zeros(5, 53, 54);
     let x1645 = x1409 * x1557;
     let x1647 = x469 * x1416;
     let x1648 = x1647 - x1645;
@@ -2634,6 +2674,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1662 = x459 * x1419;
     let x1663 = x1661 + x1662;
     out.put(71, x1663);
+    out.zeros(5, 60, 61);
     let x1664 = x1478 * x1537;
     let x1665 = x1485 * x1538;
     let x1666 = x1664 + x1665;
@@ -2660,6 +2701,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1687 = x1684 - x1685;
     let x1688 = x1683 + x1687;
     out.put(122, x1688);
+    out.zeros(5, 70, 71);
     let x1689 = x1478 * x1568;
     let x1690 = x1485 * x1569;
     let x1691 = x1689 + x1690;
@@ -2682,6 +2724,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1708 = x1461 * x1572;
     let x1709 = x1707 + x1708;
     out.put(125, x1709);
+    out.zeros(5, 80, 96);
     let x1710 = x1451 * x1557;
     let x1712 = x469 * x1458;
     let x1713 = x1712 - x1710;
@@ -2699,6 +2742,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1723 = x1461 * x1568;
     let x1724 = x1722 + x1723;
     out.put(128, x1724);
+    out.zeros(5, 96, 112);
     let x1726 = x1710 - x1700;
     let x1727 = x459 * x1461;
     let x1728 = x1726 + x1727;
@@ -2720,6 +2764,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1743 = x1740 - x1741;
     let x1744 = x1738 + x1743;
     out.put(169, x1744);
+    out.zeros(5, 112, 120);
     let x1745 = x1510 * x1559;
     let x1746 = x1517 * x1556;
     let x1747 = x1745 + x1746;
@@ -2746,6 +2791,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1768 = x77 * x1553;
     let x1770 = x1767 + x1768;
     out.put(172, x1770);
+    out.zeros(6, 0, 16);
     let x1771 = x1491 * x1573;
     let x1772 = x1495 * x1560;
     let x1773 = x1771 + x1772;
@@ -2769,6 +2815,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1791 = x77 * x1568;
     let x1793 = x1790 - x1791;
     out.put(176, x1793);
+    out.zeros(6, 16, 32);
     let x1795 = x1777 - x1766;
     let x1796 = x77 * x459;
     let x1798 = x1795 - x1796;
@@ -2789,6 +2836,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1812 = x1809 + x1811;
     let x1813 = x1808 + x1812;
     out.put(207, x1813);
+    out.zeros(6, 32, 48);
     let x1814 = x1523 * x1559;
     let x1815 = x1527 * x1556;
     let x1816 = x1814 + x1815;
@@ -2816,6 +2864,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1839 = 0.0000000000048965888601467475 * x1553;
     let x1841 = x1838 - x1839;
     out.put(210, x1841);
+    out.zeros(6, 48, 61);
     let x1842 = x81 * x1573;
     let x1843 = x80 * x1560;
     let x1845 = x1842 - x1843;
@@ -2834,6 +2883,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x1858 = 0.0000000000048965888601467475 * x1576;
     let x1859 = x1857 + x1858;
     out.put(213, x1859);
+    out.zeros(6, 63, 64);
     let x1860 = x81 * x1577;
     let x1861 = x80 * x1578;
     let x1863 = x1860 - x1861;
@@ -3001,6 +3051,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2016 = x549 + x2009;
     let x2017 = x550 + x2012;
     out.put(262, x2017);
+    out.zeros(6, 70, 71);
     let x2018 = x540 + x2015;
     let x2019 = x547 - x516;
     let x2020 = x478 - x477;
@@ -3028,6 +3079,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2047 = x552 + x2026;
     t[66] = x2047;
     out.put(268, x2047);
+    out.zeros(6, 80, 96);
     let x2048 = x2036 - x551;
     let x2050 = -x2032;
     out.put(264, x2050);
@@ -3051,6 +3103,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2061 = x1882 * x2018;
     let x2062 = x2060 + x2061;
     out.put(18, x2062);
+    out.zeros(6, 96, 112);
     let x2063 = x1872 * x2023;
     let x2064 = x1878 * x2027;
     let x2065 = x2063 + x2064;
@@ -3069,6 +3122,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2076 = x1882 * x2046;
     let x2077 = x2075 + x2076;
     out.put(21, x2077);
+    out.zeros(6, 112, 120);
     let x2078 = x1892 * x2016;
     let x2079 = x1898 * x2017;
     let x2080 = x2078 + x2079;
@@ -3095,6 +3149,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2101 = x2098 - x2099;
     let x2102 = x2097 + x2101;
     out.put(74, x2102);
+    out.zeros(7, 0, 16);
     let x2103 = x1892 * x2047;
     let x2104 = x1898 * x2048;
     let x2105 = x2103 + x2104;
@@ -3117,6 +3172,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2122 = x1882 * x2051;
     let x2123 = x2121 + x2122;
     out.put(77, x2123);
+    out.zeros(7, 16, 32);
     let x2124 = x1872 * x2036;
     let x2126 = x552 * x1878;
     let x2127 = x2126 - x2124;
@@ -3134,6 +3190,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2137 = x1882 * x2047;
     let x2138 = x2136 + x2137;
     out.put(80, x2138);
+    out.zeros(7, 32, 48);
     let x2140 = x2124 - x2114;
     let x2141 = x542 * x1882;
     let x2142 = x2140 + x2141;
@@ -3154,6 +3211,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2156 = x2155 - x2153;
     let x2157 = x2152 + x2156;
     out.put(131, x2157);
+    out.zeros(7, 48, 64);
     let x2158 = x1927 * x2038;
     let x2159 = x1933 * x2035;
     let x2160 = x2158 + x2159;
@@ -3186,6 +3244,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2187 = x1917 * x2051;
     let x2188 = x2186 + x2187;
     out.put(135, x2188);
+    out.zeros(7, 64, 71);
     let x2189 = x1907 * x2036;
     let x2191 = x552 * x1913;
     let x2192 = x2191 - x2189;
@@ -3203,6 +3262,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2202 = x1917 * x2047;
     let x2203 = x2201 + x2202;
     out.put(138, x2203);
+    out.zeros(7, 73, 74);
     let x2205 = x2189 - x2179;
     let x2206 = x542 * x1917;
     let x2207 = x2205 + x2206;
@@ -3223,6 +3283,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2221 = x2220 - x2218;
     let x2222 = x2217 + x2221;
     out.put(179, x2222);
+    out.zeros(7, 80, 96);
     let x2223 = x1963 * x2038;
     let x2224 = x1969 * x2035;
     let x2225 = x2223 + x2224;
@@ -3249,6 +3310,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2246 = x1953 * x2032;
     let x2248 = x2245 - x2246;
     out.put(182, x2248);
+    out.zeros(7, 96, 112);
     let x2249 = x1943 * x2052;
     let x2250 = x1949 * x2039;
     let x2251 = x2249 + x2250;
@@ -3266,6 +3328,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2262 = x1953 * x2055;
     let x2263 = x2261 + x2262;
     out.put(185, x2263);
+    out.zeros(7, 112, 120);
     let x2264 = x1943 * x2056;
     let x2265 = x1949 * x2057;
     let x2266 = x2264 + x2265;
@@ -3292,6 +3355,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2286 = x2285 - x2283;
     let x2287 = x2282 + x2286;
     out.put(217, x2287);
+    out.zeros(8, 0, 16);
     let x2288 = x1996 * x2038;
     let x2289 = x2002 * x2035;
     let x2290 = x2288 + x2289;
@@ -3318,6 +3382,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2311 = x1986 * x2032;
     let x2313 = x2310 - x2311;
     out.put(220, x2313);
+    out.zeros(8, 16, 32);
     let x2314 = x1978 * x2052;
     let x2315 = x1984 * x2039;
     let x2316 = x2314 + x2315;
@@ -3335,6 +3400,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2327 = x1986 * x2055;
     let x2328 = x2326 + x2327;
     out.put(223, x2328);
+    out.zeros(8, 32, 48);
     let x2329 = x1978 * x2056;
     let x2330 = x1984 * x2057;
     let x2331 = x2329 + x2330;
@@ -3349,6 +3415,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     let x2340 = 0.0000000000048965888601467475 * x2017;
     let x2341 = x2338 + x2340;
     out.put(244, x2341);
+    out.zeros(8, 48, 64);
     let x2342 = x87 * x2018;
     let x2343 = 0.0000000000048965888601467475 * x2016;
     let x2345 = x2342 - x2343;
@@ -3366,6 +3433,7 @@ fn regressor_nonzeros_part0<O: RegressorNonzerosOut>(
     t[73] = x2355;
     let x2357 = x2354 - x2355;
     out.put(247, x2357);
+    out.zeros(8, 64, 80);
     let x2358 = x87 * x2052;
     let x2359 = x86 * x2039;
     let x2361 = x2358 - x2359;
@@ -3394,6 +3462,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2374 = 0.0000000000048965888601467475 * t[69];
     let x2375 = x2373 + x2374;
     out.put(250, x2375);
+    out.zeros(8, 80, 89);
     let x2376 = t[1] * t[70];
     let x2377 = t[0] * t[71];
     let x2379 = x2376 - x2377;
@@ -3544,6 +3613,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2532 = x2530 - x2531;
     let x2533 = t[12] * t[13];
     out.put(283, x2533);
+    out.zeros(8, 100, 116);
     let x2534 = -x2533;
     out.put(281, x2534);
     let x2535 = t[12] * t[20];
@@ -3561,6 +3631,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2553 = x2552 - x2529;
     let x2554 = t[26] + x2535;
     out.put(285, x2554);
+    out.zeros(8, 116, 120);
     let x2555 = x2544 - t[25];
     let x2557 = x2542 - x2529;
     out.put(282, x2557);
@@ -3576,6 +3647,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2566 = x2398 * x2526;
     let x2567 = x2565 + x2566;
     out.put(22, x2567);
+    out.zeros(9, 0, 16);
     let x2568 = x2388 * x2532;
     let x2569 = x2394 * x2536;
     let x2570 = x2568 + x2569;
@@ -3594,6 +3666,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2581 = x2398 * x2553;
     let x2582 = x2580 + x2581;
     out.put(25, x2582);
+    out.zeros(9, 16, 32);
     let x2583 = x2403 * x2524;
     let x2584 = x2409 * x2525;
     let x2585 = x2583 + x2584;
@@ -3620,6 +3693,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2606 = x2603 - x2604;
     let x2607 = x2602 + x2606;
     out.put(84, x2607);
+    out.zeros(9, 32, 48);
     let x2608 = x2403 * x2554;
     let x2609 = x2409 * x2555;
     let x2610 = x2608 + x2609;
@@ -3642,6 +3716,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2627 = x2398 * x2557;
     let x2628 = x2626 + x2627;
     out.put(87, x2628);
+    out.zeros(9, 48, 64);
     let x2629 = x2388 * x2544;
     let x2631 = t[26] * x2394;
     let x2632 = x2631 - x2629;
@@ -3663,6 +3738,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2646 = t[21] * x2398;
     let x2647 = x2645 + x2646;
     out.put(91, x2647);
+    out.zeros(9, 64, 80);
     let x2648 = x2433 * x2524;
     let x2649 = x2439 * x2525;
     let x2650 = x2648 + x2649;
@@ -3689,6 +3765,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2671 = x2668 - x2669;
     let x2672 = x2667 + x2671;
     out.put(142, x2672);
+    out.zeros(9, 80, 91);
     let x2673 = x2433 * x2554;
     let x2674 = x2439 * x2555;
     let x2675 = x2673 + x2674;
@@ -3711,6 +3788,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2692 = x2428 * x2557;
     let x2693 = x2691 + x2692;
     out.put(145, x2693);
+    out.zeros(9, 93, 94);
     let x2694 = x2418 * x2544;
     let x2696 = t[26] * x2424;
     let x2697 = x2696 - x2694;
@@ -3728,6 +3806,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2707 = x2428 * x2554;
     let x2708 = x2706 + x2707;
     out.put(148, x2708);
+    out.zeros(9, 100, 116);
     let x2710 = x2694 - x2684;
     let x2711 = t[21] * x2428;
     let x2712 = x2710 + x2711;
@@ -3748,6 +3827,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2726 = x2725 - x2723;
     let x2727 = x2722 + x2726;
     out.put(189, x2727);
+    out.zeros(9, 116, 120);
     let x2728 = x2463 * x2546;
     let x2729 = x2469 * x2543;
     let x2730 = x2728 + x2729;
@@ -3780,6 +3860,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2757 = x2458 * x2557;
     let x2758 = x2756 + x2757;
     out.put(193, x2758);
+    out.zeros(10, 0, 16);
     let x2759 = x2448 * x2544;
     let x2761 = t[26] * x2454;
     let x2762 = x2761 - x2759;
@@ -3797,6 +3878,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2772 = x2458 * x2554;
     let x2773 = x2771 + x2772;
     out.put(196, x2773);
+    out.zeros(10, 16, 32);
     let x2775 = x2759 - x2749;
     let x2776 = t[21] * x2458;
     let x2777 = x2775 + x2776;
@@ -3817,6 +3899,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2791 = x2790 - x2788;
     let x2792 = x2787 + x2791;
     out.put(227, x2792);
+    out.zeros(10, 32, 48);
     let x2793 = x2493 * x2546;
     let x2794 = x2499 * x2543;
     let x2795 = x2793 + x2794;
@@ -3843,6 +3926,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2816 = x2488 * x2533;
     let x2818 = x2815 - x2816;
     out.put(230, x2818);
+    out.zeros(10, 48, 64);
     let x2819 = x2478 * x2558;
     let x2820 = x2484 * x2547;
     let x2821 = x2819 + x2820;
@@ -3860,6 +3944,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2832 = x2488 * x2560;
     let x2833 = x2831 + x2832;
     out.put(233, x2833);
+    out.zeros(10, 64, 80);
     let x2834 = x2478 * x2561;
     let x2835 = x2484 * x2562;
     let x2836 = x2834 + x2835;
@@ -3874,6 +3959,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2845 = x2514 * x2525;
     let x2846 = x2845 - x2843;
     out.put(253, x2846);
+    out.zeros(10, 80, 96);
     let x2847 = x2508 * x2526;
     let x2848 = x2514 * x2524;
     let x2850 = x2847 - x2848;
@@ -3894,6 +3980,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2864 = x2514 * x2557;
     let x2865 = x2863 + x2864;
     out.put(257, x2865);
+    out.zeros(10, 96, 101);
     let x2866 = x2508 * x2544;
     let x2868 = t[26] * x2513;
     let x2869 = x2868 - x2866;
@@ -3911,6 +3998,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2879 = x2514 * x2554;
     let x2880 = x2878 + x2879;
     out.put(260, x2880);
+    out.zeros(10, 103, 109);
     let x2882 = x2866 - x2856;
     let x2883 = t[21] * x2514;
     let x2884 = x2882 + x2883;
@@ -3923,6 +4011,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2890 = 0.0000000000048965888601467475 * x2524;
     let x2892 = x2889 - x2890;
     out.put(271, x2892);
+    out.zeros(10, 110, 120);
     let x2893 = t[3] * x2525;
     let x2895 = t[4] * x2524;
     let x2896 = x2895 - x2893;
@@ -3939,6 +4028,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2906 = 0.0000000000048965888601467475 * x2557;
     let x2907 = x2905 + x2906;
     out.put(274, x2907);
+    out.zeros(11, 0, 16);
     let x2908 = t[3] * x2544;
     let x2910 = t[4] * t[26];
     let x2911 = x2910 - x2908;
@@ -3956,6 +4046,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2921 = 0.0000000000048965888601467475 * x2554;
     let x2922 = x2920 + x2921;
     out.put(277, x2922);
+    out.zeros(11, 16, 32);
     let x2924 = x2908 - x2898;
     let x2925 = 0.0000000000048965888601467475 * t[21];
     let x2926 = x2924 + x2925;
@@ -3982,6 +4073,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2951 = x2949 - x2950;
     let x2952 = t[27] * t[28];
     out.put(302, x2952);
+    out.zeros(11, 32, 48);
     let x2953 = -x2952;
     out.put(300, x2953);
     let x2954 = t[27] * t[34];
@@ -4002,6 +4094,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2974 = x2963 - t[39];
     let x2976 = x2961 - x2948;
     out.put(301, x2976);
+    out.zeros(11, 48, 64);
     let x2977 = t[40] - x2954;
     let x2978 = x2950 - x2961;
     let x2979 = t[39] - x2963;
@@ -4020,6 +4113,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x2990 = 0.0000000000048965888601467475 * x2956;
     let x2991 = x2989 + x2990;
     out.put(28, x2991);
+    out.zeros(11, 64, 80);
     let x2992 = t[9] * x2965;
     let x2993 = t[10] * x2962;
     let x2994 = x2992 + x2993;
@@ -4038,6 +4132,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x3006 = x2945 * -0.005;
     let x3007 = x3004 + x3006;
     out.put(288, x3007);
+    out.zeros(11, 80, 96);
     let x3008 = x2932 * x2951;
     let x3009 = x2933 * x2955;
     let x3010 = x3008 + x3009;
@@ -4068,6 +4163,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x3036 = x3035 - x3033;
     let x3037 = x3032 + x3036;
     out.put(291, x3037);
+    out.zeros(11, 96, 111);
     let x3038 = t[9] * t[39];
     let x3039 = t[10] * x2954;
     let x3040 = x3038 + x3039;
@@ -4085,6 +4181,7 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
     let x3052 = x3051 - x3049;
     let x3053 = x3041 + x3052;
     out.put(294, x3053);
+    out.zeros(11, 113, 119);
     let x3054 = t[9] * x2955;
     let x3055 = t[10] * x2978;
     let x3056 = x3054 + x3055;
@@ -4105,12 +4202,16 @@ fn regressor_nonzeros_part1<O: RegressorNonzerosOut>(
 /// Where the parts of the non-zeros' function write.
 trait RegressorNonzerosOut {
     fn put(&mut self, k: usize, x: f64);
+    /// Entries `c0..c1` of row `r` of the dense output are structural zeros.
+    fn zeros(&mut self, r: usize, c0: usize, c1: usize);
 }
 impl RegressorNonzerosOut for [f64; REGRESSOR_NNZ] {
     #[inline(always)]
     fn put(&mut self, k: usize, x: f64) {
         self[k] = x;
     }
+    #[inline(always)]
+    fn zeros(&mut self, _r: usize, _c0: usize, _c1: usize) {}
 }
 /// The dense output: entry `k` of the non-zeros at its place.
 impl RegressorNonzerosOut for [[f64; N_PARAMS]; NV] {
@@ -4118,6 +4219,12 @@ impl RegressorNonzerosOut for [[f64; N_PARAMS]; NV] {
     fn put(&mut self, k: usize, x: f64) {
         let (r, c) = REGRESSOR_NZ[k];
         self[r][c] = x;
+    }
+    #[inline(always)]
+    fn zeros(&mut self, r: usize, c0: usize, c1: usize) {
+        if rt::SPREAD_ZEROS {
+            self[r][c0..c1].fill(0.0);
+        }
     }
 }
 ///The joint torque regressor `Y(q, v, a)`: `tau = Y * params`, rows = velocity
@@ -4133,49 +4240,51 @@ pub fn regressor(
     a: &[f64; NV],
     out: &mut [[f64; N_PARAMS]; NV],
 ) {
-    out[0][1..10].fill(0.0);
-    out[0][11..20].fill(0.0);
-    out[0][24..30].fill(0.0);
-    out[0][34..40].fill(0.0);
-    out[0][44..50].fill(0.0);
-    out[0][54..60].fill(0.0);
-    out[0][64..70].fill(0.0);
-    out[0][74..80].fill(0.0);
-    out[0][81..90].fill(0.0);
-    out[0][94..120].fill(0.0);
-    out[1][0..19].fill(0.0);
-    out[1][80..120].fill(0.0);
-    out[2][0..21].fill(0.0);
-    out[2][23..24].fill(0.0);
-    out[2][80..120].fill(0.0);
-    out[3][0..31].fill(0.0);
-    out[3][33..34].fill(0.0);
-    out[3][80..120].fill(0.0);
-    out[4][0..41].fill(0.0);
-    out[4][43..44].fill(0.0);
-    out[4][80..120].fill(0.0);
-    out[5][0..51].fill(0.0);
-    out[5][53..54].fill(0.0);
-    out[5][60..61].fill(0.0);
-    out[5][70..71].fill(0.0);
-    out[5][80..120].fill(0.0);
-    out[6][0..61].fill(0.0);
-    out[6][63..64].fill(0.0);
-    out[6][70..71].fill(0.0);
-    out[6][80..120].fill(0.0);
-    out[7][0..71].fill(0.0);
-    out[7][73..74].fill(0.0);
-    out[7][80..120].fill(0.0);
-    out[8][0..89].fill(0.0);
-    out[8][100..120].fill(0.0);
-    out[9][0..91].fill(0.0);
-    out[9][93..94].fill(0.0);
-    out[9][100..120].fill(0.0);
-    out[10][0..101].fill(0.0);
-    out[10][103..109].fill(0.0);
-    out[10][110..120].fill(0.0);
-    out[11][0..111].fill(0.0);
-    out[11][113..119].fill(0.0);
+    if !rt::SPREAD_ZEROS {
+        out[0][1..10].fill(0.0);
+        out[0][11..20].fill(0.0);
+        out[0][24..30].fill(0.0);
+        out[0][34..40].fill(0.0);
+        out[0][44..50].fill(0.0);
+        out[0][54..60].fill(0.0);
+        out[0][64..70].fill(0.0);
+        out[0][74..80].fill(0.0);
+        out[0][81..90].fill(0.0);
+        out[0][94..120].fill(0.0);
+        out[1][0..19].fill(0.0);
+        out[1][80..120].fill(0.0);
+        out[2][0..21].fill(0.0);
+        out[2][23..24].fill(0.0);
+        out[2][80..120].fill(0.0);
+        out[3][0..31].fill(0.0);
+        out[3][33..34].fill(0.0);
+        out[3][80..120].fill(0.0);
+        out[4][0..41].fill(0.0);
+        out[4][43..44].fill(0.0);
+        out[4][80..120].fill(0.0);
+        out[5][0..51].fill(0.0);
+        out[5][53..54].fill(0.0);
+        out[5][60..61].fill(0.0);
+        out[5][70..71].fill(0.0);
+        out[5][80..120].fill(0.0);
+        out[6][0..61].fill(0.0);
+        out[6][63..64].fill(0.0);
+        out[6][70..71].fill(0.0);
+        out[6][80..120].fill(0.0);
+        out[7][0..71].fill(0.0);
+        out[7][73..74].fill(0.0);
+        out[7][80..120].fill(0.0);
+        out[8][0..89].fill(0.0);
+        out[8][100..120].fill(0.0);
+        out[9][0..91].fill(0.0);
+        out[9][93..94].fill(0.0);
+        out[9][100..120].fill(0.0);
+        out[10][0..101].fill(0.0);
+        out[10][103..109].fill(0.0);
+        out[10][110..120].fill(0.0);
+        out[11][0..111].fill(0.0);
+        out[11][113..119].fill(0.0);
+    }
     out[1][19] = a[1];
     out[8][89] = a[8];
     out[10][109] = a[10];
@@ -44078,6 +44187,13 @@ mod rt {
     /// that both type-check.
     #[allow(dead_code)]
     pub const BATCH_SIN_COS: bool = cfg!(target_feature = "avx2");
+    /// Whether a dense twin's parts clear its structural zeros, 16 entries at a time
+    /// spread over their stores: where the code is built for AVX2, where that was faster
+    /// (TALOS's dense regressor 0.84x the time, TIAGo's and Panda's 0.92-0.93x); elsewhere
+    /// the dense function fills them first (spread, 1.01-1.08x there). Read in `if`
+    /// branches that both type-check.
+    #[allow(dead_code)]
+    pub const SPREAD_ZEROS: bool = cfg!(target_feature = "avx2");
     /// `2 / pi`.
     const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
     /// `pi / 2` split in three parts (33 + 33 + 53 bits) for Cody-Waite reduction: the

@@ -223,7 +223,7 @@ fn generated_code_matches_pinocchio_and_the_f64_path() {
 /// The controller functions of the modules generated with `--controller` (URDF bodies as
 /// constants) against Pinocchio's `rnea`, `computeGeneralizedGravity`, `nonLinearEffects`,
 /// `crba`, `computeCoriolisMatrix` and the LOCAL `computeFrameJacobian` of the kinematic
-/// (tip) frame, at every fixture state (`1e-9`).
+/// (tip) frame, at every fixture state (`1e-9`), every output entry written.
 #[test]
 fn generated_controller_functions_match_pinocchio() {
     type Calls = (
@@ -234,37 +234,38 @@ fn generated_controller_functions_match_pinocchio() {
         fn(&[f64], &[f64]) -> Vec<f64>,
         fn(&[f64]) -> Vec<f64>,
     );
+    // Outputs start as NaN: an entry a function leaves unwritten fails the comparison.
     macro_rules! calls {
         ($($m:ident)::+) => {{
             use $($m)::+ as g;
             let c: Calls = (
                 |q, v, a| {
-                    let mut o = [0.0; g::NV];
+                    let mut o = [f64::NAN; g::NV];
                     g::inverse_dynamics(q.try_into().unwrap(), v.try_into().unwrap(), a.try_into().unwrap(), &mut o);
                     o.to_vec()
                 },
                 |q| {
-                    let mut o = [0.0; g::NV];
+                    let mut o = [f64::NAN; g::NV];
                     g::gravity(q.try_into().unwrap(), &mut o);
                     o.to_vec()
                 },
                 |q, v| {
-                    let mut o = [0.0; g::NV];
+                    let mut o = [f64::NAN; g::NV];
                     g::nonlinear_effects(q.try_into().unwrap(), v.try_into().unwrap(), &mut o);
                     o.to_vec()
                 },
                 |q| {
-                    let mut o = [[0.0; g::NV]; g::NV];
+                    let mut o = [[f64::NAN; g::NV]; g::NV];
                     g::mass_matrix(q.try_into().unwrap(), &mut o);
                     o.iter().flatten().copied().collect()
                 },
                 |q, v| {
-                    let mut o = [[0.0; g::NV]; g::NV];
+                    let mut o = [[f64::NAN; g::NV]; g::NV];
                     g::coriolis_matrix(q.try_into().unwrap(), v.try_into().unwrap(), &mut o);
                     o.iter().flatten().copied().collect()
                 },
                 |q| {
-                    let mut o = [[0.0; g::NV]; 6];
+                    let mut o = [[f64::NAN; g::NV]; 6];
                     g::frame_jacobian(q.try_into().unwrap(), &mut o);
                     o.iter().flatten().copied().collect()
                 },

@@ -418,15 +418,43 @@ pub(crate) fn emit_function(
         sink: twin.map(|_| format_ident!("{}Out", camel(&f.name))),
     };
     let sig = Signature::of(f);
-    let stores = em.output_stores(&f.out, &sig.out_name);
+    let mut stores = em.output_stores(&f.out, &sig.out_name);
     counts.nonzero_outputs = stores.nonzero;
+    // The dense twin's structural zeros, spread over the parts' stores (through the
+    // sink, for AVX2 builds).
+    let out_name = &sig.out_name;
+    let spread = twin.is_some_and(|(dense, places, _)| {
+        let runs = twin_zero_runs(dense, places, ZERO_CHUNK);
+        em.spread_zeros(
+            &mut stores,
+            &runs,
+            &f.out,
+            |r, c0, c1| quote!(#out_name.zeros(#r, #c0, #c1);),
+        )
+    });
+    // A split function's own zeros, where measured faster so (instead of clearing the
+    // whole output first).
+    if counts.parts > 1 && SPREAD_OWN_ZEROS.contains(&f.name.as_str()) {
+        if let [_, (cols, _)] = f.out.dims[..] {
+            let runs = zero_runs(&stores.zero_at, cols, ZERO_CHUNK);
+            let spread_own = em.spread_zeros(
+                &mut stores,
+                &runs,
+                &f.out,
+                |r, c0, c1| quote!(#out_name[#r][#c0..#c1].fill(0.0);),
+            );
+            if spread_own {
+                stores.zeros = TokenStream::new();
+            }
+        }
+    }
     let mut tokens = if counts.parts == 1 {
         em.single_part_fn(&sig, &stores)
     } else {
         em.split_fn(f, &sig, &stores, counts.parts, n_slots)
     };
     if let Some((dense, places, at)) = twin {
-        tokens.extend(em.dense_twin(f, dense, places, at, counts.parts, n_slots));
+        tokens.extend(em.dense_twin(f, dense, places, at, counts.parts, n_slots, spread));
     }
     (tokens, counts, twin.is_some())
 }
@@ -439,12 +467,16 @@ impl Emitter<'_> {
     /// (`out[k] = x`) and by the dense array, which puts entry `k` at its place (a
     /// constant index once inlined; the array itself, not a wrapper holding a
     /// reference to it, so that the parts' stores do not reload the reference). The
-    /// dense function writes its structural zeros (one fill per run of a row), the
-    /// entries that are inputs or constants, then calls the parts: no second copy of
+    /// parts also clear the dense output's structural zeros through the trait's
+    /// `zeros(r, c0, c1)` (a no-op for `nz`'s array), spread over their stores by
+    /// [`Emitter::spread_zeros`] (`spread`; otherwise the dense function fills them,
+    /// one fill per run of a row, first). The dense function writes the entries that
+    /// are inputs or constants, then calls the parts: no second copy of
     /// the arithmetic in the file and no copying through a buffer (TALOS: 0.83x the
     /// time of the non-zeros into a stack array scattered into the cleared output,
     /// 0.78x built for the CPU; docs/benchmarks.md). It is `#[inline]`, so the parts'
     /// dense instance is compiled in the crate that calls it, not with the module.
+    #[allow(clippy::too_many_arguments)]
     fn dense_twin(
         &self,
         nz: &Function<'_>,
@@ -453,6 +485,7 @@ impl Emitter<'_> {
         at: &str,
         n_parts: usize,
         n_slots: usize,
+        spread: bool,
     ) -> TokenStream {
         let tr = self
             .sink
@@ -469,27 +502,21 @@ impl Emitter<'_> {
             out_ty,
             ..
         } = Signature::of(dense);
-        let [(n_rows, _), (cols, _)] = dense.out.dims[..] else {
-            unreachable!("a dense twin is a matrix")
-        };
         let lit_u = Literal::usize_unsuffixed;
-        let mut zeros = TokenStream::new();
-        let mut k = 0;
-        for r in 0..n_rows {
-            let mut c = 0;
-            while c < cols {
-                let next = places.get(k).filter(|&&p| p / cols == r).map(|&p| p % cols);
-                let end = next.unwrap_or(cols);
-                if c < end {
-                    let (row, c0, c1) = (lit_u(r), lit_u(c), lit_u(end));
-                    zeros.extend(quote!(#out_name[#row][#c0..#c1].fill(0.0);));
-                }
-                c = end + 1;
-                if next.is_some() {
-                    k += 1;
-                }
-            }
-        }
+        // Written here, whole runs, unless the parts clear them (`spread`, built for
+        // AVX2: `rt::SPREAD_ZEROS`).
+        let zeros: TokenStream = twin_zero_runs(dense, places, usize::MAX)
+            .into_iter()
+            .map(|(r, c0, c1)| {
+                let (row, c0, c1) = (lit_u(r), lit_u(c0), lit_u(c1));
+                quote!(#out_name[#row][#c0..#c1].fill(0.0);)
+            })
+            .collect();
+        let zeros = if spread {
+            quote!(if !rt::SPREAD_ZEROS { #zeros })
+        } else {
+            zeros
+        };
         // The entries that are inputs or constants, at their dense places (the computed
         // ones come from the parts).
         let direct = self.output_stores(&dense.out, &out_name).direct;
@@ -499,12 +526,16 @@ impl Emitter<'_> {
             /// Where the parts of the non-zeros' function write.
             trait #tr {
                 fn put(&mut self, k: usize, x: f64);
+                /// Entries `c0..c1` of row `r` of the dense output are structural zeros.
+                fn zeros(&mut self, r: usize, c0: usize, c1: usize);
             }
             impl #tr for #nz_ty {
                 #[inline(always)]
                 fn put(&mut self, k: usize, x: f64) {
                     self[k] = x;
                 }
+                #[inline(always)]
+                fn zeros(&mut self, _r: usize, _c0: usize, _c1: usize) {}
             }
             /// The dense output: entry `k` of the non-zeros at its place.
             impl #tr for #out_ty {
@@ -512,6 +543,12 @@ impl Emitter<'_> {
                 fn put(&mut self, k: usize, x: f64) {
                     let (r, c) = #at[k];
                     self[r][c] = x;
+                }
+                #[inline(always)]
+                fn zeros(&mut self, r: usize, c0: usize, c1: usize) {
+                    if rt::SPREAD_ZEROS {
+                        self[r][c0..c1].fill(0.0);
+                    }
                 }
             }
             #docs
@@ -525,6 +562,60 @@ impl Emitter<'_> {
             }
         }
     }
+}
+
+/// The split functions whose zeros the parts clear, spread over their stores, instead
+/// of the whole output cleared first: TALOS's mass matrix (2500 entries, 1436 zeros)
+/// took 0.84x the time built for the CPU and 0.93x with the default target; its Coriolis
+/// matrix (1419 zeros) 1.02-1.08x, so not it (docs/benchmarks.md).
+const SPREAD_OWN_ZEROS: &[&str] = &["mass_matrix"];
+
+/// The most entries of one `zeros` call of a dense twin's parts: 16 (two cache lines),
+/// measured on TALOS's dense regressor against whole runs, 32 and 8 (docs/benchmarks.md).
+const ZERO_CHUNK: usize = 16;
+
+/// The zeros of a `(rows, cols)` row-major matrix (`zero[k]` for its entry `k`):
+/// `(row, c0, c1)` for entries `c0..c1` of the row, runs cut into pieces of at most
+/// `chunk` entries.
+fn zero_runs(zero: &[bool], cols: usize, chunk: usize) -> Vec<(usize, usize, usize)> {
+    let mut runs = Vec::new();
+    for (r, row) in zero.chunks(cols).enumerate() {
+        let mut c = 0;
+        while c < row.len() {
+            if !row[c] {
+                c += 1;
+                continue;
+            }
+            let start = c;
+            while c < row.len() && row[c] {
+                c += 1;
+            }
+            let mut c0 = start;
+            while c0 < c {
+                let c1 = c.min(c0.saturating_add(chunk));
+                runs.push((r, c0, c1));
+                c0 = c1;
+            }
+        }
+    }
+    runs
+}
+
+/// The structural zeros of the dense twin `dense` whose non-zeros are at the
+/// row-major positions `places` (see [`zero_runs`]).
+fn twin_zero_runs(
+    dense: &Function<'_>,
+    places: &[usize],
+    chunk: usize,
+) -> Vec<(usize, usize, usize)> {
+    let [(n_rows, _), (cols, _)] = dense.out.dims[..] else {
+        unreachable!("a dense twin is a matrix")
+    };
+    let mut zero = vec![true; n_rows * cols];
+    for &p in places {
+        zero[p] = false;
+    }
+    zero_runs(&zero, cols, chunk)
 }
 
 /// `regressor_nonzeros` -> `RegressorNonzeros`.
@@ -799,6 +890,8 @@ struct Stores {
     direct: TokenStream,
     /// Of zeros (a function of one part only).
     zeros: TokenStream,
+    /// Which outputs are zeros.
+    zero_at: Vec<bool>,
     /// Non-zero outputs.
     nonzero: usize,
 }
@@ -811,6 +904,7 @@ impl Emitter<'_> {
             per_node: vec![TokenStream::new(); self.nodes.len()],
             direct: TokenStream::new(),
             zeros: TokenStream::new(),
+            zero_at: vec![false; out.values.len()],
             nonzero: 0,
         };
         for (k, e) in out.values.iter().enumerate() {
@@ -818,6 +912,7 @@ impl Emitter<'_> {
             match *e {
                 Expr::Const(0.0) => {
                     s.zeros.extend(quote!(#out_name #at = 0.0;));
+                    s.zero_at[k] = true;
                     continue;
                 }
                 Expr::Const(c) => {
@@ -827,6 +922,7 @@ impl Emitter<'_> {
                 Expr::Node(_, id) => match self.nodes[id.0 as usize] {
                     Node::Const(b) if f64::from_bits(b) == 0.0 => {
                         s.zeros.extend(quote!(#out_name #at = 0.0;));
+                        s.zero_at[k] = true;
                         continue;
                     }
                     Node::Const(_) | Node::Input(_) => {
@@ -852,6 +948,55 @@ impl Emitter<'_> {
             s.nonzero += 1;
         }
         s
+    }
+
+    /// Appends the clears `clear(row, c0, c1)` of the zeros `runs` (a dense twin's
+    /// structural zeros through the sink's `zeros`, or a function's own) to the parts'
+    /// output stores, spread evenly over them in the
+    /// order they execute, so that the 16-entry clears overlap the arithmetic instead
+    /// of running as one block of stores before it (built for AVX2, `rt::SPREAD_ZEROS`:
+    /// TALOS's dense regressor 0.84x the time; docs/benchmarks.md). `false` (nothing
+    /// appended) if the parts store nothing.
+    fn spread_zeros(
+        &self,
+        stores: &mut Stores,
+        runs: &[(usize, usize, usize)],
+        out: &Output<'_>,
+        clear: impl Fn(Literal, Literal, Literal) -> TokenStream,
+    ) -> bool {
+        let part_of = |id: NodeId| match self.home[id.0 as usize] {
+            Home::Op { part, .. } => Some(part),
+            Home::Dead => None,
+        };
+        let mut puts = vec![0usize; self.nodes.len()];
+        for e in &out.values {
+            if let Expr::Node(_, id) = *e {
+                if part_of(id).is_some() {
+                    puts[id.0 as usize] += 1;
+                }
+            }
+        }
+        // In the order executed: part by part, each in `order` (a stable sort).
+        let mut seq: Vec<NodeId> = (self.order.iter().copied())
+            .filter(|id| puts[id.0 as usize] > 0)
+            .collect();
+        seq.sort_by_key(|&id| part_of(id));
+        let total: usize = seq.iter().map(|id| puts[id.0 as usize]).sum();
+        if total == 0 || runs.is_empty() {
+            return false;
+        }
+        let lit_u = Literal::usize_unsuffixed;
+        let (mut done, mut n) = (0, 0);
+        for id in seq {
+            done += puts[id.0 as usize];
+            // Run `n` after store number `n * total / runs.len()` (0-based).
+            while n < runs.len() && n * total / runs.len() < done {
+                let (r, c0, c1) = runs[n];
+                stores.per_node[id.0 as usize].extend(clear(lit_u(r), lit_u(c0), lit_u(c1)));
+                n += 1;
+            }
+        }
+        true
     }
 
     /// `f` in one function: every output element stored once, zeros included.

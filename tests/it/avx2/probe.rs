@@ -1,5 +1,5 @@
-// Included by `tests/it/avx2_variant.rs` (module `m` = the shipped UR10 module, built for
-// the default target) and by the child program it compiles with `-C
+// Included by `tests/it/avx2_variant.rs` (module `m` = a shipped module, UR10 or TIAGo,
+// built for the default target) and by the child program it compiles with `-C
 // target-feature=+avx2` (module `m` = the same file): every public function of the
 // module at a few states, each output's bits in hex, one line per function and state.
 
@@ -28,9 +28,20 @@ pub fn probe_outputs() -> String {
         let mut nz = [0.0; m::REGRESSOR_NNZ];
         m::regressor_nonzeros(&q, &v, &a, &mut nz);
         put("regressor_nonzeros", &nz);
-        let mut w = [[0.0; m::N_PARAMS]; m::NV];
+        // NaN first: an entry the function leaves unwritten shows.
+        let mut w = [[f64::NAN; m::N_PARAMS]; m::NV];
         m::regressor(&q, &v, &a, &mut w);
         put("regressor", w.as_flattened());
+        // The dense regressor is its non-zeros at `REGRESSOR_NZ` and exact zeros elsewhere
+        // (1 if so), whichever path clears its structural zeros (`rt::SPREAD_ZEROS`).
+        let mut dense = [[0.0f64; m::N_PARAMS]; m::NV];
+        for (k, &(r, c)) in m::REGRESSOR_NZ.iter().enumerate() {
+            dense[r][c] = nz[k];
+        }
+        let same = (w.as_flattened().iter())
+            .zip(dense.as_flattened())
+            .all(|(x, y)| x.to_bits() == y.to_bits());
+        put("regressor_is_its_nonzeros", &[if same { 1.0 } else { 0.0 }]);
         let mut wb = [[0.0; m::N_BASE]; m::NV];
         m::base_regressor(&q, &v, &a, &mut wb);
         put("base_regressor", wb.as_flattened());
