@@ -888,7 +888,9 @@ struct Stores {
     per_node: Vec<TokenStream>,
     /// Of constants and inputs (in the public function).
     direct: TokenStream,
-    /// Of zeros (a function of one part only).
+    /// Of zeros, one by one (a function of one part; a split function clears its
+    /// whole output first if there are any, unless its parts clear them: emptied
+    /// then, see [`SPREAD_OWN_ZEROS`]).
     zeros: TokenStream,
     /// Which outputs are zeros.
     zero_at: Vec<bool>,
