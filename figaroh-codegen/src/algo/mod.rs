@@ -51,9 +51,11 @@ pub struct Workspace<S> {
     pub li_m_i: Vec<Se3<S>>,
     /// `o_m_i[j]`: joint `j`'s frame in the world, at `q` (forward kinematics only).
     pub o_m_i: Vec<Se3<S>>,
-    /// Spatial velocity of body `j`, in its own frame.
+    /// Spatial velocity of body `j`, in its own frame (after the Newton-Euler torques'
+    /// classical pass: `[0; w]`, its angular velocity only).
     pub v: Vec<Motion<S>>,
-    /// Spatial acceleration of body `j` minus gravity, in its own frame.
+    /// Spatial acceleration of body `j` minus gravity, in its own frame (after the
+    /// classical pass: `[a'; alpha]`, the origin's linear acceleration).
     pub a: Vec<Motion<S>>,
     /// Net spatial force on body `j` (then on its subtree), in its own frame.
     pub f: Vec<Force<S>>,
@@ -174,16 +176,18 @@ fn support_columns<S: Scalar>(model: &Model, ws: &mut Workspace<S>, i: usize) {
     }
 }
 
-/// The classical motion of every body, each in its own frame: `[w, alpha, a']`, the
-/// angular velocity, the angular acceleration and the linear acceleration of the frame's
-/// origin (`a' = a_lin + w x v_lin` of the spatial pass, gravity folded in: the world's
-/// origin accelerates by `-g`). A body's Newton-Euler force needs these three only, so
-/// the spatial velocity's linear part is never formed: with `R`, `t` the joint frame's
-/// rotation and origin in the parent's, `v_J`, `a_J` the joint's motion (`S qd`,
-/// `S qdd`) and `w_p' = R^T w_p`,
+/// The classical motion of every body, each in its own frame: the angular velocity
+/// `w`, the angular acceleration `alpha` and the linear acceleration of the frame's
+/// origin `a'` (`a' = a_lin + w x v_lin` of the spatial pass, gravity folded in: the
+/// world's origin accelerates by `-g`), written as `ws.v[j] = [0; w]` and `ws.a[j] =
+/// [a'; alpha]`. A body's Newton-Euler force `I a + v x* I v` is the same from these as
+/// from the spatial pass's `v`, `a`, and the spatial velocity's linear part is never
+/// formed: with `R`, `t` the joint frame's rotation and origin in the parent's, `v_J`,
+/// `a_J` the joint's motion (`S qd`, `S qdd`) and `w_p' = R^T w_p`,
 /// `w = w_p' + v_J.ang`, `alpha = R^T alpha_p + a_J.ang + w_p' x v_J.ang`,
 /// `a' = R^T (a'_p + alpha_p x t + w_p x (w_p x t)) + 2 w_p' x v_J.lin + a_J.lin +
-/// v_J.ang x v_J.lin` (the transport, Coriolis and joint terms). Sets `ws.li_m_i`.
+/// v_J.ang x v_J.lin` (the transport, Coriolis and joint terms). Sets `ws.li_m_i`,
+/// `ws.v`, `ws.a`.
 fn classical_pass<S: Scalar>(
     model: &Model,
     ws: &mut Workspace<S>,
@@ -191,21 +195,20 @@ fn classical_pass<S: Scalar>(
     v: &[S],
     a: &[S],
     gravity: [f64; 3],
-) -> Vec<[Vec3<S>; 3]> {
+) {
     joint_placements(model, ws, q);
-    let mut out: Vec<[Vec3<S>; 3]> = Vec::with_capacity(model.joints.len());
     for (j, joint) in model.joints.iter().enumerate() {
         let r = joint.idx_v..joint.idx_v + joint.nv();
         let v_j = joint.kind.motion(&v[r.clone()]);
         let a_j = joint.kind.motion(&a[r]);
         let m = &ws.li_m_i[j];
-        let [w_p, al_p, ap_p] = match joint.parent {
-            Some(p) => out[p],
-            None => [
+        let (w_p, al_p, ap_p) = match joint.parent {
+            Some(p) => (ws.v[p].ang, ws.a[p].ang, ws.a[p].lin),
+            None => (
                 Vec3::zero(),
                 Vec3::zero(),
                 Vec3::from_f64(gravity.map(|g| -g)),
-            ],
+            ),
         };
         let t = &m.trans;
         let transport = ap_p + al_p.cross(t) + w_p.cross(&w_p.cross(t));
@@ -216,9 +219,15 @@ fn classical_pass<S: Scalar>(
             + w_pl.cross(&v_j.lin).scale(S::from_f64(2.0))
             + a_j.lin
             + v_j.ang.cross(&v_j.lin);
-        out.push([w, alpha, ap]);
+        ws.v[j] = Motion {
+            lin: Vec3::zero(),
+            ang: w,
+        };
+        ws.a[j] = Motion {
+            lin: ap,
+            ang: alpha,
+        };
     }
-    out
 }
 
 /// Forward pass of the recursive Newton-Euler algorithm: `li_m_i`, `v`, `a` of every

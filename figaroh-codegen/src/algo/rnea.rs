@@ -27,7 +27,7 @@ pub(super) fn inertia_mul<S: Scalar>(p: &[S], v: &Motion<S>) -> Force<S> {
 }
 
 /// Joint torques `tau` for `q`, `v`, `a`, standard parameters `params` and `gravity`.
-/// Overwrites `ws.li_m_i`, `ws.f`.
+/// Overwrites `ws.li_m_i`, `ws.v`, `ws.a` (the classical pass's), `ws.f`.
 ///
 /// # Arguments
 /// - `model`: the robot.
@@ -58,24 +58,12 @@ pub fn rnea_into<S: Scalar>(
     const F: &str = "rnea_into";
     check_rnea_args(F, model, ws, params, q, v, a);
     check_len(F, "tau", tau.len(), "model.nv", model.nv);
-    // The net force `I a + v x* I v` is the same with the spatial velocity's linear part
-    // set to zero and the acceleration's replaced by the origin's, `a'` (both give
-    // `[m a' + alpha x h + w x (w x h); I alpha + w x I w + h x a']`), so the classical
-    // pass's three vectors are all it needs.
-    let motion = classical_pass(model, ws, q, v, a, gravity);
-    for (j, [w, alpha, ap]) in motion.into_iter().enumerate() {
+    classical_pass(model, ws, q, v, a, gravity);
+    for j in 0..model.joints.len() {
         let p = &params[10 * j..10 * j + 10];
-        let (vj, aj) = (
-            Motion {
-                lin: Vec3::zero(),
-                ang: w,
-            },
-            Motion {
-                lin: ap,
-                ang: alpha,
-            },
-        );
-        ws.f[j] = inertia_mul(p, &aj) + vj.cross_force(&inertia_mul(p, &vj));
+        let ia = inertia_mul(p, &ws.a[j]);
+        let iv = inertia_mul(p, &ws.v[j]);
+        ws.f[j] = ia + ws.v[j].cross_force(&iv);
     }
     for j in (0..model.joints.len()).rev() {
         let joint = &model.joints[j];
