@@ -580,22 +580,18 @@ const ZERO_CHUNK: usize = 16;
 fn zero_runs(zero: &[bool], cols: usize, chunk: usize) -> Vec<(usize, usize, usize)> {
     let mut runs = Vec::new();
     for (r, row) in zero.chunks(cols).enumerate() {
-        let mut c = 0;
-        while c < row.len() {
-            if !row[c] {
-                c += 1;
-                continue;
+        // Each run `start..end` of zeros, in pieces.
+        let mut start = 0;
+        for (c, _) in row
+            .iter()
+            .enumerate()
+            .filter(|(_, z)| !**z)
+            .chain([(cols, &false)])
+        {
+            for c0 in (start..c).step_by(chunk) {
+                runs.push((r, c0, c.min(c0.saturating_add(chunk))));
             }
-            let start = c;
-            while c < row.len() && row[c] {
-                c += 1;
-            }
-            let mut c0 = start;
-            while c0 < c {
-                let c1 = c.min(c0.saturating_add(chunk));
-                runs.push((r, c0, c1));
-                c0 = c1;
-            }
+            start = c + 1;
         }
     }
     runs
