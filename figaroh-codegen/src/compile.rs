@@ -2,15 +2,15 @@
 //! binary, the `robot_model!` macro, and tests): a [`Config`] builder in the style of
 //! prost-build, whose [`Config::generate`] traces the robot and emits its module.
 
-use crate::algo::{forward_kinematics, frame_placement, Workspace, GRAVITY};
+use crate::algo::{forward_kinematics, frame_placement, ForwardPass, Workspace, GRAVITY};
 use crate::base_params::{BaseParamOptions, BaseParams, RegressorKind};
 use crate::emit::{emit_function, runtime_module, Arg, Function, OpCounts, Output};
 use crate::identified::Identified;
 use crate::ir::{Expr, Graph, Stats};
 use crate::model::{FrameKind, LoadOptions, MimicPolicy, Model};
 use crate::params::{
-    regressor_into, torques_into, Column, Extras, JointParam, MotorParam, NameStyle, ParamLayout,
-    RegressorWorkspace,
+    regressor_into, regressor_pass_into, torques_into, Column, Extras, JointParam, MotorParam,
+    NameStyle, ParamLayout, RegressorWorkspace,
 };
 use crate::project::Project;
 use crate::scalar::Scalar;
@@ -669,10 +669,22 @@ fn args_qva(nq: usize, nv: usize) -> Vec<Arg> {
 
 /// The regressor of `p.layout` traced in `g` over new inputs `q`, `v`, `a`.
 fn trace_regressor<'g>(g: &'g Graph, model: &Model, p: &Params) -> Trace<'g> {
+    trace_regressor_pass(g, model, p, ForwardPass::Spatial)
+}
+
+/// [`trace_regressor`] with the body motions from `pass`.
+fn trace_regressor_pass<'g>(
+    g: &'g Graph,
+    model: &Model,
+    p: &Params,
+    pass: ForwardPass,
+) -> Trace<'g> {
     let (q, v, a) = inputs_qva(g, model.nq, model.nv);
     let mut rws = RegressorWorkspace::<Expr>::new(model);
     let mut y = vec![Expr::zero(); model.nv * p.layout.len()];
-    regressor_into(model, &p.layout, &mut rws, &q, &v, &a, GRAVITY, &mut y);
+    regressor_pass_into(
+        model, &p.layout, &mut rws, &q, &v, &a, GRAVITY, pass, &mut y,
+    );
     Trace { q, v, a, out: y }
 }
 
@@ -757,8 +769,8 @@ impl Emitted {
         twinned
     }
 
-    /// `regressor` and `base_regressor` (and `base_wrench_regressor` if `wrench`), from
-    /// one trace.
+    /// `regressor` (and `base_wrench_regressor` if `wrench`) from one trace, and
+    /// `base_regressor` from its own (the classical forward pass).
     fn regressors(&mut self, model: &Model, p: &Params, wrench: bool) {
         let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
@@ -783,7 +795,15 @@ impl Emitted {
         if !self.regressor_nonzeros(&g, &f) {
             self.emit(&f, &g);
         }
-        let yb = columns_of(&y, np, &p.base.independent);
+        // The base regressor from its own trace, with the classical forward pass: fewer
+        // operations everywhere (UR10 803 -> 733, TALOS 23 165 -> 22 415) and, built for
+        // the CPU, 0.85x (UR10), 0.87x (TX40), 0.96-0.98x (TALOS, TIAGo), 1.006x (Panda)
+        // the time (`tools/bench/ab.sh`, docs/benchmarks.md). The full regressors keep the
+        // spatial pass: with the classical one the TX40's and TALOS's `regressor_nonzeros`
+        // took 1.28x and 1.08x the time.
+        let gb = Graph::new();
+        let yb = trace_regressor_pass(&gb, model, p, ForwardPass::Classical).out;
+        let yb = columns_of(&yb, np, &p.base.independent);
         let mut doc = vec![
             "The base regressor: the columns [`BASE_COLUMNS`] of [`regressor`], so that".into(),
             "`tau = base_regressor * base_params` with the base parameters:".into(),
@@ -800,10 +820,7 @@ impl Emitted {
                 values: yb,
             },
         };
-        // Same graph: only the base columns are live.
-        let g_stats_before = g.stats();
-        self.emit(&fb, &g);
-        debug_assert_eq!(g.stats(), g_stats_before);
+        self.emit(&fb, &gb);
         if wrench {
             let mut rows = y[..6 * np].to_vec();
             crate::params::root_rows_to_world(&q, np, &mut rows);

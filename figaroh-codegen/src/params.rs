@@ -11,7 +11,10 @@
 //!
 //! Rows of a regressor are always the velocity coordinates of the model (`nv`).
 
-use crate::algo::{check_len, check_state, joint_torque_regressor_into, Workspace};
+use crate::algo::{
+    check_len, check_state, joint_torque_regressor_into, joint_torque_regressor_pass_into,
+    ForwardPass, Workspace,
+};
 use crate::model::Model;
 use crate::scalar::{Dual, Scalar};
 
@@ -465,11 +468,41 @@ pub fn regressor_into<S: Scalar>(
     gravity: [f64; 3],
     y: &mut [S],
 ) {
+    regressor_pass_into(
+        model,
+        layout,
+        rws,
+        q,
+        v,
+        a,
+        gravity,
+        ForwardPass::Spatial,
+        y,
+    );
+}
+
+/// [`regressor_into`] with the body motions from `pass` (the same regressor, to
+/// rounding; the compiler traces the base regressor with [`ForwardPass::Classical`]).
+///
+/// # Panics
+/// As [`regressor_into`].
+#[allow(clippy::too_many_arguments)]
+pub fn regressor_pass_into<S: Scalar>(
+    model: &Model,
+    layout: &ParamLayout,
+    rws: &mut RegressorWorkspace<S>,
+    q: &[S],
+    v: &[S],
+    a: &[S],
+    gravity: [f64; 3],
+    pass: ForwardPass,
+    y: &mut [S],
+) {
     const F: &str = "regressor_into";
     check_regressor_args(F, model, rws, q, v, a);
     let n = layout.len();
     check_len(F, "y", y.len(), "model.nv * layout.len()", model.nv * n);
-    joint_torque_regressor_into(model, &mut rws.ws, q, v, a, gravity, &mut rws.std);
+    joint_torque_regressor_pass_into(model, &mut rws.ws, q, v, a, gravity, pass, &mut rws.std);
     for r in 0..model.nv {
         for (c, col) in layout.columns.iter().enumerate() {
             y[r * n + c] = entry(model, layout, &rws.std, r, *col, v, a);

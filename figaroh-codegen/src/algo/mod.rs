@@ -32,7 +32,8 @@ pub use kinematic_regressor::{
     relative_kinematic_regressor_into,
 };
 pub use regressor::{
-    body_regressor, joint_torque_regressor, joint_torque_regressor_into, slotine_li_regressor_into,
+    body_regressor, joint_torque_regressor, joint_torque_regressor_into,
+    joint_torque_regressor_pass_into, slotine_li_regressor_into, ForwardPass,
 };
 pub use rnea::{rnea, rnea_into};
 

@@ -11,7 +11,10 @@
 //! transported down the tree with one motion transform per joint, so the cost is one
 //! 6-vector pairing per (supporting dof, body, parameter).
 
-use super::{check_len, check_state, check_workspace, forward_pass, support_columns, Workspace};
+use super::{
+    check_len, check_state, check_workspace, classical_pass, forward_pass, support_columns,
+    Workspace,
+};
 use crate::model::Model;
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion, Vec3};
@@ -75,6 +78,20 @@ pub fn body_regressor<S: Scalar>(v: &Motion<S>, a: &Motion<S>) -> [Force<S>; 10]
     ]
 }
 
+/// Which forward pass gives the bodies' motions to the regressor. Both give the same
+/// regressor, to rounding: [`body_regressor`] reads the angular velocity `w`, the angular
+/// acceleration `alpha` and `a' = a_lin + w x v_lin` only, which the classical pass
+/// computes without the spatial velocity's linear part.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ForwardPass {
+    /// The spatial pass (Featherstone's `v`, `a`): the `f64` path's, and the traced
+    /// `regressor`'s.
+    Spatial,
+    /// The classical pass (`w`, `alpha`, `a'`): fewer operations once traced (UR10
+    /// base regressor 803 -> 733), the traced `base_regressor`'s.
+    Classical,
+}
+
 /// Fills `y` with the joint torque regressor at `q`, `v`, `a` under `gravity`.
 /// Overwrites `ws.li_m_i`, `ws.v`, `ws.a`, `ws.jac`.
 ///
@@ -101,6 +118,24 @@ pub fn joint_torque_regressor_into<S: Scalar>(
     gravity: [f64; 3],
     y: &mut [S],
 ) {
+    joint_torque_regressor_pass_into(model, ws, q, v, a, gravity, ForwardPass::Spatial, y);
+}
+
+/// [`joint_torque_regressor_into`] with the body motions from `pass`.
+///
+/// # Panics
+/// As [`joint_torque_regressor_into`].
+#[allow(clippy::too_many_arguments)]
+pub fn joint_torque_regressor_pass_into<S: Scalar>(
+    model: &Model,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    v: &[S],
+    a: &[S],
+    gravity: [f64; 3],
+    pass: ForwardPass,
+    y: &mut [S],
+) {
     const F: &str = "joint_torque_regressor_into";
     check_workspace(F, model, ws);
     check_state(F, model, q, v, a);
@@ -113,7 +148,10 @@ pub fn joint_torque_regressor_into<S: Scalar>(
         model.nv * ncols,
     );
     y.iter_mut().for_each(|x| *x = S::zero());
-    forward_pass(model, ws, q, v, a, gravity);
+    match pass {
+        ForwardPass::Spatial => forward_pass(model, ws, q, v, a, gravity),
+        ForwardPass::Classical => classical_pass(model, ws, q, v, a, gravity),
+    }
     for i in 0..model.joints.len() {
         // J_i = [iX_parent J_parent, S_i].
         support_columns(model, ws, i);
