@@ -5,7 +5,8 @@
 //! of the sums involved). Each test prints the worst error per robot.
 
 use figaroh_codegen::algo::{
-    forward_kinematics, frame_placement, joint_torque_regressor, rnea, rnea_into, Workspace,
+    forward_kinematics, frame_placement, joint_torque_regressor, joint_torque_regressor_pass_into,
+    rnea, rnea_into, ForwardPass, Workspace,
 };
 use figaroh_codegen::base_params::{BaseParamOptions, BaseParams};
 use figaroh_codegen::model::FrameKind;
@@ -127,7 +128,8 @@ fn torques_regressors_and_placements_match() {
         let params = m.std_params();
         let vmap = fx.v_map();
         let mut ws = Workspace::<f64>::new(m);
-        let (mut wt, mut wy, mut wg, mut wj, mut wf) = (
+        let (mut wt, mut wy, mut wyc, mut wg, mut wj, mut wf) = (
+            Worst::default(),
             Worst::default(),
             Worst::default(),
             Worst::default(),
@@ -141,12 +143,28 @@ fn torques_regressors_and_placements_match() {
             let y = joint_torque_regressor(m, &mut ws, &q, &v, &a);
             let y_f = matf(&s["regressor"]);
             let ncols = 10 * m.n_bodies();
+            // The classical forward pass (what the compiler traces `base_regressor` with).
+            let mut yc = vec![f64::NAN; m.nv * ncols];
+            let g0 = figaroh_codegen::algo::GRAVITY;
+            joint_torque_regressor_pass_into(
+                m,
+                &mut ws,
+                &q,
+                &v,
+                &a,
+                g0,
+                ForwardPass::Classical,
+                &mut yc,
+            );
             for r in 0..m.nv {
                 wt.see(scaled_err(tau[r], tau_f[vmap[r]]), || {
                     format!("state {si} row {r}")
                 });
                 for c in 0..ncols {
                     wy.see(scaled_err(y[r * ncols + c], y_f[vmap[r]][c]), || {
+                        format!("state {si} ({r},{c})")
+                    });
+                    wyc.see(scaled_err(yc[r * ncols + c], y_f[vmap[r]][c]), || {
                         format!("state {si} ({r},{c})")
                     });
                 }
@@ -205,10 +223,11 @@ fn torques_regressors_and_placements_match() {
             }
         }
         eprintln!(
-            "{:>16}: tau {:.1e}, regressor {:.1e}, gravity {:.1e}, joint placements {:.1e}, frames {:.1e} ({} frames)",
+            "{:>16}: tau {:.1e}, regressor {:.1e} (classical pass {:.1e}), gravity {:.1e}, joint placements {:.1e}, frames {:.1e} ({} frames)",
             fx.name,
             wt.err,
             wy.err,
+            wyc.err,
             wg.err,
             wj.err,
             wf.err,
@@ -217,6 +236,7 @@ fn torques_regressors_and_placements_match() {
         for (what, w) in [
             ("tau", &wt),
             ("regressor", &wy),
+            ("regressor, classical pass", &wyc),
             ("gravity", &wg),
             ("joints", &wj),
             ("frames", &wf),
