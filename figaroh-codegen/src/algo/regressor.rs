@@ -121,7 +121,9 @@ pub fn joint_torque_regressor_into<S: Scalar>(
     joint_torque_regressor_pass_into(model, ws, q, v, a, gravity, ForwardPass::Spatial, y);
 }
 
-/// [`joint_torque_regressor_into`] with the body motions from `pass`.
+/// [`joint_torque_regressor_into`] with the body motions from `pass` (with
+/// [`ForwardPass::Classical`], `ws.v` and `ws.a` are left as the classical pass writes
+/// them: `[0; w]` and `[a'; alpha]`).
 ///
 /// # Panics
 /// As [`joint_torque_regressor_into`].
