@@ -401,6 +401,7 @@ pub(crate) fn emit_function(
     let live = liveness(&nodes, &f.out.values);
     let partner = sin_cos_partners(&nodes, &live);
     let order = schedule(&nodes, &live);
+    let max_ops = part_size(&f.name, order.len(), max_ops);
     let (mut home, mut counts) = assign_parts(&nodes, &order, &partner, max_ops);
     counts.depth = critical_path(&nodes, &live);
     let n_slots = if counts.parts > 1 {
@@ -569,6 +570,24 @@ impl Emitter<'_> {
 /// took 0.84x the time built for the CPU and 0.93x with the default target; its Coriolis
 /// matrix (1419 zeros) 1.02-1.08x, so not it (docs/benchmarks.md).
 const SPREAD_OWN_ZEROS: &[&str] = &["mass_matrix"];
+
+/// Functions split into smaller parts than the others once they are this large:
+/// `(name, at least this many operations, at most this many a part)`. TALOS's Coriolis
+/// matrix (30 538 flops) in parts of 700 instead of 2000 took 0.90-0.98x the time built
+/// for the CPU and 0.91-0.94x with the default target (`tools/bench/ab.sh`, four runs
+/// on two days; docs/benchmarks.md). Smaller Coriolis matrices are not changed: the
+/// identified TX40's (2235 flops) took 1.08x in parts of 700, and 700 for every
+/// function made TX40's ABA 3.26x slower.
+const SMALL_PARTS: &[(&str, usize, usize)] = &[("coriolis_matrix", 10_000, 700)];
+
+/// The operations per part for function `name` of `n_ops` live operations, under the
+/// configured `max_ops` (see [`SMALL_PARTS`]; a smaller `max_ops` wins).
+fn part_size(name: &str, n_ops: usize, max_ops: usize) -> usize {
+    SMALL_PARTS
+        .iter()
+        .find(|&&(f, at_least, _)| f == name && n_ops >= at_least)
+        .map_or(max_ops, |&(_, _, size)| max_ops.min(size))
+}
 
 /// The most entries of one `zeros` call of a dense twin's parts: 16 (two cache lines),
 /// measured on TALOS's dense regressor against whole runs, 32 and 8 (docs/benchmarks.md).
