@@ -667,18 +667,9 @@ fn args_qva(nq: usize, nv: usize) -> Vec<Arg> {
     ]
 }
 
-/// The regressor of `p.layout` traced in `g` over new inputs `q`, `v`, `a`.
-fn trace_regressor<'g>(g: &'g Graph, model: &Model, p: &Params) -> Trace<'g> {
-    trace_regressor_pass(g, model, p, ForwardPass::Spatial)
-}
-
-/// [`trace_regressor`] with the body motions from `pass`.
-fn trace_regressor_pass<'g>(
-    g: &'g Graph,
-    model: &Model,
-    p: &Params,
-    pass: ForwardPass,
-) -> Trace<'g> {
+/// The regressor of `p.layout` traced in `g` over new inputs `q`, `v`, `a`, the body
+/// motions from `pass`.
+fn trace_regressor<'g>(g: &'g Graph, model: &Model, p: &Params, pass: ForwardPass) -> Trace<'g> {
     let (q, v, a) = inputs_qva(g, model.nq, model.nv);
     let mut rws = RegressorWorkspace::<Expr>::new(model);
     let mut y = vec![Expr::zero(); model.nv * p.layout.len()];
@@ -774,7 +765,7 @@ impl Emitted {
     fn regressors(&mut self, model: &Model, p: &Params, wrench: bool) {
         let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
-        let Trace { q, out: y, .. } = trace_regressor(&g, model, p);
+        let Trace { q, out: y, .. } = trace_regressor(&g, model, p, ForwardPass::Spatial);
         let f = Function {
             name: "regressor".into(),
             doc: vec![
@@ -797,12 +788,12 @@ impl Emitted {
         }
         // The base regressor from its own trace, with the classical forward pass: fewer
         // operations everywhere (UR10 803 -> 733, TALOS 23 165 -> 22 415) and, built for
-        // the CPU, 0.85x (UR10), 0.87x (TX40), 0.96-0.98x (TALOS, TIAGo), 1.006x (Panda)
-        // the time (`tools/bench/ab.sh`, docs/benchmarks.md). The full regressors keep the
-        // spatial pass: with the classical one the TX40's and TALOS's `regressor_nonzeros`
-        // took 1.28x and 1.08x the time.
+        // the CPU, 0.75x the time on the UR10, 0.89x TX40, 0.94x TIAGo, 1.00-1.01x TALOS
+        // and Panda (`tools/bench/ab.sh`, docs/benchmarks.md). The full regressors keep
+        // the spatial pass: with the classical one the TX40's and TALOS's
+        // `regressor_nonzeros` took 1.28x and 1.08x the time.
         let gb = Graph::new();
-        let yb = trace_regressor_pass(&gb, model, p, ForwardPass::Classical).out;
+        let yb = trace_regressor(&gb, model, p, ForwardPass::Classical).out;
         let yb = columns_of(&yb, np, &p.base.independent);
         let mut doc = vec![
             "The base regressor: the columns [`BASE_COLUMNS`] of [`regressor`], so that".into(),
@@ -1370,7 +1361,7 @@ impl Emitted {
         self.derivative_constants(model, p);
         let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
-        let t = trace_regressor(&g, model, p);
+        let t = trace_regressor(&g, model, p, ForwardPass::Spatial);
         let yb = columns_of(&t.out, np, &p.base.independent);
         let ybar = inputs(&g, "ybar", yb.len());
         let grad = crate::ir::vjp(&g, &yb, &ybar, &t.state());

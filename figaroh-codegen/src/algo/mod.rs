@@ -52,8 +52,9 @@ pub struct Workspace<S> {
     pub li_m_i: Vec<Se3<S>>,
     /// `o_m_i[j]`: joint `j`'s frame in the world, at `q` (forward kinematics only).
     pub o_m_i: Vec<Se3<S>>,
-    /// Spatial velocity of body `j`, in its own frame (after the Newton-Euler torques'
-    /// classical pass: `[0; w]`, its angular velocity only).
+    /// Spatial velocity of body `j`, in its own frame (after the classical pass, of the
+    /// Newton-Euler torques or of `ForwardPass::Classical`: `[0; w]`, its angular
+    /// velocity only).
     pub v: Vec<Motion<S>>,
     /// Spatial acceleration of body `j` minus gravity, in its own frame (after the
     /// classical pass: `[a'; alpha]`, the origin's linear acceleration).
