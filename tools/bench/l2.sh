@@ -58,7 +58,7 @@ TOML
 (cd "$W" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q)
 "$W/target/release/figaroh-l2"
 LL="${L2:-524288,8,64}"
-echo "last-level ($LL) misses per call: code lines, data lines, all; first-level code misses"
+echo "per call: last-level ($LL) misses (code lines, data lines, all), first-level code misses, instructions"
 for f in nz dense half-nz half-dense; do
   valgrind --tool=cachegrind --cache-sim=yes --I1=32768,8,64 --D1=32768,8,64 --LL="$LL" \
     --cachegrind-out-file=/dev/null "$W/target/release/figaroh-l2" "$f" 2>&1 | python3 -c "
@@ -67,6 +67,6 @@ t = sys.stdin.read()
 def n(label):
     m = re.search(label + r':\s+([\d,]+)', t)
     return int(m.group(1).replace(',', '')) / 2000
-print('%-11s %7.0f %7.0f %7.0f   %7.0f' % ('$f', n('LLi misses'), n('LLd misses'), n('LL misses'), n('I1  misses')))
+print('%-11s %7.0f %7.0f %7.0f   %7.0f %9.0f' % ('$f', n('LLi misses'), n('LLd misses'), n('LL misses'), n('I1  misses'), n('I   refs')))
 "
 done
