@@ -23,6 +23,7 @@ open(sys.argv[2], "w").write(s)
 PY
 done
 cp "$HERE/ab/main.rs" "$W/src/main.rs"
+cp "$HERE/states.rs" "$W/src/states.rs"
 cat > "$W/Cargo.toml" <<'TOML'
 [package]
 name = "figaroh-ab"

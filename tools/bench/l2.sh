@@ -46,6 +46,7 @@ for x in full:"$URDF" half:"$W/talos_half.urdf"; do
     -o "$W/src/${x%%:*}.rs" --force 2>&1 | grep '^regressor_nonzeros:' | sed "s/^/${x%%:*} /"
 done
 cp "$HERE/l2/main.rs" "$W/src/main.rs"
+cp "$HERE/states.rs" "$W/src/states.rs"
 cat > "$W/Cargo.toml" <<'TOML'
 [package]
 name = "figaroh-l2"
@@ -64,9 +65,10 @@ for f in nz dense half-nz half-dense; do
     --cachegrind-out-file=/dev/null "$W/target/release/figaroh-l2" "$f" 2>&1 | python3 -c "
 import re, sys
 t = sys.stdin.read()
+calls = int(re.search(r': (\d+) calls', t).group(1))
 def n(label):
     m = re.search(label + r':\s+([\d,]+)', t)
-    return int(m.group(1).replace(',', '')) / 2000
+    return int(m.group(1).replace(',', '')) / calls
 print('%-11s %7.0f %7.0f %7.0f   %7.0f %9.0f' % ('$f', n('LLi misses'), n('LLd misses'), n('LL misses'), n('I1  misses'), n('I   refs')))
 "
 done

@@ -35,6 +35,7 @@ for c in "$ANCHORS"/casadi/*_regressor.c; do
   [ -f "$o" ] && [ "$o" -nt "$c" ] || gcc -O3 -march=native -DNDEBUG $XF -c "$c" -o "$o"
 done
 cp tools/bench/paired/paired.rs "$W/crate/src/main.rs"
+cp tools/bench/states.rs "$W/crate/src/states.rs"
 cat > "$W/crate/build.rs" <<'RS'
 fn main() {
     println!("cargo:rerun-if-env-changed=FA_LINK_ARGS");

@@ -5,8 +5,8 @@
 //! by `tools/bench/ab.sh`, which copies the modules in with every public function
 //! `#[inline(never)]`, as a library's functions are to their callers (inlined into the
 //! timing loop, one copy's and not the other's, a function measured up to 2x apart from
-//! itself). The three programs are built alone, so the states and the pairing are kept in
-//! step by hand.
+//! itself). The states come from `tools/bench/states.rs`; the pairing is kept in step with
+//! `paired.rs` by hand.
 use std::hint::black_box;
 use std::time::Instant;
 #[allow(dead_code, unused)]
@@ -15,20 +15,11 @@ mod a;
 #[allow(dead_code, unused)]
 #[path = "b.rs"]
 mod b;
+#[path = "states.rs"]
+mod states;
 
 const NSTATES: usize = 64;
 const NBATCH: usize = 400;
-
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) * 4.0 - 2.0
-    }
-}
 
 /// The start of `buf` as an `R x C` array.
 fn view<const R: usize, const C: usize>(buf: &mut [f64]) -> &mut [[f64; C]; R] {
@@ -74,24 +65,7 @@ fn main() {
         (b::NQ, b::NV, b::N_PARAMS),
         "two robots"
     );
-    let mut rng = Lcg(7);
-    let mut qs = vec![[0.0f64; a::NQ]; NSTATES];
-    let mut vs = vec![[0.0f64; a::NV]; NSTATES];
-    let mut as_ = vec![[0.0f64; a::NV]; NSTATES];
-    for s in 0..NSTATES {
-        for i in 0..a::NQ {
-            qs[s][i] = 0.7 * rng.next();
-        }
-        if a::NQ == a::NV + 1 {
-            // free flyer: unit quaternion at q[3..7]
-            let n = qs[s][3..7].iter().map(|x| x * x).sum::<f64>().sqrt();
-            qs[s][3..7].iter_mut().for_each(|x| *x /= n);
-        }
-        for i in 0..a::NV {
-            vs[s][i] = rng.next();
-            as_[s][i] = rng.next();
-        }
-    }
+    let (qs, vs, as_) = states::states::<{ a::NQ }, { a::NV }>(NSTATES, a::NQ == a::NV + 1);
     let p = a::NOMINAL_PARAMS;
     // `m` is the module, `o` its output (`view` of `buf` at the shape `$shape`, the
     // module's own, so that A and B may differ in size), the states `q`, `v`, `x` (the

@@ -1,8 +1,8 @@
 //! TALOS's regressors against half of TALOS (`tools/bench/l2.sh`): the times of
 //! `regressor_nonzeros` and the dense `regressor` of both in one program (the states of
-//! `tools/bench/main.rs`: q in [-1.4, 1.4], the quaternion normalised, v and a in [-2, 2];
-//! 64 states cycled, 400 batches, the median), and with an argument (`nz`, `dense`,
-//! `half-nz`, `half-dense`) 2000 calls of that one function only, for cachegrind.
+//! `tools/bench/states.rs`, 64 cycled, 400 batches, the median), and with an argument
+//! (`nz`, `dense`, `half-nz`, `half-dense`) NCALLS calls of that one function only, for
+//! cachegrind (the count printed, for the script to divide by).
 use std::hint::black_box;
 use std::time::Instant;
 #[allow(dead_code, unused)]
@@ -11,23 +11,13 @@ mod full;
 #[allow(dead_code, unused)]
 #[path = "half.rs"]
 mod half;
+#[path = "states.rs"]
+mod states;
 
 const NSTATES: usize = 64;
 const NBATCH: usize = 400;
 /// Calls of one function under cachegrind.
 const NCALLS: usize = 2000;
-
-struct Lcg(u64);
-impl Lcg {
-    /// Uniform in [-1, 1).
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
 
 /// The median over NBATCH batches of the ns per call of `f` over the states.
 fn median_ns(mut f: impl FnMut(usize)) -> f64 {
@@ -51,26 +41,14 @@ fn main() {
     // The half robot's coordinates are the first ones of the whole robot's (the free
     // flyer, then its joints in the same order, the right limbs removed).
     assert!(half::NQ <= full::NQ && half::NV <= full::NV);
-    let mut rng = Lcg(7);
-    let q: Vec<[f64; full::NQ]> = (0..NSTATES)
-        .map(|_| {
-            let mut q = [0.0; full::NQ];
-            q.iter_mut().for_each(|x| *x = 1.4 * rng.next());
-            let n = q[3..7].iter().map(|x| x * x).sum::<f64>().sqrt();
-            q[3..7].iter_mut().for_each(|x| *x /= n);
-            q
-        })
+    let (q, v, a) = states::states::<{ full::NQ }, { full::NV }>(NSTATES, true);
+    let head = |x: &[f64]| -> [f64; half::NV] { x[..half::NV].try_into().unwrap() };
+    let hq: Vec<[f64; half::NQ]> = q
+        .iter()
+        .map(|x| x[..half::NQ].try_into().unwrap())
         .collect();
-    let mut va = || -> Vec<[f64; full::NV]> {
-        (0..NSTATES)
-            .map(|_| std::array::from_fn(|_| 2.0 * rng.next()))
-            .collect()
-    };
-    let (v, a) = (va(), va());
-    let hq = |s: usize| -> &[f64; half::NQ] { q[s][..half::NQ].try_into().unwrap() };
-    let hv = |x: &[[f64; full::NV]], s: usize| -> [f64; half::NV] {
-        x[s][..half::NV].try_into().unwrap()
-    };
+    let hv: Vec<[f64; half::NV]> = v.iter().map(|x| head(x)).collect();
+    let ha: Vec<[f64; half::NV]> = a.iter().map(|x| head(x)).collect();
     let mut nz = Box::new([0.0; full::REGRESSOR_NNZ]);
     let mut dense = Box::new([[0.0; full::N_PARAMS]; full::NV]);
     let mut hnz = Box::new([0.0; half::REGRESSOR_NNZ]);
@@ -88,8 +66,18 @@ fn main() {
             black_box(&a[s]),
             &mut dense,
         ),
-        "half-nz" => half::regressor_nonzeros(black_box(hq(s)), &hv(&v, s), &hv(&a, s), &mut hnz),
-        "half-dense" => half::regressor(black_box(hq(s)), &hv(&v, s), &hv(&a, s), &mut hdense),
+        "half-nz" => half::regressor_nonzeros(
+            black_box(&hq[s]),
+            black_box(&hv[s]),
+            black_box(&ha[s]),
+            &mut hnz,
+        ),
+        "half-dense" => half::regressor(
+            black_box(&hq[s]),
+            black_box(&hv[s]),
+            black_box(&ha[s]),
+            &mut hdense,
+        ),
         _ => panic!("expected nz, dense, half-nz or half-dense"),
     };
     if let Some(which) = std::env::args().nth(1) {

@@ -13,6 +13,8 @@ use figaroh_generated as g;
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::hint::black_box;
 use std::time::Instant;
+#[path = "states.rs"]
+mod states;
 
 const NSTATES: usize = 64;
 const NBATCH: usize = 400;
@@ -88,20 +90,7 @@ fn worst(d: f64, e: f64) -> f64 {
 macro_rules! robot {
     ($m:ident, $name:expr, $urdf:expr, $ff:expr) => {{
         use g::$m as r;
-        // The states of tools/bench/main.rs (the same generator and seed), kept in step by hand:
-        // the two programs are built alone, in different folders.
-        let mut rng = Lcg(7);
-        let mut qs = vec![[0.0f64; r::NQ]; NSTATES];
-        let mut vs = vec![[0.0f64; r::NV]; NSTATES];
-        let mut as_ = vec![[0.0f64; r::NV]; NSTATES];
-        for s in 0..NSTATES {
-            for i in 0..r::NQ { qs[s][i] = 0.7 * rng.next(); }
-            if $ff { // free flyer: unit quaternion at q[3..7]
-                let n = (qs[s][3]*qs[s][3]+qs[s][4]*qs[s][4]+qs[s][5]*qs[s][5]+qs[s][6]*qs[s][6]).sqrt();
-                for i in 3..7 { qs[s][i] /= n; }
-            }
-            for i in 0..r::NV { vs[s][i] = rng.next(); as_[s][i] = rng.next(); }
-        }
+        let (qs, vs, as_) = states::states::<{ r::NQ }, { r::NV }>(NSTATES, $ff);
         let urdf = CString::new(format!("{}/{}", std::env::args().nth(1).expect("usage: paired URDF_DIR"), $urdf)).unwrap();
         let (mut nq, mut nv) = (0, 0);
         let h = unsafe { fa_pin_new(urdf.as_ptr(), $ff as c_int, &mut nq, &mut nv) };
@@ -200,9 +189,6 @@ impl<const N: usize> Flat for [f64; N] {
 impl<const N: usize, const M: usize> Flat for Box<[[f64; N]; M]> {
     fn flat(&self) -> Vec<f64> { self.as_flattened().to_vec() }
 }
-
-struct Lcg(u64);
-impl Lcg { fn next(&mut self) -> f64 { self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407); ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) * 4.0 - 2.0 } }
 
 fn main() {
     println!("{:15} {:34} {:>9} {:10} {:>9} {:>8}   largest difference", "robot", "function", "ours ns", "anchor", "anchor ns", "ratio");
