@@ -398,7 +398,7 @@ pub(crate) fn emit_function(
     twin: Option<(&Function<'_>, &[usize], &str)>,
 ) -> (TokenStream, OpCounts, bool) {
     let nodes = g.nodes();
-    let live = liveness(&nodes, &f.out.values);
+    let live = crate::ir::liveness(&nodes, &f.out.values);
     let partner = sin_cos_partners(&nodes, &live);
     let order = schedule(&nodes, &live);
     let max_ops = part_size(&f.name, order.len(), max_ops);
@@ -643,25 +643,6 @@ fn camel(name: &str) -> String {
                 .unwrap_or_default()
         })
         .collect()
-}
-
-/// Which nodes the outputs need, from the outputs down (the arena is topologically
-/// ordered).
-fn liveness(nodes: &[Node], outputs: &[Expr<'_>]) -> Vec<bool> {
-    let mut live = vec![false; nodes.len()];
-    for e in outputs {
-        if let Expr::Node(_, id) = e {
-            live[id.0 as usize] = true;
-        }
-    }
-    for i in (0..nodes.len()).rev() {
-        if live[i] {
-            for o in nodes[i].operands() {
-                live[o.0 as usize] = true;
-            }
-        }
-    }
-    live
 }
 
 /// The order the live operations are emitted in: the arena's (the tracer's, a

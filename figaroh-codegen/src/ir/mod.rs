@@ -541,5 +541,24 @@ impl<'g> Scalar for Expr<'g> {
     }
 }
 
+/// Which of `nodes` (a graph's, in arena order: see [`Graph::nodes`]) the `outputs`
+/// need, from the outputs down (the arena is topologically ordered).
+pub fn liveness(nodes: &[Node], outputs: &[Expr<'_>]) -> Vec<bool> {
+    let mut live = vec![false; nodes.len()];
+    for e in outputs {
+        if let Expr::Node(_, id) = e {
+            live[id.0 as usize] = true;
+        }
+    }
+    for i in (0..nodes.len()).rev() {
+        if live[i] {
+            for o in nodes[i].operands() {
+                live[o.0 as usize] = true;
+            }
+        }
+    }
+    live
+}
+
 #[cfg(test)]
 mod tests;
