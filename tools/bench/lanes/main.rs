@@ -10,12 +10,14 @@
 //!
 //! - a joint's `q`, `v`, `a` are partnered with its mirror joint's (names with `left`
 //!   and `right` swapped);
-//! - negations are looked through (`-x` is `x` with its sign flipped), and `+`/`-` are
-//!   one signed sum, so `a + b` pairs with `a' - b'`; a pair whose terms' signs disagree
-//!   is kept, counted as a *lane fix* (one sign flip of one lane);
+//! - negations are looked through (`-x` is `x` with its sign flipped, and so is `y - x`
+//!   where the graph also has `x - y`), and `+`/`-` are one signed sum, so `a + b` pairs
+//!   with `a' - b'`; a pair whose terms' signs disagree is kept, counted as a *lane fix*
+//!   (one sign flip of one lane);
 //! - constants and shared values (the free flyer's, the torso's) may differ between
 //!   the lanes (they would be packed);
-//! - among several candidates, the first with no lane fix.
+//! - among several candidates, one whose whole computation hashes alike (mirrored
+//!   inputs alike, constants by magnitude), then one with no lane fix.
 //!
 //! A development tool: `bash tools/bench/lanes.sh` builds and runs it.
 use figaroh_codegen::algo::{coriolis_matrix_into, mass_matrix_into, Workspace, GRAVITY};
@@ -85,11 +87,24 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)]) -> Counts {
         }
     }
     // Every node as (a node that is not a negation, negated?).
+    // `y - x` is `-(x - y)` when the graph has both.
     let mut base: Vec<(u32, bool)> = (0..n as u32).map(|i| (i, false)).collect();
+    let mut subs: HashMap<(u32, u32), u32> = HashMap::new();
     for i in 0..n {
-        if let Node::Neg(a) = nodes[i] {
-            let (m, neg) = base[a.0 as usize];
-            base[i] = (m, !neg);
+        match nodes[i] {
+            Node::Neg(a) => {
+                let (m, neg) = base[a.0 as usize];
+                base[i] = (m, !neg);
+            }
+            Node::Sub(x, y) if live[i] => {
+                if let Some(&j) = subs.get(&(y.0, x.0)) {
+                    let (m, neg) = base[j as usize];
+                    base[i] = (m, !neg);
+                } else {
+                    subs.insert((x.0, y.0), i as u32);
+                }
+            }
+            _ => {}
         }
     }
     // An operation as (tag, its two terms (operand, negated)): a signed sum (0), a
@@ -115,6 +130,31 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)]) -> Counts {
             _ => return None,
         })
     };
+    // A hash of each node's whole computation that the mirror leaves alone: mirrored
+    // inputs alike, constants by magnitude, negations looked through, a sum's or a
+    // product's terms unordered.
+    let mix = |a: u64, b: u64| (a ^ b.rotate_left(17)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    let mut mirror_class: HashMap<u32, u64> = HashMap::new();
+    for (k, &(l, r)) in mirror.iter().enumerate() {
+        mirror_class.insert(l, 1000 + k as u64);
+        mirror_class.insert(r, 1000 + k as u64);
+    }
+    let mut deep = vec![0u64; n];
+    for i in 0..n {
+        deep[i] = match nodes[i] {
+            Node::Const(b) => mix(1, f64::from_bits(b).abs().to_bits()),
+            Node::Input(k) => mix(2, *mirror_class.get(&k).unwrap_or(&(1 << 40 | k as u64))),
+            Node::Neg(a) => deep[a.0 as usize],
+            _ if base[i].0 as usize != i => deep[base[i].0 as usize],
+            _ => {
+                let (tag, [(a, _), (b, _)]) = form(i).expect("an operation");
+                let h = |o: Option<u32>| o.map_or(0, |o| deep[o as usize]);
+                let (x, y) = (h(a), h(b));
+                let (x, y) = if tag <= 1 && y < x { (y, x) } else { (x, y) };
+                mix(mix(10 + tag as u64, x), y)
+            }
+        };
+    }
     let free = |o: u32, side: &[Side]| {
         matches!(nodes[o as usize], Node::Const(_)) || side[o as usize] == Side::Shared
     };
@@ -160,7 +200,7 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)]) -> Counts {
         let (Some(a), Some(b)) = (mapped[0], mapped[1]) else {
             continue;
         };
-        let Some(cands) = index.get_mut(&key(tag, a, b)) else {
+        let Some(cands) = index.get_mut(&key(tag, a, b)).filter(|c| !c.is_empty()) else {
             continue;
         };
         // The lane sign of the pair, and the lane fixes it needs, against candidate `c`.
@@ -187,10 +227,10 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)]) -> Counts {
             }
             (sigma.unwrap_or(false), fx)
         };
-        let Some((_, k)) = cands
+        let Some((_, _, k)) = cands
             .iter()
             .enumerate()
-            .map(|(k, &c)| (sign_with(c).1, k))
+            .map(|(k, &c)| (deep[c as usize] != deep[i], sign_with(c).1, k))
             .min()
         else {
             continue;
