@@ -17,7 +17,11 @@
 //! - constants and shared values (the free flyer's, the torso's) may differ between
 //!   the lanes (they would be packed);
 //! - among several candidates, one whose whole computation hashes alike (mirrored
-//!   inputs alike, constants by magnitude), then one with no lane fix.
+//!   inputs alike, constants by magnitude), then one with no lane fix;
+//! - *with aliases*, further rounds: a right operation `u' + t` (or `u' - t`) whose `u'`
+//!   is paired and whose `t` is not (one side's extra term, such as the 1e-11 constants
+//!   of a near right angle the other side has exactly) stands for `u'`'s twin too, so
+//!   that what uses it can pair (one lane then does an addition the other does not).
 //!
 //! A development tool: `bash tools/bench/lanes.sh` builds and runs it.
 use figaroh_codegen::algo::{coriolis_matrix_into, mass_matrix_into, Workspace, GRAVITY};
@@ -59,7 +63,7 @@ struct Counts {
 
 /// Pairs the live operations of `nodes` (see the module doc); `mirror` lists the
 /// (left, right) input numbers.
-fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)]) -> Counts {
+fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)], aliases: bool) -> Counts {
     let n = nodes.len();
     let mut side = vec![Side::Shared; n];
     let mut partner: Vec<Option<u32>> = vec![None; n];
@@ -183,64 +187,121 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)]) -> Counts {
             .push(i as u32);
     }
     let mut fixes = 0;
-    for i in 0..n {
-        if !live[i] || side[i] != Side::Left || base[i].0 as usize != i {
-            continue;
-        }
-        let Some((tag, terms)) = form(i) else {
-            continue;
-        };
-        let mapped: Vec<Option<Operand>> = terms
-            .iter()
-            .map(|&(o, _)| match o {
-                Some(o) if !free(o, &side) => partner[o as usize].map(Operand::Node),
-                _ => Some(Operand::Free),
-            })
-            .collect();
-        let (Some(a), Some(b)) = (mapped[0], mapped[1]) else {
-            continue;
-        };
-        let Some(cands) = index.get_mut(&key(tag, a, b)).filter(|c| !c.is_empty()) else {
-            continue;
-        };
-        // The lane sign of the pair, and the lane fixes it needs, against candidate `c`.
-        let sign_with = |c: u32| -> (bool, usize) {
-            let Some((_, rterms)) = form(c as usize) else {
-                return (false, 0);
-            };
-            let (mut sigma, mut fx) = (None::<bool>, 0);
-            for (k, &(o, neg_l)) in terms.iter().enumerate() {
-                let Some(o) = o.filter(|&o| !free(o, &side)) else {
+    // Right operations that only add a right-only term to a paired value (`u' + t`, `t`
+    // from the 1e-11 constants of one side): the left value's aliases, tried in a
+    // second round.
+    let mut alias: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let rounds = if aliases { 4 } else { 1 };
+    for round in 0..rounds {
+        if round > 0 {
+            let mut added = 0;
+            for e in 0..n {
+                if !live[e]
+                    || side[e] != Side::Right
+                    || base[e].0 as usize != e
+                    || partner[e].is_some()
+                {
+                    continue;
+                }
+                let Some((0, terms)) = form(e) else { continue };
+                let [(Some(x), _), (Some(y), _)] = terms else {
                     continue;
                 };
-                let target = partner[o as usize];
-                let j = if rterms[k].0 == target { k } else { 1 - k };
-                let s = neg_l ^ flip[o as usize] ^ rterms[j].1;
-                match (tag, sigma) {
-                    (0, Some(prev)) if prev != s => fx += 1,
-                    (0, _) => sigma = Some(s),
-                    (_, prev) => sigma = Some(prev.unwrap_or(false) ^ s),
+                for (p_, t_) in [(x, y), (y, x)] {
+                    let p_l = partner[p_ as usize];
+                    if let Some(u) = p_l.filter(|_| side[p_ as usize] == Side::Right) {
+                        if partner[t_ as usize].is_none()
+                            && !alias[u as usize].contains(&(e as u32))
+                        {
+                            alias[u as usize].push(e as u32);
+                            added += 1;
+                        }
+                    }
                 }
             }
-            if tag >= 3 && sigma == Some(true) {
-                return (false, 1);
+            if added == 0 {
+                break;
             }
-            (sigma.unwrap_or(false), fx)
-        };
-        let Some((_, _, k)) = cands
-            .iter()
-            .enumerate()
-            .map(|(k, &c)| (deep[c as usize] != deep[i], sign_with(c).1, k))
-            .min()
-        else {
-            continue;
-        };
-        let c = cands.remove(k);
-        let (sg, fx) = sign_with(c);
-        flip[i] = sg;
-        fixes += fx;
-        partner[i] = Some(c);
-        partner[c as usize] = Some(i as u32);
+        }
+        for i in 0..n {
+            if !live[i] || side[i] != Side::Left || base[i].0 as usize != i || partner[i].is_some()
+            {
+                continue;
+            }
+            let Some((tag, terms)) = form(i) else {
+                continue;
+            };
+            // Each term's possible right operands.
+            let opts = |o: Option<u32>| -> Vec<Operand> {
+                match o {
+                    Some(o) if !free(o, &side) => partner[o as usize]
+                        .into_iter()
+                        .chain(alias[o as usize].iter().copied())
+                        .map(Operand::Node)
+                        .collect(),
+                    _ => vec![Operand::Free],
+                }
+            };
+            let (oa, ob) = (opts(terms[0].0), opts(terms[1].0));
+            let mut found = None;
+            'keys: for &a in &oa {
+                for &b in &ob {
+                    if index.get(&key(tag, a, b)).is_some_and(|c| !c.is_empty()) {
+                        found = Some(key(tag, a, b));
+                        break 'keys;
+                    }
+                }
+            }
+            let Some(cands) = found.and_then(|k| index.get_mut(&k)) else {
+                continue;
+            };
+            // The lane sign of the pair, and the lane fixes it needs, against candidate `c`.
+            let sign_with = |c: u32| -> (bool, usize) {
+                let Some((_, rterms)) = form(c as usize) else {
+                    return (false, 0);
+                };
+                let (mut sigma, mut fx) = (None::<bool>, 0);
+                for (k, &(o, neg_l)) in terms.iter().enumerate() {
+                    let Some(o) = o.filter(|&o| !free(o, &side)) else {
+                        continue;
+                    };
+                    let targets: Vec<Option<u32>> = partner[o as usize]
+                        .into_iter()
+                        .chain(alias[o as usize].iter().copied())
+                        .map(Some)
+                        .collect();
+                    let j = if targets.contains(&rterms[k].0) {
+                        k
+                    } else {
+                        1 - k
+                    };
+                    let s = neg_l ^ flip[o as usize] ^ rterms[j].1;
+                    match (tag, sigma) {
+                        (0, Some(prev)) if prev != s => fx += 1,
+                        (0, _) => sigma = Some(s),
+                        (_, prev) => sigma = Some(prev.unwrap_or(false) ^ s),
+                    }
+                }
+                if tag >= 3 && sigma == Some(true) {
+                    return (false, 1);
+                }
+                (sigma.unwrap_or(false), fx)
+            };
+            let Some((_, _, k)) = cands
+                .iter()
+                .enumerate()
+                .map(|(k, &c)| (deep[c as usize] != deep[i], sign_with(c).1, k))
+                .min()
+            else {
+                continue;
+            };
+            let c = cands.remove(k);
+            let (sg, fx) = sign_with(c);
+            flip[i] = sg;
+            fixes += fx;
+            partner[i] = Some(c);
+            partner[c as usize] = Some(i as u32);
+        }
     }
     let mut counts = Counts {
         fixes,
@@ -264,16 +325,23 @@ fn inputs<'g>(g: &'g Graph, name: &str, k: usize) -> Vec<Expr<'g>> {
 fn report(name: &str, g: &Graph, outputs: &[Expr<'_>], mirror: &[(u32, u32)]) {
     let nodes = g.nodes();
     let live = liveness(&nodes, outputs);
-    let c = pair(&nodes, &live, mirror);
+    let c = pair(&nodes, &live, mirror, false);
+    let ca = pair(&nodes, &live, mirror, true);
     let total: usize = c.by_side.iter().sum();
     let [shared, left, right, mixed] = c.by_side;
+    let pct = |k: usize, of: usize| 100.0 * k as f64 / of.max(1) as f64;
     println!(
         "  {name:16} {total:6} ops: shared {shared}, left {left}, right {right}, both {mixed}; \
-         {} pairs ({:.1}% of the left limbs' ops, {:.1}% of all ops in pairs), {} lane fixes",
+         {} pairs ({:.1}% of the left limbs' ops, {:.1}% of all ops in pairs), {} lane fixes; \
+         with aliases {} pairs ({:.1}%, {:.1}%), {} lane fixes",
         c.paired,
-        100.0 * c.paired as f64 / left.max(1) as f64,
-        200.0 * c.paired as f64 / total.max(1) as f64,
-        c.fixes
+        pct(c.paired, left),
+        pct(2 * c.paired, total),
+        c.fixes,
+        ca.paired,
+        pct(ca.paired, left),
+        pct(2 * ca.paired, total),
+        ca.fixes
     );
 }
 
