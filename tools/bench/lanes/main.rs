@@ -53,6 +53,9 @@ enum Operand {
     Node(u32),
 }
 
+/// A term of an operation: its operand (not a negation), and whether it is negated.
+type Term = (Option<u32>, bool);
+
 /// What a pairing found.
 #[derive(Default)]
 struct Counts {
@@ -62,8 +65,9 @@ struct Counts {
 }
 
 /// Pairs the live operations of `nodes` (see the module doc); `mirror` lists the
-/// (left, right) input numbers.
-fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)], aliases: bool) -> Counts {
+/// (left, right) input numbers. The counts after the first round, and after the rounds
+/// with aliases.
+fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)]) -> (Counts, Counts) {
     let n = nodes.len();
     let mut side = vec![Side::Shared; n];
     let mut partner: Vec<Option<u32>> = vec![None; n];
@@ -113,7 +117,7 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)], aliases: bool) -> 
     }
     // An operation as (tag, its two terms (operand, negated)): a signed sum (0), a
     // product (1), a quotient (2), a function (3..).
-    let form = |i: usize| -> Option<(u8, [(Option<u32>, bool); 2])> {
+    let form = |i: usize| -> Option<(u8, [Term; 2])> {
         let b = |o: NodeId| {
             let (m, s) = base[o.0 as usize];
             (Some(m), s)
@@ -148,7 +152,7 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)], aliases: bool) -> 
         deep[i] = match nodes[i] {
             Node::Const(b) => mix(1, f64::from_bits(b).abs().to_bits()),
             Node::Input(k) => mix(2, *mirror_class.get(&k).unwrap_or(&(1 << 40 | k as u64))),
-            Node::Neg(a) => deep[a.0 as usize],
+            // A negation, or `y - x` beside `x - y`.
             _ if base[i].0 as usize != i => deep[base[i].0 as usize],
             _ => {
                 let (tag, [(a, _), (b, _)]) = form(i).expect("an operation");
@@ -186,13 +190,28 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)], aliases: bool) -> 
             .or_default()
             .push(i as u32);
     }
+    let count = |partner: &[Option<u32>], fixes: usize| {
+        let mut c = Counts {
+            fixes,
+            ..Counts::default()
+        };
+        for i in 0..n {
+            if live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_)) {
+                c.by_side[side[i] as usize] += 1;
+                if side[i] == Side::Left && base[i].0 as usize == i && partner[i].is_some() {
+                    c.paired += 1;
+                }
+            }
+        }
+        c
+    };
+    let mut first = None;
     let mut fixes = 0;
     // Right operations that only add a right-only term to a paired value (`u' + t`, `t`
     // from the 1e-11 constants of one side): the left value's aliases, tried in a
     // second round.
     let mut alias: Vec<Vec<u32>> = vec![Vec::new(); n];
-    let rounds = if aliases { 4 } else { 1 };
-    for round in 0..rounds {
+    for round in 0..4 {
         if round > 0 {
             let mut added = 0;
             for e in 0..n {
@@ -231,14 +250,16 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)], aliases: bool) -> 
             let Some((tag, terms)) = form(i) else {
                 continue;
             };
+            // The right operands a left one's twin may use: its partner, then its aliases.
+            let twins = |o: u32| {
+                partner[o as usize]
+                    .into_iter()
+                    .chain(alias[o as usize].iter().copied())
+            };
             // Each term's possible right operands.
             let opts = |o: Option<u32>| -> Vec<Operand> {
                 match o {
-                    Some(o) if !free(o, &side) => partner[o as usize]
-                        .into_iter()
-                        .chain(alias[o as usize].iter().copied())
-                        .map(Operand::Node)
-                        .collect(),
+                    Some(o) if !free(o, &side) => twins(o).map(Operand::Node).collect(),
                     _ => vec![Operand::Free],
                 }
             };
@@ -265,12 +286,7 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)], aliases: bool) -> 
                     let Some(o) = o.filter(|&o| !free(o, &side)) else {
                         continue;
                     };
-                    let targets: Vec<Option<u32>> = partner[o as usize]
-                        .into_iter()
-                        .chain(alias[o as usize].iter().copied())
-                        .map(Some)
-                        .collect();
-                    let j = if targets.contains(&rterms[k].0) {
+                    let j = if twins(o).any(|t| rterms[k].0 == Some(t)) {
                         k
                     } else {
                         1 - k
@@ -302,20 +318,11 @@ fn pair(nodes: &[Node], live: &[bool], mirror: &[(u32, u32)], aliases: bool) -> 
             partner[i] = Some(c);
             partner[c as usize] = Some(i as u32);
         }
-    }
-    let mut counts = Counts {
-        fixes,
-        ..Counts::default()
-    };
-    for i in 0..n {
-        if live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_)) {
-            counts.by_side[side[i] as usize] += 1;
-            if side[i] == Side::Left && base[i].0 as usize == i && partner[i].is_some() {
-                counts.paired += 1;
-            }
+        if round == 0 {
+            first = Some(count(&partner, fixes));
         }
     }
-    counts
+    (first.expect("the first round ran"), count(&partner, fixes))
 }
 
 fn inputs<'g>(g: &'g Graph, name: &str, k: usize) -> Vec<Expr<'g>> {
@@ -325,8 +332,7 @@ fn inputs<'g>(g: &'g Graph, name: &str, k: usize) -> Vec<Expr<'g>> {
 fn report(name: &str, g: &Graph, outputs: &[Expr<'_>], mirror: &[(u32, u32)]) {
     let nodes = g.nodes();
     let live = liveness(&nodes, outputs);
-    let c = pair(&nodes, &live, mirror, false);
-    let ca = pair(&nodes, &live, mirror, true);
+    let (c, ca) = pair(&nodes, &live, mirror);
     let total: usize = c.by_side.iter().sum();
     let [shared, left, right, mixed] = c.by_side;
     let pct = |k: usize, of: usize| 100.0 * k as f64 / of.max(1) as f64;
