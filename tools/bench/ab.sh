@@ -13,6 +13,8 @@
 set -euo pipefail
 [ $# -eq 2 ] && [ -f "$1" ] && [ -f "$2" ] || { echo "usage: bash tools/bench/ab.sh A.rs B.rs (two generated modules of one robot)" >&2; exit 1; }
 HERE="$(cd "$(dirname "$0")" && pwd)"
+# shellcheck source=crate.sh
+. "$HERE/crate.sh"
 W="${AB_DIR:-$(mktemp -d)}"; mkdir -p "$W/src"
 for x in a:"$1" b:"$2"; do
   python3 - "${x#*:}" "$W/src/${x%%:*}.rs" <<'PY'
@@ -24,14 +26,6 @@ PY
 done
 cp "$HERE/ab/main.rs" "$W/src/main.rs"
 cp "$HERE/states.rs" "$W/src/states.rs"
-cat > "$W/Cargo.toml" <<'TOML'
-[package]
-name = "figaroh-ab"
-version = "0.0.0"
-edition = "2021"
-[profile.release]
-codegen-units = 1
-[workspace]
-TOML
+bench_manifest "$W" figaroh-ab
 (cd "$W" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q)
 "$W/target/release/figaroh-ab"

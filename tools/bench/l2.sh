@@ -13,6 +13,8 @@ set -euo pipefail
 [ -d tests/fixtures/urdf ] || { echo "run from the project root (tests/fixtures/urdf not found)" >&2; exit 1; }
 command -v valgrind > /dev/null || { echo "valgrind not found (Debian: apt install valgrind)" >&2; exit 1; }
 HERE="$(cd "$(dirname "$0")" && pwd)"
+# shellcheck source=crate.sh
+. "$HERE/crate.sh"
 W="${L2_DIR:-$(mktemp -d)}"; mkdir -p "$W/src"
 URDF=tests/fixtures/urdf/talos_full_v2.urdf
 python3 - "$URDF" "$W/talos_half.urdf" <<'PY'
@@ -47,15 +49,7 @@ for x in full:"$URDF" half:"$W/talos_half.urdf"; do
 done
 cp "$HERE/l2/main.rs" "$W/src/main.rs"
 cp "$HERE/states.rs" "$W/src/states.rs"
-cat > "$W/Cargo.toml" <<'TOML'
-[package]
-name = "figaroh-l2"
-version = "0.0.0"
-edition = "2021"
-[profile.release]
-codegen-units = 1
-[workspace]
-TOML
+bench_manifest "$W" figaroh-l2
 (cd "$W" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q)
 "$W/target/release/figaroh-l2"
 LL="${L2:-524288,8,64}"

@@ -14,18 +14,12 @@
 set -euo pipefail
 [ -d tests/fixtures/urdf ] || { echo "run from the project root (tests/fixtures/urdf not found)" >&2; exit 1; }
 HERE="$(cd "$(dirname "$0")" && pwd)"
+# shellcheck source=crate.sh
+. "$HERE/crate.sh"
 ROOT="$(pwd)"
 W="${LANES_DIR:-$(mktemp -d)}"; mkdir -p "$W/src"
 cp "$HERE/lanes/main.rs" "$W/src/main.rs"
-cat > "$W/Cargo.toml" <<TOML
-[package]
-name = "figaroh-lanes"
-version = "0.0.0"
-edition = "2021"
-[dependencies]
-figaroh-codegen = { path = "$ROOT/figaroh-codegen" }
-[workspace]
-TOML
+bench_manifest "$W" figaroh-lanes "figaroh-codegen = { path = \"$ROOT/figaroh-codegen\" }"
 (cd "$W" && cargo build --release -q)
 "$W/target/release/figaroh-lanes" "${1:-tests/fixtures/urdf/talos_full_v2.urdf}"
 echo "slp_probe.rs (rustc -O ${RUSTFLAGS_BENCH:-}): arithmetic instructions, packed / scalar"

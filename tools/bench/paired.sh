@@ -44,17 +44,9 @@ fn main() {
     }
 }
 RS
-cat > "$W/crate/Cargo.toml" <<TOML
-[package]
-name = "figaroh-paired"
-version = "0.0.0"
-edition = "2021"
-[dependencies]
-figaroh-generated = { path = "$PROJ/generated" }
-[profile.release]
-codegen-units = 1
-[workspace]
-TOML
+# shellcheck source=crate.sh
+. tools/bench/crate.sh
+bench_manifest "$W/crate" figaroh-paired "figaroh-generated = { path = \"$PROJ/generated\" }"
 # The objects themselves, not an archive: the linker does not take an archive's member for the
 # weak references anchors.cpp makes to the CasADi functions.
 export FA_LINK_ARGS="$(echo "$OBJ"/*.o) ${PIN_LIBS[*]} -lstdc++ -lm"
