@@ -112,6 +112,24 @@ macro_rules! controller_calls {
     }};
 }
 
+/// The four-state regressors of a module generated with them (`--x4`), 10 calls each.
+macro_rules! x4_calls {
+    ($($m:ident)::+) => {{
+        use $($m)::+ as g;
+        let (q, v, a) = ([[0.1; g::LANES]; g::NQ], [[0.3; g::LANES]; g::NV], [[-0.2; g::LANES]; g::NV]);
+        let mut nz = Box::new([[0.0; g::LANES]; g::REGRESSOR_NNZ]);
+        let mut yb = Box::new([[[0.0; g::LANES]; g::N_BASE]; g::NV]);
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for _ in 0..10 {
+            g::regressor_nonzeros_x4(&q, &v, &a, &mut nz);
+            g::base_regressor_x4(&q, &v, &a, &mut yb);
+        }
+        let n = ALLOCS.load(Ordering::SeqCst) - before;
+        assert!(nz.iter().flatten().all(|x| x.is_finite()));
+        (g::ROBOT, n)
+    }};
+}
+
 /// `forward_dynamics` (articulated-body algorithm) of a module with the URDF's bodies.
 macro_rules! aba_calls {
     ($($m:ident)::+) => {{
@@ -151,6 +169,10 @@ fn generated_functions_allocate_nothing() {
         aba_calls!(figaroh_generated::panda),
         aba_calls!(figaroh_generated::tiago),
         aba_calls!(figaroh_generated::talos_full_v2),
+        x4_calls!(figaroh_generated::ur10),
+        x4_calls!(figaroh_generated::staubli_tx40),
+        x4_calls!(figaroh_generated::panda),
+        x4_calls!(figaroh_generated::tiago),
     ] {
         assert_eq!(
             n, 0,

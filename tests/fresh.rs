@@ -16,6 +16,7 @@ pub struct Entry {
     pub derivatives: bool,
     pub controller: bool,
     pub base_wrench: bool,
+    pub x4: bool,
     pub parameters: Option<PathBuf>,
 }
 
@@ -35,6 +36,7 @@ pub fn manifest() -> Vec<Entry> {
                 derivatives: false,
                 controller: false,
                 base_wrench: false,
+                x4: false,
                 parameters: None,
             };
             while let Some(opt) = w.next() {
@@ -43,6 +45,7 @@ pub fn manifest() -> Vec<Entry> {
                     "--derivatives" => e.derivatives = true,
                     "--controller" => e.controller = true,
                     "--base-wrench" => e.base_wrench = true,
+                    "--x4" => e.x4 = true,
                     "--parameters" => {
                         e.parameters = Some(repo().join(w.next().expect("--parameters FILE")))
                     }
@@ -85,6 +88,7 @@ fn generated_code_is_fresh() {
                 .derivatives(e.derivatives)
                 .controller(e.controller)
                 .base_wrench(e.base_wrench)
+                .x4(e.x4)
                 .module_name(module);
             if let Some(cfg) = &e.config {
                 c = c.project_yaml(cfg);

@@ -4,7 +4,7 @@
 
 use crate::algo::{forward_kinematics, frame_placement, ForwardPass, Workspace, GRAVITY};
 use crate::base_params::{BaseParamOptions, BaseParams, RegressorKind};
-use crate::emit::{emit_function, runtime_module, Arg, Function, OpCounts, Output};
+use crate::emit::{emit_function, emit_x4, runtime_module, Arg, Function, OpCounts, Output, LANES};
 use crate::identified::Identified;
 use crate::ir::{Expr, Graph, Stats};
 use crate::model::{FrameKind, LoadOptions, MimicPolicy, Model};
@@ -33,6 +33,7 @@ pub struct Config {
     derivatives: Option<bool>,
     controller: bool,
     base_wrench: bool,
+    x4: bool,
     parameters: Option<PathBuf>,
     max_ops: usize,
 }
@@ -45,6 +46,7 @@ struct Selection<'a> {
     derivatives: bool,
     controller: bool,
     base_wrench: bool,
+    x4: bool,
     identified: Option<&'a Identified>,
 }
 
@@ -65,6 +67,7 @@ impl Default for Config {
             derivatives: None,
             controller: false,
             base_wrench: false,
+            x4: false,
             parameters: None,
             max_ops: 2000,
         }
@@ -145,6 +148,16 @@ impl Config {
     /// with the URDF's inertial parameters folded in as constants (default: no).
     pub fn controller(mut self, yes: bool) -> Self {
         self.controller = yes;
+        self
+    }
+
+    /// Also emit `regressor_nonzeros_x4` and `base_regressor_x4`: the regressors of
+    /// [`LANES`] (four) states a call, bitwise those of each state, for callers with
+    /// many states (identification records, candidate postures), which the compiler
+    /// runs two (SSE2) or four (AVX2) states an instruction (default: no; they double
+    /// the regressors' code, and TALOS's file would take over 60 s to build).
+    pub fn x4(mut self, yes: bool) -> Self {
+        self.x4 = yes;
         self
     }
 
@@ -252,6 +265,9 @@ impl Config {
             }
             parts.push(b"base_wrench");
         }
+        if self.x4 {
+            parts.push(b"x4");
+        }
         let hash = crate::model::fnv1a(&parts);
         let sel = Selection {
             extras,
@@ -260,6 +276,7 @@ impl Config {
             derivatives,
             controller,
             base_wrench: self.base_wrench,
+            x4: self.x4,
             identified: identified.as_ref(),
         };
         let mut g = generate_module(
@@ -291,6 +308,7 @@ impl Config {
             (self.derivatives == Some(true), "--derivatives"),
             (self.controller && self.parameters.is_none(), "--controller"),
             (self.base_wrench, "--base-wrench"),
+            (self.x4, "--x4"),
         ] {
             if on {
                 f.push(flag.to_string());
@@ -502,7 +520,7 @@ fn generate_module(
     let frame_ids = frame_selection(model, sel.frames, source)?;
 
     let mut out = Emitted::new(max_ops);
-    out.regressors(model, &p, sel.base_wrench);
+    out.regressors(model, &p, sel.base_wrench, sel.x4);
     out.static_base_regressor(model, &p);
     out.torques(model, &p.layout);
     out.frame_placements(model, &frame_ids);
@@ -742,6 +760,15 @@ impl Emitted {
         self.emit_with_twin(f, g, None);
     }
 
+    /// `f` over [`LANES`] states at once (`{name}_x4`, see [`emit_x4`]).
+    fn emit_x4(&mut self, f: &Function<'_>, g: &Graph) {
+        let (t, c) = emit_x4(g, f, self.max_ops);
+        self.items.extend(t);
+        let name = format!("{}_x4", f.name);
+        self.functions.push((name.clone(), c));
+        self.trace_stats.push((name, g.stats()));
+    }
+
     /// [`Self::emit`], and `f`'s dense twin if [`emit_function`] emits it (then with
     /// `f`'s counts, the same arithmetic); returns whether it did.
     fn emit_with_twin(
@@ -761,8 +788,9 @@ impl Emitted {
     }
 
     /// `regressor` (and `base_wrench_regressor` if `wrench`) from one trace, and
-    /// `base_regressor` from its own (the classical forward pass).
-    fn regressors(&mut self, model: &Model, p: &Params, wrench: bool) {
+    /// `base_regressor` from its own (the classical forward pass); with `x4`, the
+    /// non-zeros' and the base regressor over [`LANES`] states too.
+    fn regressors(&mut self, model: &Model, p: &Params, wrench: bool, x4: bool) {
         let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
         let g = Graph::new();
         let Trace { q, out: y, .. } = trace_regressor(&g, model, p, ForwardPass::Spatial);
@@ -783,7 +811,7 @@ impl Emitted {
         // The non-zero entries' function first: a large (split) dense regressor shares
         // its parts, a small one is emitted on its own (every entry stored once,
         // measured faster).
-        if !self.regressor_nonzeros(&g, &f) {
+        if !self.regressor_nonzeros(&g, &f, x4) {
             self.emit(&f, &g);
         }
         // The base regressor from its own trace, with the classical forward pass: fewer
@@ -812,6 +840,9 @@ impl Emitted {
             },
         };
         self.emit(&fb, &gb);
+        if x4 {
+            self.emit_x4(&fb, &gb);
+        }
         if wrench {
             let mut rows = y[..6 * np].to_vec();
             crate::params::root_rows_to_world(&q, np, &mut rows);
@@ -844,7 +875,7 @@ impl Emitted {
     /// tree is sparse (TALOS: 4595 of 22 500 entries): a caller that keeps the pattern
     /// writes a fifth of the dense output and no zeros. If the function is split,
     /// `dense` is emitted with it, sharing its parts; returns whether it was.
-    fn regressor_nonzeros(&mut self, g: &Graph, dense: &Function<'_>) -> bool {
+    fn regressor_nonzeros(&mut self, g: &Graph, dense: &Function<'_>, x4: bool) -> bool {
         let y = &dense.out.values;
         let np = dense.out.dims[1].0;
         let places: Vec<usize> = (0..y.len())
@@ -882,7 +913,17 @@ impl Emitted {
                 values: places.iter().map(|&k| y[k]).collect(),
             },
         };
-        self.emit_with_twin(&f, g, Some((dense, &places, "REGRESSOR_NZ")))
+        let twinned = self.emit_with_twin(&f, g, Some((dense, &places, "REGRESSOR_NZ")));
+        if x4 {
+            let lanes = Literal::usize_unsuffixed(LANES);
+            self.items.extend(quote! {
+                /// The states each function `*_x4` computes: each `f64` of its arguments
+                /// and output becomes `[f64; LANES]`, lane `l` being state `l`.
+                pub const LANES: usize = #lanes;
+            });
+            self.emit_x4(&f, g);
+        }
+        twinned
     }
 
     /// `static_base_regressor`: the regressor at `v = a = 0`, static base columns.

@@ -36,3 +36,21 @@ fn operation_counts_are_reported() {
     let g = Config::new().urdf(pendulum()).generate().unwrap();
     insta::assert_snapshot!(g.report());
 }
+
+#[test]
+fn double_pendulum_over_four_states() {
+    let g = Config::new()
+        .urdf(pendulum())
+        .module_name("double_pendulum")
+        .x4(true)
+        .generate()
+        .unwrap();
+    // `regressor_nonzeros_x4` and `base_regressor_x4`: every input, slot and output entry
+    // indexed by the lane `l` of the loop around the body, the zeros filling all lanes.
+    let text = g.to_file_string();
+    let rest = &text[text.find("pub const LANES").expect("LANES")..];
+    let end = rest
+        .find("pub fn static_base_regressor")
+        .unwrap_or(rest.len());
+    insta::assert_snapshot!(&rest[..end]);
+}

@@ -18,7 +18,8 @@
 //! `figaroh-codegen --parameters`), `base_wrench` (also `base_wrench_regressor`, the free
 //! flyer's six rows in the world frame; with `free_flyer`), `snap_right_angles` (an `rpy`
 //! angle within 1e-9 rad of a multiple of pi/2 taken as exactly that multiple, as
-//! `figaroh-codegen --snap-right-angles`). A missing file or a bad URDF is a
+//! `figaroh-codegen --snap-right-angles`), `x4` (also `regressor_nonzeros_x4` and
+//! `base_regressor_x4`, four states a call, as `figaroh-codegen --x4`). A missing file or a bad URDF is a
 //! compile error on the macro call, with the reason. The expansion includes the input
 //! files with `include_str!`, so Cargo rebuilds when they change.
 //!
@@ -40,6 +41,7 @@ struct Input {
     controller: bool,
     base_wrench: bool,
     snap_right_angles: bool,
+    x4: bool,
     name: Option<Ident>,
     config: Option<LitStr>,
     parameters: Option<LitStr>,
@@ -56,6 +58,7 @@ impl Parse for Input {
             controller: false,
             base_wrench: false,
             snap_right_angles: false,
+            x4: false,
             name: None,
             config: None,
             parameters: None,
@@ -73,6 +76,7 @@ impl Parse for Input {
                 "controller" => out.controller = true,
                 "base_wrench" => out.base_wrench = true,
                 "snap_right_angles" => out.snap_right_angles = true,
+                "x4" => out.x4 = true,
                 "name" => {
                     input.parse::<Token![=]>()?;
                     out.name = Some(input.parse()?);
@@ -88,7 +92,7 @@ impl Parse for Input {
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
-                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, base_wrench, snap_right_angles, name = ident, config = \"file\", parameters = \"file\""),
+                        format!("unknown option `{other}`: expected free_flyer, reject_mimic, derivatives, controller, base_wrench, snap_right_angles, x4, name = ident, config = \"file\", parameters = \"file\""),
                     ))
                 }
             }
@@ -143,6 +147,7 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
     cfg = cfg.controller(input.controller);
     cfg = cfg.base_wrench(input.base_wrench);
     cfg = cfg.snap_right_angles(input.snap_right_angles);
+    cfg = cfg.x4(input.x4);
     let mut tracked = vec![urdf.display().to_string()];
     if let Some(c) = &input.config {
         cfg = cfg.project_yaml(resolve(c)?);

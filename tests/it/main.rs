@@ -30,3 +30,4 @@ mod size_checks;
 mod urdf_errors;
 mod wrench;
 mod write_faults;
+mod x4;

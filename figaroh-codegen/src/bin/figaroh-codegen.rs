@@ -1,5 +1,5 @@
 //! `figaroh-codegen ROBOT.urdf [--config PROJECT.yaml] [--free-flyer] [--derivatives] [--controller]
-//! [--base-wrench] [--parameters RESULTS/parameters.yaml] [-o out.rs]`:
+//! [--base-wrench] [--x4] [--parameters RESULTS/parameters.yaml] [-o out.rs]`:
 //! flags into a [`Config`], the generated module out. No logic here.
 
 use clap::Parser;
@@ -44,6 +44,11 @@ struct Cli {
     /// frame (a force plate's model; needs --free-flyer).
     #[arg(long)]
     base_wrench: bool,
+    /// Also emit regressor_nonzeros_x4 and base_regressor_x4: the regressors of four
+    /// states a call (each f64 a [f64; LANES]), bitwise those of each state, run two or
+    /// four states an instruction (for many states: identification records).
+    #[arg(long)]
+    x4: bool,
     /// Fold an identification's results (`figaroh identify`'s parameters.yaml) into the
     /// controller functions (implies --controller).
     #[arg(long)]
@@ -85,6 +90,7 @@ fn main() -> ExitCode {
     }
     cfg = cfg.controller(cli.controller);
     cfg = cfg.base_wrench(cli.base_wrench);
+    cfg = cfg.x4(cli.x4);
     if let Some(p) = &cli.parameters {
         cfg = cfg.parameters(p);
     }

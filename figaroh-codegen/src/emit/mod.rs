@@ -137,6 +137,10 @@ struct Emitter<'a> {
     /// For a split function with a dense twin: the trait its parts write through
     /// (`out.put(k, x)`), so that they serve both outputs.
     sink: Option<Ident>,
+    /// The function over [`LANES`] states at once (see [`emit_x4`]): every input,
+    /// slot of `t` and output entry indexed by the lane `l` of the loop around each
+    /// part's body.
+    lanes: bool,
 }
 
 /// `x` as a Rust literal (NaN and infinities as `f64` constants).
@@ -171,11 +175,25 @@ impl Emitter<'_> {
             if k < a.len {
                 let name = Ident::new(a.name, Span::call_site());
                 let i = Literal::usize_unsuffixed(k);
-                return quote!(#name[#i]);
+                return if self.lanes {
+                    quote!(#name[#i][l])
+                } else {
+                    quote!(#name[#i])
+                };
             }
             k -= a.len;
         }
         unreachable!("input beyond the arguments")
+    }
+
+    /// Slot `s` of `t` (its lane `l` in a function over lanes).
+    fn slot(&self, s: usize) -> TokenStream {
+        let s = Literal::usize_unsuffixed(s);
+        if self.lanes {
+            quote!(t[#s][l])
+        } else {
+            quote!(t[#s])
+        }
     }
 
     /// How node `id` is read from within part `part`.
@@ -185,10 +203,7 @@ impl Emitter<'_> {
             Node::Input(k) => self.input(k),
             _ => match self.home[id.0 as usize] {
                 Home::Op { part: p, slot } if p != part => {
-                    let s = Literal::usize_unsuffixed(
-                        slot.expect("slot for a value used in a later part"),
-                    );
-                    quote!(t[#s])
+                    self.slot(slot.expect("slot for a value used in a later part"))
                 }
                 _ => {
                     let x = ident(id);
@@ -211,6 +226,10 @@ impl Emitter<'_> {
         out: &mut TokenStream,
     ) -> (std::collections::BTreeMap<NodeId, usize>, Batch) {
         let mut lane = std::collections::BTreeMap::new();
+        if self.lanes {
+            // The loop over the states is what runs in the vector's lanes.
+            return (lane, Batch::Always);
+        }
         let mut args = Vec::new();
         for &id in &self.order {
             let (Node::Sin(a) | Node::Cos(a)) = self.nodes[id.0 as usize] else {
@@ -314,9 +333,8 @@ impl Emitter<'_> {
                             let mut st = quote!(let (#s, #c) = #value;);
                             // The partner may need its own slot and stores too.
                             if let Home::Op { slot: Some(ps), .. } = self.home[other.0 as usize] {
-                                let ps = Literal::usize_unsuffixed(ps);
-                                let o = ident(other);
-                                st.extend(quote!(t[#ps] = #o;));
+                                let (ps, o) = (self.slot(ps), ident(other));
+                                st.extend(quote!(#ps = #o;));
                             }
                             st.extend(stores[other.0 as usize].clone());
                             st
@@ -340,8 +358,8 @@ impl Emitter<'_> {
             };
             out.extend(stmt);
             if let Some(s) = slot {
-                let s = Literal::usize_unsuffixed(s);
-                out.extend(quote!(t[#s] = #x;));
+                let s = self.slot(s);
+                out.extend(quote!(#s = #x;));
             }
             out.extend(stores[i].clone());
         }
@@ -397,27 +415,9 @@ pub(crate) fn emit_function(
     max_ops: usize,
     twin: Option<(&Function<'_>, &[usize], &str)>,
 ) -> (TokenStream, OpCounts, bool) {
-    let nodes = g.nodes();
-    let live = crate::ir::liveness(&nodes, &f.out.values);
-    let partner = sin_cos_partners(&nodes, &live);
-    let order = schedule(&nodes, &live);
-    let max_ops = part_size(&f.name, order.len(), max_ops);
-    let (mut home, mut counts) = assign_parts(&nodes, &order, &partner, max_ops);
-    counts.depth = critical_path(&nodes, &live);
-    let n_slots = if counts.parts > 1 {
-        assign_slots(&nodes, &order, &mut home)
-    } else {
-        0
-    };
+    let (mut em, mut counts, n_slots) = Emitter::new(g, f, max_ops, false);
     let twin = twin.filter(|_| counts.parts > 1);
-    let em = Emitter {
-        nodes,
-        args: &f.args,
-        home,
-        partner,
-        order,
-        sink: twin.map(|_| format_ident!("{}Out", camel(&f.name))),
-    };
+    em.sink = twin.map(|_| format_ident!("{}Out", camel(&f.name)));
     let sig = Signature::of(f);
     let mut stores = em.output_stores(&f.out, &sig.out_name);
     counts.nonzero_outputs = stores.nonzero;
@@ -458,6 +458,96 @@ pub(crate) fn emit_function(
         tokens.extend(em.dense_twin(f, dense, places, at, counts.parts, n_slots, spread));
     }
     (tokens, counts, twin.is_some())
+}
+
+/// The states a function over lanes computes at once (`pub const LANES` of the
+/// generated module): four, the `f64` lanes of an AVX2 vector (two SSE2 vectors on the
+/// default target).
+pub(crate) const LANES: usize = 4;
+
+/// Emits `f` over [`LANES`] states at once, as `{name}_x4`: every argument and
+/// output entry a `[f64; LANES]` (one value per state), each part's body in a loop over
+/// the lanes, which the compiler vectorises (every operation the same in every lane,
+/// with no shuffle), so that one instruction does the operation of two or four states.
+/// The same operations as `f`'s, so bitwise its values state by state (Rust never
+/// contracts `a * b + c`). No dense twin: a function over lanes is for callers of many
+/// states (identification's records), which take the non-zeros or the base regressor.
+pub(crate) fn emit_x4(g: &Graph, f: &Function<'_>, max_ops: usize) -> (TokenStream, OpCounts) {
+    let mut doc = vec![
+        format!(
+            "[`{}`] of [`LANES`] states at once: lane `l` of every argument and of every",
+            f.name
+        ),
+        format!(
+            "output entry is state `l`, bitwise [`{}`]'s value at it.",
+            f.name
+        ),
+        String::new(),
+    ];
+    doc.extend(f.doc.iter().cloned());
+    let f = Function {
+        name: format!("{}_x4", f.name),
+        doc,
+        ..f.clone()
+    };
+    let (em, mut counts, n_slots) = Emitter::new(g, &f, max_ops, true);
+    let sig = Signature::with_lanes(&f, true);
+    let stores = em.output_stores(&f.out, &sig.out_name);
+    counts.nonzero_outputs = stores.nonzero;
+    let tokens = if counts.parts == 1 {
+        em.single_part_fn(&sig, &stores)
+    } else {
+        em.split_fn(&f, &sig, &stores, counts.parts, n_slots)
+    };
+    (tokens, counts)
+}
+
+impl<'a> Emitter<'a> {
+    /// The emitter of `f`'s live operations in `g`, in parts of at most `max_ops`
+    /// operations (see [`part_size`]), over lanes if `lanes`; with the counts and the
+    /// slots of `t` the parts need.
+    fn new(g: &Graph, f: &'a Function<'_>, max_ops: usize, lanes: bool) -> (Self, OpCounts, usize) {
+        let nodes = g.nodes();
+        let live = crate::ir::liveness(&nodes, &f.out.values);
+        let partner = sin_cos_partners(&nodes, &live);
+        let order = schedule(&nodes, &live);
+        let max_ops = part_size(&f.name, order.len(), max_ops);
+        let (mut home, mut counts) = if lanes {
+            // Parts by the places in memory their loops touch (see `LANE_LOCATIONS`),
+            // the budget lowered if a part's exact count (`lane_locations`) is over it.
+            let mut budget = LANE_LOCATIONS;
+            loop {
+                let cut = places_cut(&nodes, &order, &partner, &f.out.values, budget);
+                let (mut home, counts) = assign_parts(&nodes, &order, &partner, cut);
+                if counts.parts > 1 {
+                    assign_slots(&nodes, &order, &mut home);
+                }
+                let most = lane_locations(&nodes, &order, &home, &f.out.values);
+                if most <= LANE_LOCATIONS || budget <= 16 {
+                    break (home, counts);
+                }
+                budget -= (most - LANE_LOCATIONS).min(budget - 16);
+            }
+        } else {
+            assign_parts(&nodes, &order, &partner, |_, _, in_part| in_part >= max_ops)
+        };
+        let n_slots = if counts.parts > 1 {
+            assign_slots(&nodes, &order, &mut home)
+        } else {
+            0
+        };
+        counts.depth = critical_path(&nodes, &live);
+        let em = Emitter {
+            nodes,
+            args: &f.args,
+            home,
+            partner,
+            order,
+            sink: None,
+            lanes,
+        };
+        (em, counts, n_slots)
+    }
 }
 
 impl Emitter<'_> {
@@ -521,7 +611,7 @@ impl Emitter<'_> {
         // The entries that are inputs or constants, at their dense places (the computed
         // ones come from the parts).
         let direct = self.output_stores(&dense.out, &out_name).direct;
-        let calls = part_calls(&nz.name, &arg_names, &out_name, n_parts, n_slots);
+        let calls = part_calls(&nz.name, &arg_names, &out_name, n_parts, n_slots, false);
         let inline_doc = "Inlined (`#[inline]`): compiled in the crate that calls it.";
         quote! {
             /// Where the parts of the non-zeros' function write.
@@ -686,18 +776,19 @@ fn sin_cos_partners(nodes: &[Node], live: &[bool]) -> Vec<Option<NodeId>> {
     partner
 }
 
-/// The part of every live operation (at most `max_ops` a part, a `sin`/`cos` pair in
-/// its first node's part), and the operations counted by kind, with the parts.
+/// The part of every live operation (a new part where `cut(position in order, operation,
+/// operations so far in the part)` says so, a `sin`/`cos` pair in its first node's part),
+/// and the operations counted by kind, with the parts.
 fn assign_parts(
     nodes: &[Node],
     order: &[NodeId],
     partner: &[Option<NodeId>],
-    max_ops: usize,
+    mut cut: impl FnMut(usize, NodeId, usize) -> bool,
 ) -> (Vec<Home>, OpCounts) {
     let mut counts = OpCounts::default();
     let mut home = vec![Home::Dead; nodes.len()];
     let (mut part, mut in_part) = (0usize, 0usize);
-    for &id in order {
+    for (k, &id) in order.iter().enumerate() {
         let i = id.0 as usize;
         if let Some(p) = partner[i] {
             if p.0 < id.0 {
@@ -712,7 +803,7 @@ fn assign_parts(
                 continue;
             }
         }
-        if in_part >= max_ops {
+        if cut(k, id, in_part) && in_part > 0 {
             part += 1;
             in_part = 0;
         }
@@ -732,6 +823,133 @@ fn assign_parts(
     }
     counts.parts = part + 1;
     (home, counts)
+}
+
+/// The most places in memory one loop over the lanes may touch (inputs read, slots of
+/// `t` read or written, output entries stored). LLVM's alias analysis stops telling
+/// places apart beyond 250 in a loop (`-alias-set-saturation-threshold`): a TALOS part
+/// of 2000 operations then needs run-time checks of its pointers, which the vectoriser
+/// does not emit for a loop of 4 iterations, and stays scalar (probed: vectorised up to
+/// 250 places, scalar from 251). So a function over lanes is split into parts small
+/// enough, with a margin.
+const LANE_LOCATIONS: usize = 240;
+
+/// The cut of a function over lanes into parts (for [`assign_parts`]): a new part
+/// before the operation that would take the current part's loop past `budget` places
+/// in memory, counted as [`lane_locations`] counts them once the slots are given (the
+/// distinct inputs and values of earlier parts it reads, its output entries, and its
+/// values still to be read after it), each operation's `sin`/`cos` partner with it.
+fn places_cut<'n>(
+    nodes: &'n [Node],
+    order: &'n [NodeId],
+    partner: &'n [Option<NodeId>],
+    outputs: &[Expr<'_>],
+    budget: usize,
+) -> impl FnMut(usize, NodeId, usize) -> bool + 'n {
+    let n = nodes.len();
+    let mut stored = vec![0usize; n];
+    for e in outputs {
+        if let Expr::Node(_, id) = *e {
+            stored[id.0 as usize] += 1;
+        }
+    }
+    // The position of each value's last reader in `order` (0: none).
+    let mut last = vec![0usize; n];
+    for (k, &id) in order.iter().enumerate() {
+        for o in nodes[id.0 as usize].operands() {
+            last[o.0 as usize] = k;
+        }
+    }
+    let none = usize::MAX;
+    // The part each operation is in, and the part in which a value read from outside was
+    // last counted.
+    let (mut in_part, mut counted) = (vec![none; n], vec![none; n]);
+    let (mut part, mut places) = (0usize, 0usize);
+    move |k, id, _| {
+        let i = id.0 as usize;
+        let mut own: Vec<usize> = vec![i];
+        if let Some(p) = partner[i] {
+            own.push(p.0 as usize);
+        }
+        let mut ops: Vec<usize> = nodes[i].operands().map(|o| o.0 as usize).collect();
+        ops.dedup();
+        let cost = |part: usize, in_part: &[usize], counted: &[usize]| {
+            let mut add = 0;
+            let mut freed = 0;
+            for &o in &ops {
+                match nodes[o] {
+                    Node::Const(_) => {}
+                    _ if in_part[o] == part => freed += usize::from(last[o] == k),
+                    _ => add += usize::from(counted[o] != part),
+                }
+            }
+            for &x in &own {
+                add += stored[x] + usize::from(last[x] > k);
+            }
+            (add, freed)
+        };
+        let (add, freed) = cost(part, &in_part, &counted);
+        let split = places > 0 && places + add - freed.min(places + add) > budget;
+        let (add, freed) = if split {
+            part += 1;
+            places = 0;
+            cost(part, &in_part, &counted)
+        } else {
+            (add, freed)
+        };
+        places = places + add - freed.min(places + add);
+        for &o in &ops {
+            if !matches!(nodes[o], Node::Const(_)) && in_part[o] != part {
+                counted[o] = part;
+            }
+        }
+        for &x in &own {
+            in_part[x] = part;
+        }
+        split
+    }
+}
+
+/// The most places in memory one part's loop over the lanes touches (see
+/// [`LANE_LOCATIONS`]): its distinct inputs, values of earlier parts and values it
+/// stores in `t`, and the output entries it stores (`outputs`: the output's values).
+fn lane_locations(nodes: &[Node], order: &[NodeId], home: &[Home], outputs: &[Expr<'_>]) -> usize {
+    let part_of = |id: NodeId| match home[id.0 as usize] {
+        Home::Op { part, .. } => Some(part),
+        Home::Dead => None,
+    };
+    let n_parts = order
+        .iter()
+        .filter_map(|&id| part_of(id))
+        .max()
+        .map_or(1, |p| p + 1);
+    let mut places = vec![0usize; n_parts];
+    // Inputs and values of earlier parts, counted once per part that reads them.
+    let mut seen = std::collections::HashSet::new();
+    for &id in order {
+        let Some(p) = part_of(id) else { continue };
+        if let Home::Op { slot: Some(_), .. } = home[id.0 as usize] {
+            places[p] += 1;
+        }
+        for o in nodes[id.0 as usize].operands() {
+            let outside = match nodes[o.0 as usize] {
+                Node::Input(_) => true,
+                Node::Const(_) => false,
+                _ => part_of(o).is_some_and(|q| q != p),
+            };
+            if outside && seen.insert((p, o)) {
+                places[p] += 1;
+            }
+        }
+    }
+    for e in outputs {
+        if let Expr::Node(_, id) = *e {
+            if let Some(p) = part_of(id) {
+                places[p] += 1;
+            }
+        }
+    }
+    places.into_iter().max().unwrap_or(0)
 }
 
 /// The longest chain of dependent live operations (see [`OpCounts::depth`]).
@@ -829,13 +1047,24 @@ struct Signature {
 
 impl Signature {
     fn of(f: &Function<'_>) -> Self {
+        Self::with_lanes(f, false)
+    }
+
+    /// `f`'s signature, over [`LANES`] states if `lanes` (each `f64` of an argument or
+    /// of the output becomes `[f64; LANES]`, one value per state).
+    fn with_lanes(f: &Function<'_>, lanes: bool) -> Self {
+        let (scalar, scalar_zero) = if lanes {
+            (quote!([f64; LANES]), quote!([0.0; LANES]))
+        } else {
+            (quote!(f64), quote!(0.0))
+        };
         let arg_decls = f
             .args
             .iter()
             .map(|a| {
                 let name = Ident::new(a.name, Span::call_site());
                 let len = Ident::new(a.len_const, Span::call_site());
-                quote!(#name: &[f64; #len])
+                quote!(#name: &[#scalar; #len])
             })
             .collect();
         let arg_names = f
@@ -843,8 +1072,8 @@ impl Signature {
             .iter()
             .map(|a| Ident::new(a.name, Span::call_site()))
             .collect();
-        let mut out_ty = quote!(f64);
-        let mut zero = quote!(0.0);
+        let mut out_ty = scalar;
+        let mut zero = scalar_zero;
         for (_, c) in f.out.dims.iter().rev() {
             let c = Ident::new(c, Span::call_site());
             out_ty = quote!([#out_ty; #c]);
@@ -906,10 +1135,17 @@ impl Emitter<'_> {
             nonzero: 0,
         };
         for (k, e) in out.values.iter().enumerate() {
-            let at = output_index(&out.dims, k);
+            let entry = output_index(&out.dims, k);
+            // A zero fills its entry's lanes at once (`entry`); the other stores are in
+            // the loop over the lanes (`at`).
+            let (zero, at) = if self.lanes {
+                (quote!([0.0; LANES]), quote!(#entry[l]))
+            } else {
+                (quote!(0.0), entry.clone())
+            };
             match *e {
                 Expr::Const(0.0) => {
-                    s.zeros.extend(quote!(#out_name #at = 0.0;));
+                    s.zeros.extend(quote!(#out_name #entry = #zero;));
                     s.zero_at[k] = true;
                     continue;
                 }
@@ -919,7 +1155,7 @@ impl Emitter<'_> {
                 }
                 Expr::Node(_, id) => match self.nodes[id.0 as usize] {
                     Node::Const(b) if f64::from_bits(b) == 0.0 => {
-                        s.zeros.extend(quote!(#out_name #at = 0.0;));
+                        s.zeros.extend(quote!(#out_name #entry = #zero;));
                         s.zero_at[k] = true;
                         continue;
                     }
@@ -997,18 +1233,29 @@ impl Emitter<'_> {
         true
     }
 
+    /// `body` in the loop over the lanes, in a function over lanes (as is otherwise).
+    /// Each lane is one state: the compiler runs the loop's iterations in the lanes
+    /// of its vectors, two (SSE2) or four (AVX2) states an instruction.
+    fn over_lanes(&self, body: TokenStream) -> TokenStream {
+        if self.lanes && !body.is_empty() {
+            quote!(for l in 0..LANES { #body })
+        } else {
+            body
+        }
+    }
+
     /// `f` in one function: every output element stored once, zeros included.
     fn single_part_fn(&self, sig: &Signature, stores: &Stores) -> TokenStream {
         let (docs, name) = (&sig.docs, &sig.name);
         let (decls, out_name, out_ty) = (&sig.arg_decls, &sig.out_name, &sig.out_ty);
         let body = self.part_body(0, &stores.per_node);
         let (zeros, direct) = (&stores.zeros, &stores.direct);
+        let body = self.over_lanes(quote!(#direct #body));
         quote! {
             #docs
             #[allow(unused_variables)]
             pub fn #name(#(#decls,)* #out_name: &mut #out_ty) {
                 #zeros
-                #direct
                 #body
             }
         }
@@ -1033,8 +1280,13 @@ impl Emitter<'_> {
             out_ty,
             zero,
         } = sig;
-        let direct = &stores.direct;
+        let direct = self.over_lanes(stores.direct.clone());
         let n_slots_lit = Literal::usize_unsuffixed(n_slots.max(1));
+        let slot_ty = if self.lanes {
+            quote!([f64; LANES])
+        } else {
+            quote!(f64)
+        };
         let (generics, part_out_ty) = match &self.sink {
             Some(tr) => (quote!(<O: #tr>), quote!(O)),
             None => (TokenStream::new(), out_ty.clone()),
@@ -1042,17 +1294,17 @@ impl Emitter<'_> {
         let parts: Vec<TokenStream> = (0..n_parts)
             .map(|p| {
                 let pname = format_ident!("{}_part{}", f.name, p);
-                let body = self.part_body(p, &stores.per_node);
+                let body = self.over_lanes(self.part_body(p, &stores.per_node));
                 quote! {
                     #[inline(never)]
                     #[allow(unused_variables)]
-                    fn #pname #generics(#(#arg_decls,)* t: &mut [f64; #n_slots_lit], #out_name: &mut #part_out_ty) {
+                    fn #pname #generics(#(#arg_decls,)* t: &mut [#slot_ty; #n_slots_lit], #out_name: &mut #part_out_ty) {
                         #body
                     }
                 }
             })
             .collect();
-        let calls = part_calls(&f.name, arg_names, out_name, n_parts, n_slots);
+        let calls = part_calls(&f.name, arg_names, out_name, n_parts, n_slots, self.lanes);
         // Cleared only where a structural zero is not stored otherwise.
         let clear = (!stores.zeros.is_empty()).then(|| quote!(*#out_name = #zero;));
         quote! {
@@ -1075,14 +1327,20 @@ fn part_calls(
     out_name: &Ident,
     n_parts: usize,
     n_slots: usize,
+    lanes: bool,
 ) -> TokenStream {
     let n_slots = Literal::usize_unsuffixed(n_slots.max(1));
+    let zero = if lanes {
+        quote!([0.0f64; LANES])
+    } else {
+        quote!(0.0f64)
+    };
     let calls = (0..n_parts).map(|p| {
         let pname = format_ident!("{}_part{}", name, p);
         quote!(#pname(#(#arg_names,)* &mut t, #out_name);)
     });
     quote! {
-        let mut t = [0.0f64; #n_slots];
+        let mut t = [#zero; #n_slots];
         #(#calls)*
     }
 }

@@ -45,6 +45,17 @@ pub fn probe_outputs() -> String {
         let mut wb = [[0.0; m::N_BASE]; m::NV];
         m::base_regressor(&q, &v, &a, &mut wb);
         put("base_regressor", wb.as_flattened());
+        // The four-state functions (two lanes a vector by default, four with AVX2), the
+        // state shifted by 0.1 a lane.
+        let q4: [[f64; m::LANES]; m::NQ] = core::array::from_fn(|i| core::array::from_fn(|l| q[i] + 0.1 * l as f64));
+        let v4: [[f64; m::LANES]; m::NV] = core::array::from_fn(|i| core::array::from_fn(|l| v[i] - 0.1 * l as f64));
+        let a4: [[f64; m::LANES]; m::NV] = core::array::from_fn(|i| core::array::from_fn(|l| a[i] + 0.2 * l as f64));
+        let mut nz4 = [[f64::NAN; m::LANES]; m::REGRESSOR_NNZ];
+        m::regressor_nonzeros_x4(&q4, &v4, &a4, &mut nz4);
+        put("regressor_nonzeros_x4", nz4.as_flattened());
+        let mut wb4 = [[[f64::NAN; m::LANES]; m::N_BASE]; m::NV];
+        m::base_regressor_x4(&q4, &v4, &a4, &mut wb4);
+        put("base_regressor_x4", wb4.as_flattened().as_flattened());
         let mut ws = [[0.0; m::N_BASE_STATIC]; m::NV];
         m::static_base_regressor(&q, &mut ws);
         put("static_base_regressor", ws.as_flattened());
