@@ -9,6 +9,8 @@
 # ANCHOR_CFLAGS adds flags to the anchors' g++/gcc lines (objects kept apart per value), e.g.
 # ANCHOR_CFLAGS=-ffp-contract=off: gcc fuses a*b+c into FMAs by default, which Rust's `core`
 # cannot express (docs/benchmarks.md, "Fused multiply-add").
+# TALOS_X4=1 also generates TALOS with --x4 (its four-state regressors, not in the shipped
+# module: they would take its file's build over 60 s) into the program and times them.
 # Prints the first run's table and the summary over RUNS runs; the JSON lines go to
 # $FIGAROH_ANCHORS/paired.jsonl (paired-FLAGS.jsonl with ANCHOR_CFLAGS). Run from the project
 # root. A development tool: nothing at build or test time runs it.
@@ -47,10 +49,19 @@ RS
 # shellcheck source=crate.sh
 . tools/bench/crate.sh
 bench_manifest "$W/crate" figaroh-paired "figaroh-generated = { path = \"$PROJ/generated\" }"
+FEATURES=""
+if [ "${TALOS_X4:-}" = 1 ]; then
+  cargo run --release -q -p figaroh-codegen -- tests/fixtures/urdf/talos_full_v2.urdf --free-flyer --x4 \
+    --module-name talos_full_v2 -o "$W/crate/src/talos_x4.rs" --force > "$W/x4.log" 2>&1 \
+    || { cat "$W/x4.log" >&2; exit 1; }
+  printf '[features]\ntalos_x4 = []\n' >> "$W/crate/Cargo.toml"
+  FEATURES="--features talos_x4"
+fi
 # The objects themselves, not an archive: the linker does not take an archive's member for the
 # weak references anchors.cpp makes to the CasADi functions.
 export FA_LINK_ARGS="$(echo "$OBJ"/*.o) ${PIN_LIBS[*]} -lstdc++ -lm"
-(cd "$W/crate" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q --target-dir "$ANCHORS/paired-target$SUF")
+# shellcheck disable=SC2086
+(cd "$W/crate" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q $FEATURES --target-dir "$ANCHORS/paired-target$SUF")
 # RUNS separate runs (default 5): the machine's speed changes over seconds to minutes, and
 # our straight-line code slows more than the anchors' when it is slow, so one run's ratios
 # depend on the state it met. The summary gives the median of the runs' paired ratios and

@@ -132,19 +132,8 @@ macro_rules! robot {
         vs_pin!("frame_jacobian", fa_pin_frame_jacobian, 7, as_, Box::new([[0.0f64; r::NV]; 6]), |s, o| r::frame_jacobian(&qs[s], &mut o));
 
         // CasADi's regressor (column-major dense output) against ours, dense and non-zeros.
-        let cname = CString::new($name).unwrap();
-        let (mut f, mut sz_iw, mut sz_w, mut nrow, mut ncol, mut dense) = (None, 0i64, 0i64, 0i64, 0i64, 0);
-        if unsafe { fa_casadi_lookup(cname.as_ptr(), &mut f, &mut sz_iw, &mut sz_w, &mut nrow, &mut ncol, &mut dense) } == 0 && dense == 1 {
-            let f = f.unwrap();
-            let (mut iw, mut w) = (vec![0i64; sz_iw as usize + 1], vec![0.0f64; sz_w as usize + 1]);
-            let mut yc = vec![0.0f64; (nrow * ncol) as usize];
-            let ycp = yc.as_mut_ptr();
-            let mut casadi = |s: usize| unsafe {
-                let arg = [qs[s].as_ptr(), vs[s].as_ptr(), as_[s].as_ptr()];
-                let mut res = [ycp];
-                f(arg.as_ptr(), res.as_mut_ptr(), iw.as_mut_ptr(), w.as_mut_ptr(), 0);
-                black_box(*ycp);
-            };
+        if let Some(mut c) = Casadi::of($name) {
+            let (nrow, ncol) = (c.nrow, c.ncol);
             let mut y = Box::new([[0.0f64; r::N_PARAMS]; r::NV]);
             // The base regressor (its columns BASE_COLUMNS of the full one) is paired with
             // CasADi's full regressor too: no anchor has a base one (issue 16's 100 ns target
@@ -159,7 +148,7 @@ macro_rules! robot {
                 };
                 let all: Vec<usize> = (0..r::N_PARAMS).collect();
                 let (d, db) = (0..NSTATES).fold((0.0f64, 0.0f64), |(d, db), s| {
-                    casadi(s);
+                    let yc = c.call(&qs[s], &vs[s], &as_[s]).to_vec();
                     r::regressor(&qs[s], &vs[s], &as_[s], &mut y);
                     r::base_regressor(&qs[s], &vs[s], &as_[s], &mut yb);
                     let full = casadi_cols(&yc, &all);
@@ -170,6 +159,7 @@ macro_rules! robot {
             } else {
                 (None, None)
             };
+            let mut casadi = |s: usize| { black_box(c.call(&qs[s], &vs[s], &as_[s])); };
             let t = paired(|s| { r::regressor(&qs[s], &vs[s], &as_[s], &mut y); black_box(&mut y); }, &mut casadi);
             report($name, "regressor", "casadi", t, d);
             let mut nz = Box::new([0.0f64; r::REGRESSOR_NNZ]);
@@ -181,6 +171,95 @@ macro_rules! robot {
     }};
 }
 
+/// The four-state regressors (`*_x4`, modules generated with `--x4`) of module `$x` (the
+/// robot `$m` of `robot!`, or a copy of it generated with `--x4`), per state: the batch's
+/// 64 states in 16 calls, timed against the one-state function of the shipped module and
+/// against CasADi's regressor (when it is there, one state a call). The values are checked
+/// bitwise against the one-state functions at the 64 states.
+macro_rules! x4_rows {
+    ($m:ident, $x:path, $name:expr, $ff:expr) => {{
+        use g::$m as r;
+        use $x as x;
+        let (qs, vs, as_) = states::states::<{ r::NQ }, { r::NV }>(NSTATES, $ff);
+        let groups: Vec<_> = (0..NSTATES / x::LANES)
+            .map(|k| {
+                let lane = |l: usize| k * x::LANES + l;
+                let q: [[f64; x::LANES]; r::NQ] = std::array::from_fn(|i| std::array::from_fn(|l| qs[lane(l)][i]));
+                let v: [[f64; x::LANES]; r::NV] = std::array::from_fn(|i| std::array::from_fn(|l| vs[lane(l)][i]));
+                let a: [[f64; x::LANES]; r::NV] = std::array::from_fn(|i| std::array::from_fn(|l| as_[lane(l)][i]));
+                (q, v, a)
+            })
+            .collect();
+        let mut nz4 = Box::new([[0.0f64; x::LANES]; r::REGRESSOR_NNZ]);
+        let mut b4 = Box::new([[[0.0f64; x::LANES]; r::N_BASE]; r::NV]);
+        let mut nz = Box::new([0.0f64; r::REGRESSOR_NNZ]);
+        let mut b = Box::new([[0.0f64; r::N_BASE]; r::NV]);
+        let mut differing = 0usize;
+        for (k, (q, v, a)) in groups.iter().enumerate() {
+            x::regressor_nonzeros_x4(q, v, a, &mut nz4);
+            x::base_regressor_x4(q, v, a, &mut b4);
+            for l in 0..x::LANES {
+                let s = k * x::LANES + l;
+                r::regressor_nonzeros(&qs[s], &vs[s], &as_[s], &mut nz);
+                r::base_regressor(&qs[s], &vs[s], &as_[s], &mut b);
+                differing += (0..r::REGRESSOR_NNZ).filter(|&e| nz4[e][l].to_bits() != nz[e].to_bits()).count();
+                differing += (0..r::NV * r::N_BASE).filter(|&e| b4[e / r::N_BASE][e % r::N_BASE][l].to_bits() != b[e / r::N_BASE][e % r::N_BASE].to_bits()).count();
+            }
+        }
+        let d = Some(differing as f64);
+        // Called for every state of a batch; computes the group at its first state.
+        let mut nz_x4 = |s: usize| if s % x::LANES == 0 { let (q, v, a) = &groups[s / x::LANES]; x::regressor_nonzeros_x4(q, v, a, &mut nz4); black_box(&mut nz4); };
+        let t = paired(&mut nz_x4, |s| { r::regressor_nonzeros(&qs[s], &vs[s], &as_[s], &mut nz); black_box(&mut nz); });
+        report($name, "regressor_nonzeros_x4 (per state)", "one state", t, d);
+        let mut b_x4 = |s: usize| if s % x::LANES == 0 { let (q, v, a) = &groups[s / x::LANES]; x::base_regressor_x4(q, v, a, &mut b4); black_box(&mut b4); };
+        let t = paired(&mut b_x4, |s| { r::base_regressor(&qs[s], &vs[s], &as_[s], &mut b); black_box(&mut b); });
+        report($name, "base_regressor_x4 (per state)", "one state", t, d);
+        if let Some(mut c) = Casadi::of($name) {
+            let mut casadi = |s: usize| { black_box(c.call(&qs[s], &vs[s], &as_[s])); };
+            let t = paired(&mut nz_x4, &mut casadi);
+            report($name, "regressor_nonzeros_x4 (per state)", "casadi", t, d);
+            let t = paired(&mut b_x4, &mut casadi);
+            report($name, "base_regressor_x4 (per state, vs full)", "casadi", t, d);
+        }
+    }};
+}
+
+/// A CasADi-generated regressor of the anchors (dense, column-major output), with its
+/// work arrays.
+struct Casadi {
+    f: CasadiFn,
+    iw: Vec<i64>,
+    w: Vec<f64>,
+    y: Vec<f64>,
+    nrow: i64,
+    ncol: i64,
+}
+
+impl Casadi {
+    /// The robot's regressor, if the anchors have it with a dense output.
+    fn of(robot: &str) -> Option<Casadi> {
+        let cname = CString::new(robot).unwrap();
+        let (mut f, mut sz_iw, mut sz_w, mut nrow, mut ncol, mut dense) = (None, 0i64, 0i64, 0i64, 0i64, 0);
+        let found = unsafe { fa_casadi_lookup(cname.as_ptr(), &mut f, &mut sz_iw, &mut sz_w, &mut nrow, &mut ncol, &mut dense) } == 0;
+        (found && dense == 1).then(|| Casadi {
+            f: f.unwrap(),
+            iw: vec![0; sz_iw as usize + 1],
+            w: vec![0.0; sz_w as usize + 1],
+            y: vec![0.0; (nrow * ncol) as usize],
+            nrow,
+            ncol,
+        })
+    }
+
+    /// The regressor at one state (column-major: entry (i, c) at c * nrow + i).
+    fn call(&mut self, q: &[f64], v: &[f64], a: &[f64]) -> &[f64] {
+        let arg = [q.as_ptr(), v.as_ptr(), a.as_ptr()];
+        let mut res = [self.y.as_mut_ptr()];
+        unsafe { (self.f)(arg.as_ptr(), res.as_mut_ptr(), self.iw.as_mut_ptr(), self.w.as_mut_ptr(), 0) };
+        &self.y
+    }
+}
+
 /// An output's entries, row-major.
 trait Flat { fn flat(&self) -> Vec<f64>; }
 impl<const N: usize> Flat for [f64; N] {
@@ -190,11 +269,24 @@ impl<const N: usize, const M: usize> Flat for Box<[[f64; N]; M]> {
     fn flat(&self) -> Vec<f64> { self.as_flattened().to_vec() }
 }
 
+/// TALOS generated with `--x4` (paired.sh with TALOS_X4=1): the shipped module has no
+/// `*_x4` functions (they would take its file's build over 60 s).
+#[cfg(feature = "talos_x4")]
+#[path = "talos_x4.rs"]
+#[allow(dead_code, clippy::all)]
+mod talos_x4;
+
 fn main() {
-    println!("{:15} {:34} {:>9} {:10} {:>9} {:>8}   largest difference", "robot", "function", "ours ns", "anchor", "anchor ns", "ratio");
+    println!("{:15} {:34} {:>9} {:10} {:>9} {:>8}   largest difference (x4: values differing)", "robot", "function", "ours ns", "anchor", "anchor ns", "ratio");
     robot!(ur10, "ur10", "ur10_robot.urdf", false);
+    x4_rows!(ur10, g::ur10, "ur10", false);
     robot!(staubli_tx40, "staubli_tx40", "tx40_mdh_modified.urdf", false);
+    x4_rows!(staubli_tx40, g::staubli_tx40, "staubli_tx40", false);
     robot!(panda, "panda", "panda.urdf", false);
+    x4_rows!(panda, g::panda, "panda", false);
     robot!(tiago, "tiago_no_hand", "tiago_no_hand.urdf", false);
+    x4_rows!(tiago, g::tiago, "tiago_no_hand", false);
     robot!(talos_full_v2, "talos_full_v2", "talos_full_v2.urdf", true);
+    #[cfg(feature = "talos_x4")]
+    x4_rows!(talos_full_v2, talos_x4, "talos_full_v2", true);
 }
