@@ -512,29 +512,33 @@ impl<'a> Emitter<'a> {
         let partner = sin_cos_partners(&nodes, &live);
         let order = schedule(&nodes, &live);
         let max_ops = part_size(&f.name, order.len(), max_ops);
-        let (mut home, mut counts) = if lanes {
+        let slots = |home: &mut [Home], parts: usize| {
+            if parts > 1 {
+                assign_slots(&nodes, &order, home)
+            } else {
+                0
+            }
+        };
+        let (home, mut counts, n_slots) = if lanes {
             // Parts by the places in memory their loops touch (see `LANE_LOCATIONS`),
-            // the budget lowered if a part's exact count (`lane_locations`) is over it.
+            // and at most `max_ops` operations; the budget lowered if a part's exact
+            // count (`lane_locations`) is over it.
             let mut budget = LANE_LOCATIONS;
             loop {
-                let cut = places_cut(&nodes, &order, &partner, &f.out.values, budget);
+                let cut = places_cut(&nodes, &order, &partner, &f.out.values, budget, max_ops);
                 let (mut home, counts) = assign_parts(&nodes, &order, &partner, cut);
-                if counts.parts > 1 {
-                    assign_slots(&nodes, &order, &mut home);
-                }
+                let n_slots = slots(&mut home, counts.parts);
                 let most = lane_locations(&nodes, &order, &home, &f.out.values);
                 if most <= LANE_LOCATIONS || budget <= 16 {
-                    break (home, counts);
+                    break (home, counts, n_slots);
                 }
                 budget -= (most - LANE_LOCATIONS).min(budget - 16);
             }
         } else {
-            assign_parts(&nodes, &order, &partner, |_, _, in_part| in_part >= max_ops)
-        };
-        let n_slots = if counts.parts > 1 {
-            assign_slots(&nodes, &order, &mut home)
-        } else {
-            0
+            let cut = |_, _, in_part| in_part >= max_ops;
+            let (mut home, counts) = assign_parts(&nodes, &order, &partner, cut);
+            let n_slots = slots(&mut home, counts.parts);
+            (home, counts, n_slots)
         };
         counts.depth = critical_path(&nodes, &live);
         let em = Emitter {
@@ -838,13 +842,15 @@ const LANE_LOCATIONS: usize = 240;
 /// before the operation that would take the current part's loop past `budget` places
 /// in memory, counted as [`lane_locations`] counts them once the slots are given (the
 /// distinct inputs and values of earlier parts it reads, its output entries, and its
-/// values still to be read after it), each operation's `sin`/`cos` partner with it.
+/// values still to be read after it), each operation's `sin`/`cos` partner with it, or
+/// past `max_ops` operations.
 fn places_cut<'n>(
     nodes: &'n [Node],
     order: &'n [NodeId],
     partner: &'n [Option<NodeId>],
     outputs: &[Expr<'_>],
     budget: usize,
+    max_ops: usize,
 ) -> impl FnMut(usize, NodeId, usize) -> bool + 'n {
     let n = nodes.len();
     let mut stored = vec![0usize; n];
@@ -865,7 +871,7 @@ fn places_cut<'n>(
     // last counted.
     let (mut in_part, mut counted) = (vec![none; n], vec![none; n]);
     let (mut part, mut places) = (0usize, 0usize);
-    move |k, id, _| {
+    move |k, id, ops_in_part| {
         let i = id.0 as usize;
         let mut own: Vec<usize> = vec![i];
         if let Some(p) = partner[i] {
@@ -889,7 +895,8 @@ fn places_cut<'n>(
             (add, freed)
         };
         let (add, freed) = cost(part, &in_part, &counted);
-        let split = places > 0 && places + add - freed.min(places + add) > budget;
+        let full = ops_in_part >= max_ops || places + add - freed.min(places + add) > budget;
+        let split = ops_in_part > 0 && full;
         let (add, freed) = if split {
             part += 1;
             places = 0;
