@@ -764,7 +764,11 @@ impl Emitted {
     fn emit_x4(&mut self, f: &Function<'_>, g: &Graph) {
         let (t, c) = emit_x4(g, f, self.max_ops);
         self.items.extend(t);
-        let name = format!("{}_x4", f.name);
+        self.record(format!("{}_x4", f.name), c, g);
+    }
+
+    /// Function `name`'s counts, for the report.
+    fn record(&mut self, name: String, c: OpCounts, g: &Graph) {
         self.functions.push((name.clone(), c));
         self.trace_stats.push((name, g.stats()));
     }
@@ -781,8 +785,7 @@ impl Emitted {
         self.items.extend(t);
         let dense = twin.filter(|_| twinned).map(|(d, ..)| d);
         for name in std::iter::once(&f.name).chain(dense.map(|d| &d.name)) {
-            self.functions.push((name.clone(), c));
-            self.trace_stats.push((name.clone(), g.stats()));
+            self.record(name.clone(), c, g);
         }
         twinned
     }
@@ -792,6 +795,14 @@ impl Emitted {
     /// non-zeros' and the base regressor over [`LANES`] states too.
     fn regressors(&mut self, model: &Model, p: &Params, wrench: bool, x4: bool) {
         let (nq, nv, np) = (model.nq, model.nv, p.layout.len());
+        if x4 {
+            let lanes = Literal::usize_unsuffixed(LANES);
+            self.items.extend(quote! {
+                /// The states each function `*_x4` computes: each `f64` of its arguments
+                /// and output becomes `[f64; LANES]`, lane `l` being state `l`.
+                pub const LANES: usize = #lanes;
+            });
+        }
         let g = Graph::new();
         let Trace { q, out: y, .. } = trace_regressor(&g, model, p, ForwardPass::Spatial);
         let f = Function {
@@ -915,12 +926,6 @@ impl Emitted {
         };
         let twinned = self.emit_with_twin(&f, g, Some((dense, &places, "REGRESSOR_NZ")));
         if x4 {
-            let lanes = Literal::usize_unsuffixed(LANES);
-            self.items.extend(quote! {
-                /// The states each function `*_x4` computes: each `f64` of its arguments
-                /// and output becomes `[f64; LANES]`, lane `l` being state `l`.
-                pub const LANES: usize = #lanes;
-            });
             self.emit_x4(&f, g);
         }
         twinned

@@ -48,7 +48,10 @@ fn double_pendulum_over_four_states() {
     // `regressor_nonzeros_x4` and `base_regressor_x4`: every input, slot and output entry
     // indexed by the lane `l` of the loop around the body, the zeros filling all lanes.
     let text = g.to_file_string();
-    let rest = &text[text.find("pub const LANES").expect("LANES")..];
+    let first = text
+        .find("of [`LANES`] states at once")
+        .expect("an x4 function");
+    let rest = &text[text[..first].rfind('\n').map_or(0, |n| n + 1)..];
     let end = rest
         .find("pub fn static_base_regressor")
         .unwrap_or(rest.len());

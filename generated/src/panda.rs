@@ -545,6 +545,9 @@ pub const FRAME_NAMES: [&str; N_FRAMES] = [
 ];
 /// A placement `[R | t]`: 3 rows of `[r0, r1, r2, t]`.
 pub type Placement = [[f64; 4]; 3];
+/// The states each function `*_x4` computes: each `f64` of its arguments
+/// and output becomes `[f64; LANES]`, lane `l` being state `l`.
+pub const LANES: usize = 4;
 /// Structurally non-zero entries of [`regressor`] (at every state).
 pub const REGRESSOR_NNZ: usize = 403;
 /// `(row, column)` in [`regressor`] of each entry of [`regressor_nonzeros`],
@@ -4276,9 +4279,6 @@ pub fn regressor(
     regressor_nonzeros_part0(q, v, a, &mut t, out);
     regressor_nonzeros_part1(q, v, a, &mut t, out);
 }
-/// The states each function `*_x4` computes: each `f64` of its arguments
-/// and output becomes `[f64; LANES]`, lane `l` being state `l`.
-pub const LANES: usize = 4;
 ///[`regressor_nonzeros`] of [`LANES`] states at once: lane `l` of every argument and of every
 ///output entry is state `l`, bitwise [`regressor_nonzeros`]'s value at it.
 ///

@@ -366,6 +366,9 @@ pub const FRAME_NAMES: [&str; N_FRAMES] = [
 ];
 /// A placement `[R | t]`: 3 rows of `[r0, r1, r2, t]`.
 pub type Placement = [[f64; 4]; 3];
+/// The states each function `*_x4` computes: each `f64` of its arguments
+/// and output becomes `[f64; LANES]`, lane `l` being state `l`.
+pub const LANES: usize = 4;
 /// Structurally non-zero entries of [`regressor`] (at every state).
 pub const REGRESSOR_NNZ: usize = 186;
 /// `(row, column)` in [`regressor`] of each entry of [`regressor_nonzeros`],
@@ -2051,9 +2054,6 @@ pub fn regressor_nonzeros(
     let x1542 = x1540 + x1541;
     out[177] = x1542;
 }
-/// The states each function `*_x4` computes: each `f64` of its arguments
-/// and output becomes `[f64; LANES]`, lane `l` being state `l`.
-pub const LANES: usize = 4;
 ///[`regressor_nonzeros`] of [`LANES`] states at once: lane `l` of every argument and of every
 ///output entry is state `l`, bitwise [`regressor_nonzeros`]'s value at it.
 ///

@@ -383,6 +383,9 @@ pub const FRAME_NAMES: [&str; N_FRAMES] = [
 ];
 /// A placement `[R | t]`: 3 rows of `[r0, r1, r2, t]`.
 pub type Placement = [[f64; 4]; 3];
+/// The states each function `*_x4` computes: each `f64` of its arguments
+/// and output becomes `[f64; LANES]`, lane `l` being state `l`.
+pub const LANES: usize = 4;
 /// Structurally non-zero entries of [`regressor`] (at every state).
 pub const REGRESSOR_NNZ: usize = 189;
 /// `(row, column)` in [`regressor`] of each entry of [`regressor_nonzeros`],
@@ -1801,9 +1804,6 @@ pub fn regressor_nonzeros(
     let x1198 = x1197 - x1186;
     out[180] = x1198;
 }
-/// The states each function `*_x4` computes: each `f64` of its arguments
-/// and output becomes `[f64; LANES]`, lane `l` being state `l`.
-pub const LANES: usize = 4;
 ///[`regressor_nonzeros`] of [`LANES`] states at once: lane `l` of every argument and of every
 ///output entry is state `l`, bitwise [`regressor_nonzeros`]'s value at it.
 ///

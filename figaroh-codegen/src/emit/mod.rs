@@ -175,25 +175,26 @@ impl Emitter<'_> {
             if k < a.len {
                 let name = Ident::new(a.name, Span::call_site());
                 let i = Literal::usize_unsuffixed(k);
-                return if self.lanes {
-                    quote!(#name[#i][l])
-                } else {
-                    quote!(#name[#i])
-                };
+                return self.at_lane(quote!(#name[#i]));
             }
             k -= a.len;
         }
         unreachable!("input beyond the arguments")
     }
 
+    /// `place`'s lane `l` in a function over lanes (`place` itself otherwise).
+    fn at_lane(&self, place: TokenStream) -> TokenStream {
+        if self.lanes {
+            quote!(#place[l])
+        } else {
+            place
+        }
+    }
+
     /// Slot `s` of `t` (its lane `l` in a function over lanes).
     fn slot(&self, s: usize) -> TokenStream {
         let s = Literal::usize_unsuffixed(s);
-        if self.lanes {
-            quote!(t[#s][l])
-        } else {
-            quote!(t[#s])
-        }
+        self.at_lane(quote!(t[#s]))
     }
 
     /// How node `id` is read from within part `part`.
@@ -458,6 +459,16 @@ pub(crate) fn emit_function(
         tokens.extend(em.dense_twin(f, dense, places, at, counts.parts, n_slots, spread));
     }
     (tokens, counts, twin.is_some())
+}
+
+/// `x` as the type or value of one state's entry: `[x; LANES]` in a function over lanes
+/// (`f64` -> `[f64; LANES]`, `0.0` -> `[0.0; LANES]`), `x` otherwise.
+fn per_lane(lanes: bool, x: TokenStream) -> TokenStream {
+    if lanes {
+        quote!([#x; LANES])
+    } else {
+        x
+    }
 }
 
 /// The states a function over lanes computes at once (`pub const LANES` of the
@@ -1060,11 +1071,7 @@ impl Signature {
     /// `f`'s signature, over [`LANES`] states if `lanes` (each `f64` of an argument or
     /// of the output becomes `[f64; LANES]`, one value per state).
     fn with_lanes(f: &Function<'_>, lanes: bool) -> Self {
-        let (scalar, scalar_zero) = if lanes {
-            (quote!([f64; LANES]), quote!([0.0; LANES]))
-        } else {
-            (quote!(f64), quote!(0.0))
-        };
+        let (scalar, scalar_zero) = (per_lane(lanes, quote!(f64)), per_lane(lanes, quote!(0.0)));
         let arg_decls = f
             .args
             .iter()
@@ -1145,11 +1152,10 @@ impl Emitter<'_> {
             let entry = output_index(&out.dims, k);
             // A zero fills its entry's lanes at once (`entry`); the other stores are in
             // the loop over the lanes (`at`).
-            let (zero, at) = if self.lanes {
-                (quote!([0.0; LANES]), quote!(#entry[l]))
-            } else {
-                (quote!(0.0), entry.clone())
-            };
+            let (zero, at) = (
+                per_lane(self.lanes, quote!(0.0)),
+                self.at_lane(entry.clone()),
+            );
             match *e {
                 Expr::Const(0.0) => {
                     s.zeros.extend(quote!(#out_name #entry = #zero;));
@@ -1289,11 +1295,7 @@ impl Emitter<'_> {
         } = sig;
         let direct = self.over_lanes(stores.direct.clone());
         let n_slots_lit = Literal::usize_unsuffixed(n_slots.max(1));
-        let slot_ty = if self.lanes {
-            quote!([f64; LANES])
-        } else {
-            quote!(f64)
-        };
+        let slot_ty = per_lane(self.lanes, quote!(f64));
         let (generics, part_out_ty) = match &self.sink {
             Some(tr) => (quote!(<O: #tr>), quote!(O)),
             None => (TokenStream::new(), out_ty.clone()),
@@ -1337,11 +1339,7 @@ fn part_calls(
     lanes: bool,
 ) -> TokenStream {
     let n_slots = Literal::usize_unsuffixed(n_slots.max(1));
-    let zero = if lanes {
-        quote!([0.0f64; LANES])
-    } else {
-        quote!(0.0f64)
-    };
+    let zero = per_lane(lanes, quote!(0.0f64));
     let calls = (0..n_parts).map(|p| {
         let pname = format_ident!("{}_part{}", name, p);
         quote!(#pname(#(#arg_names,)* &mut t, #out_name);)
