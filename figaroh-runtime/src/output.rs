@@ -40,13 +40,32 @@ pub fn abandon_staged_results() -> usize {
     let mut a = active();
     let n = a.len();
     for (tmp, dir, created) in a.drain(..) {
-        let _ = std::fs::remove_dir_all(&tmp);
+        remove_while_written(&tmp);
         if created {
             let _ = std::fs::remove_dir(&dir);
         }
     }
     std::mem::forget(a);
     n
+}
+
+/// Removes the staging folder `tmp` while the run's own thread may still be writing
+/// into it (an interrupt does not stop it): a file created between `remove_dir_all`'s
+/// listing and its last `rmdir` made that fail, and the folder stayed (seen once in CI,
+/// interrupted at 1.3 s). The folder is first renamed, so that no new file can be
+/// created through its path, then removed, again if a write already under way landed
+/// in it meanwhile (at most about half a second).
+fn remove_while_written(tmp: &Path) {
+    let mut gone = tmp.with_extension("removing");
+    if std::fs::rename(tmp, &gone).is_err() {
+        gone = tmp.to_path_buf();
+    }
+    for _ in 0..100 {
+        if std::fs::remove_dir_all(&gone).is_ok() || !gone.exists() {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
 }
 
 /// Before a command runs: an error naming the first of the files `names` in `dir` that
