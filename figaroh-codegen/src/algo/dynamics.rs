@@ -11,7 +11,7 @@ use super::{
     check_frame, check_len, check_workspace, forward_pass, joint_placements, rnea_into,
     support_columns, Workspace,
 };
-use crate::model::{project, Model};
+use crate::model::{project, Axis, JointKind, Model};
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Mat3, Motion, Se3, Vec3};
 
@@ -95,6 +95,118 @@ fn carry_to_parent<S: Scalar>(c: &mut [[S; 10]], i: usize, p: usize, m: &Se3<S>)
     let up = inertia_to_parent(&c[i], m);
     for (x, u) in c[p].iter_mut().zip(up) {
         *x = *x + u;
+    }
+}
+
+/// A revolute joint's rotation about coordinate axis `k`, where the joint's fixed
+/// placement turns axes into axes (its rotation a signed permutation, to 1e-14: most
+/// URDFs), so that a symmetric quantity carried through the joint can be turned by the
+/// joint alone (a few operations on the `(a, b)` plane, `a = k + 1`, `b = k + 2` mod 3)
+/// and then moved by a transform of constants. The rotation's matrix has `c`, `-s` in
+/// row `a` and `s`, `c` in row `b` (columns `a`, `b`), as `Axis::rotation` builds it;
+/// `c2 = c^2 - s^2` and `s2 = 2 s c` are shared by everything turned through the joint.
+/// Exact either way: only the operation count depends on the choice.
+///
+/// Used for the articulated-body inertia of [`aba_into`] (with its symmetric halves:
+/// TALOS's forward dynamics 22 214 -> 16 799 operations). The 10-parameter composites of
+/// the mass and Coriolis matrices were measured turned the same way and not kept: 1.7%
+/// and 1.2% fewer operations on TALOS, but 1.02-1.04x the time on the UR10 and Panda
+/// mass matrices with the default target, and TALOS's Coriolis matrix 1.03-1.06x
+/// (`tools/bench/ab.sh`, 2026-12-18; the turn adds a step to each chain).
+struct Turn<S> {
+    k: usize,
+    a: usize,
+    b: usize,
+    s: S,
+    c: S,
+    c2: S,
+    s2: S,
+}
+
+impl<S: Scalar> Turn<S> {
+    /// The turn of `joint`, whose own motion at `q` is `x_j`; `None` for another kind of
+    /// joint or placement.
+    fn of(joint: &crate::model::Joint, x_j: &Se3<S>) -> Option<Self> {
+        let k = match joint.kind {
+            JointKind::Revolute(Axis::Aligned { index, .. })
+            | JointKind::RevoluteUnbounded(Axis::Aligned { index, .. }) => index,
+            _ => return None,
+        };
+        let signed_permutation = joint
+            .placement
+            .rot
+            .0
+            .iter()
+            .flatten()
+            .all(|&x| x.abs() < 1e-14 || (x.abs() - 1.0).abs() < 1e-14);
+        if !signed_permutation {
+            return None;
+        }
+        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+        let r = &x_j.rot.0;
+        let (s, c) = (r[b][a], r[a][a]);
+        let sc = s * c;
+        Some(Turn {
+            k,
+            a,
+            b,
+            s,
+            c,
+            c2: c * c - s * s,
+            s2: sc + sc,
+        })
+    }
+
+    /// `(R x)_a`, `(R x)_b` for `x_a`, `x_b`.
+    fn pair(&self, xa: S, xb: S) -> (S, S) {
+        (self.c * xa - self.s * xb, self.s * xa + self.c * xb)
+    }
+
+    /// The entries `(aa, bb, ab, ak, bk)` of `R M R^T` for a symmetric `M` given by
+    /// them (`kk` is unchanged), the plane's block by the double angle: `M'_aa =
+    /// (Maa + Mbb)/2 + (Maa - Mbb)/2 c2 - Mab s2`, `M'_bb = (Maa + Mbb)/2 - ...`,
+    /// `M'_ab = (Maa - Mbb)/2 s2 + Mab c2`: 18 operations where the matrix product
+    /// takes 33.
+    fn symmetric(&self, m: [S; 5]) -> [S; 5] {
+        let [maa, mbb, mab, mak, mbk] = m;
+        let half = S::from_f64(0.5);
+        let hs = (maa + mbb) * half;
+        let hd = (maa - mbb) * half;
+        let t = hd * self.c2 - mab * self.s2;
+        let (ak, bk) = self.pair(mak, mbk);
+        [hs + t, hs - t, hd * self.s2 + mab * self.c2, ak, bk]
+    }
+
+    /// A symmetric 6 x 6 (motion to force, `[lin; ang]`) turned: `Q m Q^T` with `Q =
+    /// diag(R, R)`; the two diagonal blocks as [`Turn::symmetric`], the off-diagonal one
+    /// rows then columns, the lower triangle mirrored.
+    fn mat6(&self, m: &Mat6<S>) -> Mat6<S> {
+        let (a, b, k) = (self.a, self.b, self.k);
+        let mut out = *m;
+        for o in [0, 3] {
+            let places = [(a, a), (b, b), (a, b), (a, k), (b, k)].map(|(r, c)| (o + r, o + c));
+            let turned = self.symmetric(places.map(|(r, c)| m[r][c]));
+            for ((r, c), y) in places.into_iter().zip(turned) {
+                out[r][c] = y;
+                out[c][r] = y;
+            }
+        }
+        // The block of rows 0..3, columns 3..6: rows a, b turned, then columns a, b.
+        let mut rows = [[S::zero(); 3]; 3];
+        for (c, col) in (3..6).enumerate() {
+            rows[k][c] = m[k][col];
+            (rows[a][c], rows[b][c]) = self.pair(m[a][col], m[b][col]);
+        }
+        for r in 0..3 {
+            out[r][3 + k] = rows[r][k];
+            (out[r][3 + a], out[r][3 + b]) = self.pair(rows[r][a], rows[r][b]);
+        }
+        for r in 0..6 {
+            for c in 0..r {
+                out[r][c] = out[c][r];
+            }
+        }
+        out
     }
 }
 
@@ -356,7 +468,8 @@ fn mat6_mul<S: Scalar>(m: &Mat6<S>, v: &Motion<S>) -> Force<S> {
 }
 
 /// `X^T A X` for the child-to-parent placement `m` (`m.act_force(A m.act_inv_motion(v))`):
-/// a spatial matrix of the child's frame expressed in the parent's.
+/// a symmetric spatial matrix of the child's frame expressed in the parent's (the upper
+/// triangle computed, the lower mirrored, so that the traced code holds each entry once).
 fn mat6_to_parent<S: Scalar>(a: &Mat6<S>, m: &Se3<S>) -> Mat6<S> {
     let mut out = [[S::zero(); 6]; 6];
     for k in 0..6 {
@@ -367,6 +480,11 @@ fn mat6_to_parent<S: Scalar>(a: &Mat6<S>, m: &Se3<S>) -> Mat6<S> {
             .to_array();
         for (r, x) in f.into_iter().enumerate() {
             out[r][k] = x;
+        }
+    }
+    for r in 0..6 {
+        for k in 0..r {
+            out[r][k] = out[k][r];
         }
     }
     out
@@ -502,13 +620,15 @@ pub fn aba_into<S: Scalar>(
                     dmul(&ucol)
                 })
                 .collect();
+            // Symmetric: the upper triangle, mirrored.
             for r in 0..6 {
-                for col in 0..6 {
+                for col in r..6 {
                     let mut s = a[r][col];
                     for e in 0..k {
                         s = s - u[e].to_array()[r] * dinv_ut[col][e];
                     }
                     a[r][col] = s;
+                    a[col][r] = s;
                 }
             }
             let du = dmul(&ui);
@@ -517,7 +637,10 @@ pub fn aba_into<S: Scalar>(
                 pa = pa + scale_force(&u[e], du[e]);
             }
             let m = &ws.li_m_i[i];
-            let up = mat6_to_parent(&a, m);
+            let up = match Turn::of(joint, &ws.x_j[i]) {
+                Some(turn) => mat6_to_parent(&turn.mat6(&a), &Se3::from_f64(&joint.placement)),
+                None => mat6_to_parent(&a, m),
+            };
             for r in 0..6 {
                 for col in 0..6 {
                     ia[p][r][col] = ia[p][r][col] + up[r][col];

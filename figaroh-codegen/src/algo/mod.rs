@@ -50,6 +50,8 @@ pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 pub struct Workspace<S> {
     /// `li_m_i[j]`: joint `j`'s frame in its parent joint's frame, at `q`.
     pub li_m_i: Vec<Se3<S>>,
+    /// `x_j[j]`: joint `j`'s own motion at `q` (`li_m_i[j] = placement * x_j[j]`).
+    pub x_j: Vec<Se3<S>>,
     /// `o_m_i[j]`: joint `j`'s frame in the world, at `q` (forward kinematics only).
     pub o_m_i: Vec<Se3<S>>,
     /// Spatial velocity of body `j`, in its own frame (after the classical pass, of the
@@ -84,6 +86,7 @@ impl<S: Scalar> Workspace<S> {
             .collect();
         Workspace {
             li_m_i: vec![Se3::identity(); n],
+            x_j: vec![Se3::identity(); n],
             o_m_i: vec![Se3::identity(); n],
             v: vec![Motion::zero(); n],
             a: vec![Motion::zero(); n],
@@ -141,12 +144,13 @@ pub(crate) fn check_frame(func: &str, arg: &str, model: &Model, frame: usize) {
     );
 }
 
-/// The joint placements `li_m_i` at `q`.
+/// The joint placements `li_m_i` at `q`, and the joints' own motions `x_j`.
 fn joint_placements<S: Scalar>(model: &Model, ws: &mut Workspace<S>, q: &[S]) {
     for (j, joint) in model.joints.iter().enumerate() {
         let qj = &q[joint.idx_q..joint.idx_q + joint.nq()];
         let x_j = joint.kind.transform(qj);
         ws.li_m_i[j] = Se3::from_f64(&joint.placement) * x_j;
+        ws.x_j[j] = x_j;
     }
 }
 
