@@ -142,11 +142,16 @@ impl<S: Scalar> Turn<S> {
         if !signed_permutation {
             return None;
         }
+        Some(Turn::about(k, x_j))
+    }
+
+    /// The turn about coordinate axis `k` of the rotation-only `x_j`.
+    fn about(k: usize, x_j: &Se3<S>) -> Self {
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
         let r = &x_j.rot.0;
         let (s, c) = (r[b][a], r[a][a]);
         let sc = s * c;
-        Some(Turn {
+        Turn {
             k,
             a,
             b,
@@ -154,7 +159,7 @@ impl<S: Scalar> Turn<S> {
             c,
             c2: c * c - s * s,
             s2: sc + sc,
-        })
+        }
     }
 
     /// `(R x)_a`, `(R x)_b` for `x_a`, `x_b`.
@@ -702,5 +707,64 @@ fn column<S: Scalar>(joint: &crate::model::Joint, e: usize) -> Motion<S> {
     Motion {
         lin: Vec3::from_f64(c.lin.0),
         ang: Vec3::from_f64(c.ang.0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+    use crate::spatial::{rpy_to_matrix, Mat3};
+
+    fn symmetric(rng: &mut Rng) -> Mat6<f64> {
+        let mut m = [[0.0; 6]; 6];
+        for r in 0..6 {
+            for c in r..6 {
+                m[r][c] = rng.range(-2.0, 2.0);
+                m[c][r] = m[r][c];
+            }
+        }
+        m
+    }
+
+    fn largest_difference(x: &Mat6<f64>, y: &Mat6<f64>) -> f64 {
+        x.iter()
+            .flatten()
+            .zip(y.iter().flatten())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// The turn of a symmetric 6 x 6 equals the generic transform by the joint's own
+    /// motion, for each coordinate axis and sign; and turned, then moved by a placement
+    /// that permutes axes, it equals the transform by the whole joint placement.
+    #[test]
+    fn turned_articulated_inertia_is_the_transformed_one() {
+        let mut rng = Rng::new(7);
+        let placement = Se3 {
+            rot: Mat3(rpy_to_matrix([
+                core::f64::consts::FRAC_PI_2,
+                0.0,
+                core::f64::consts::PI,
+            ])),
+            trans: Vec3([0.1, -0.3, 0.45]),
+        };
+        for index in 0..3 {
+            for negative in [false, true] {
+                let kind = JointKind::Revolute(Axis::Aligned { index, negative });
+                for _ in 0..5 {
+                    let x_j = kind.transform(&[rng.range(-4.0, 4.0)]);
+                    let a = symmetric(&mut rng);
+                    let turn = Turn::about(index, &x_j);
+                    let turned = turn.mat6(&a);
+                    let err = largest_difference(&turned, &mat6_to_parent(&a, &x_j));
+                    assert!(err < 1e-14, "axis {index} negative {negative}: {err}");
+                    let moved = mat6_to_parent(&turned, &placement);
+                    let whole = mat6_to_parent(&a, &(placement * x_j));
+                    let err = largest_difference(&moved, &whole);
+                    assert!(err < 1e-13, "axis {index} negative {negative}: {err}");
+                }
+            }
+        }
     }
 }
