@@ -19,6 +19,28 @@ use crate::model::Model;
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion, Vec3};
 
+/// The unit vector `e_k`.
+fn unit<S: Scalar>(k: usize) -> Vec3<S> {
+    let mut x = [S::zero(); 3];
+    x[k] = S::one();
+    Vec3(x)
+}
+
+/// Column `c` of `L(x)`, where `I x = L(x) theta` for `theta = [Ixx, Ixy, Iyy, Ixz, Iyz,
+/// Izz]`.
+fn inertia_column<S: Scalar>(x: &Vec3<S>, c: usize) -> Vec3<S> {
+    let [x0, x1, x2] = x.0;
+    let o = S::zero();
+    match c {
+        0 => Vec3([x0, o, o]),
+        1 => Vec3([x1, x0, o]),
+        2 => Vec3([o, x1, o]),
+        3 => Vec3([x2, o, x0]),
+        4 => Vec3([o, x2, x1]),
+        _ => Vec3([o, o, x2]),
+    }
+}
+
 /// The body regressor `A(v, a)`: column `c` is the net spatial force `I a + v x* I v`
 /// on a body with unit parameter `c` (Pinocchio order) and all others zero.
 ///
@@ -35,37 +57,74 @@ pub fn body_regressor<S: Scalar>(v: &Motion<S>, a: &Motion<S>) -> [Force<S>; 10]
     let alpha = a.ang;
     let ap = a.lin + w.cross(&v.lin);
     let z = Vec3::zero();
-    let e = |k: usize| {
-        let mut x = [S::zero(); 3];
-        x[k] = S::one();
-        Vec3(x)
-    };
     let h_col = |k: usize| {
-        let ek = e(k);
+        let ek = unit(k);
         Force {
             lin: alpha.cross(&ek) + w.cross(&w.cross(&ek)),
             ang: ek.cross(&ap),
         }
     };
-    // L(x) columns for theta = [Ixx, Ixy, Iyy, Ixz, Iyz, Izz].
-    let l = |x: &Vec3<S>, c: usize| -> Vec3<S> {
-        let [x0, x1, x2] = x.0;
-        let o = S::zero();
-        match c {
-            0 => Vec3([x0, o, o]),
-            1 => Vec3([x1, x0, o]),
-            2 => Vec3([o, x1, o]),
-            3 => Vec3([x2, o, x0]),
-            4 => Vec3([o, x2, x1]),
-            _ => Vec3([o, o, x2]),
+    let i_col = |c: usize| Force {
+        lin: z,
+        ang: inertia_column(&alpha, c) + w.cross(&inertia_column(&w, c)),
+    };
+    [
+        Force { lin: ap, ang: z },
+        h_col(0),
+        h_col(1),
+        h_col(2),
+        i_col(0),
+        i_col(1),
+        i_col(2),
+        i_col(3),
+        i_col(4),
+        i_col(5),
+    ]
+}
+
+/// The Slotine-Li body regressor: column `c` is `I_c acc + (v x* I_c v_r + v_r x* I_c v)
+/// / 2` for the spatial inertia `I_c` of unit parameter `c` (Pinocchio order), with `v =
+/// (v_l, w)` the body's velocity, `v_r = (r_l, w_r)` its reference velocity and `acc`
+/// the reference acceleration less `v x v_r / 2`, all in the body's frame. In closed
+/// form (the terms that cancel left out, by `a x (b x c) = b (a . c) - c (a . b)`):
+/// - `m`:   `[acc_l + (w x r_l + w_r x v_l) / 2; 0]`
+/// - `h_k`: `[acc_w x e_k - (w . w_r) e_k + (w_r w_k + w w_rk) / 2;
+///           e_k x acc_l + (w_r v_lk + w r_lk - r_l w_k - v_l w_rk) / 2]`
+/// - `I_kl`: `[0; L(acc_w) + (w x L(w_r) + w_r x L(w)) / 2]`, where `I x = L(x) theta`.
+///
+/// At `v_r = v` it is [`body_regressor`] of `(v, acc + v x v / 2)`.
+fn slotine_li_body_regressor<S: Scalar>(
+    v: &Motion<S>,
+    vr: &Motion<S>,
+    acc: &Motion<S>,
+) -> [Force<S>; 10] {
+    let half = S::from_f64(0.5);
+    let (vl, w) = (&v.lin, &v.ang);
+    let (rl, wr) = (&vr.lin, &vr.ang);
+    let (al, aw) = (&acc.lin, &acc.ang);
+    let (wh, wrh) = (w.scale(half), wr.scale(half));
+    let (vlh, rlh) = (vl.scale(half), rl.scale(half));
+    let wwr = w.dot(wr);
+    let z = Vec3::zero();
+    let h_col = |k: usize| {
+        let ek = unit(k);
+        Force {
+            lin: aw.cross(&ek) - ek.scale(wwr) + (wr.scale(wh.0[k]) + w.scale(wrh.0[k])),
+            ang: ek.cross(al)
+                + ((wr.scale(vlh.0[k]) + w.scale(rlh.0[k]))
+                    - (rl.scale(wh.0[k]) + vl.scale(wrh.0[k]))),
         }
     };
     let i_col = |c: usize| Force {
         lin: z,
-        ang: l(&alpha, c) + w.cross(&l(&w, c)),
+        ang: inertia_column(aw, c)
+            + (wh.cross(&inertia_column(wr, c)) + wrh.cross(&inertia_column(w, c))),
     };
     [
-        Force { lin: ap, ang: z },
+        Force {
+            lin: *al + (w.cross(rl) + wr.cross(vl)).scale(half),
+            ang: z,
+        },
         h_col(0),
         h_col(1),
         h_col(2),
@@ -264,16 +323,9 @@ pub fn slotine_li_regressor_into<S: Scalar>(
         ws.v[i] = vi;
         vr[i] = vrp + vrj;
         support_columns(model, ws, i);
-        let (vh, vrh) = (vi.scale(half), vr[i].scale(half));
+        let vh = vi.scale(half);
         let acc = ws.a[i] - vh.cross_motion(&vr[i]);
-        let cols: [Force<S>; 10] = std::array::from_fn(|c| {
-            let mut p = [S::zero(); 10];
-            p[c] = S::one();
-            // I a^r + (v x* I v^r - I (v x v^r) + v^r x* I v) / 2.
-            super::rnea::inertia_mul(&p, &acc)
-                + vh.cross_force(&super::rnea::inertia_mul(&p, &vr[i]))
-                + vrh.cross_force(&super::rnea::inertia_mul(&p, &vi))
-        });
+        let cols = slotine_li_body_regressor(&vi, &vr[i], &acc);
         for (k, s) in &ws.jac[i] {
             let row = &mut y[k * ncols + 10 * i..k * ncols + 10 * i + 10];
             for c in 0..10 {
