@@ -189,11 +189,12 @@ impl<S: Scalar> Turn<S> {
         let (a, b, k) = (self.a, self.b, self.k);
         let mut out = *m;
         for o in [0, 3] {
-            let places = [(a, a), (b, b), (a, b), (a, k), (b, k)].map(|(r, c)| (o + r, o + c));
+            // Each place in the upper triangle, which the mirroring below copies down.
+            let places =
+                [(a, a), (b, b), (a, b), (a, k), (b, k)].map(|(r, c)| (o + r.min(c), o + r.max(c)));
             let turned = self.symmetric(places.map(|(r, c)| m[r][c]));
             for ((r, c), y) in places.into_iter().zip(turned) {
                 out[r][c] = y;
-                out[c][r] = y;
             }
         }
         // The block of rows 0..3, columns 3..6: rows a, b turned, then columns a, b.

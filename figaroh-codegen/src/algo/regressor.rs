@@ -84,26 +84,27 @@ pub fn body_regressor<S: Scalar>(v: &Motion<S>, a: &Motion<S>) -> [Force<S>; 10]
 
 /// The Slotine-Li body regressor: column `c` is `I_c acc + (v x* I_c v_r + v_r x* I_c v)
 /// / 2` for the spatial inertia `I_c` of unit parameter `c` (Pinocchio order), with `v =
-/// (v_l, w)` the body's velocity, `v_r = (r_l, w_r)` its reference velocity and `acc`
-/// the reference acceleration less `v x v_r / 2`, all in the body's frame. In closed
+/// (v_l, w)` the body's velocity, `v_r = (r_l, w_r)` its reference velocity, `a_r` its
+/// reference acceleration and `acc = a_r - v x v_r / 2`, all in the body's frame. In closed
 /// form (the terms that cancel left out, by `a x (b x c) = b (a . c) - c (a . b)`):
 /// - `m`:   `[acc_l + (w x r_l + w_r x v_l) / 2; 0]`
 /// - `h_k`: `[acc_w x e_k - (w . w_r) e_k + (w_r w_k + w w_rk) / 2;
 ///           e_k x acc_l + (w_r v_lk + w r_lk - r_l w_k - v_l w_rk) / 2]`
 /// - `I_kl`: `[0; L(acc_w) + (w x L(w_r) + w_r x L(w)) / 2]`, where `I x = L(x) theta`.
 ///
-/// At `v_r = v` it is [`body_regressor`] of `(v, acc + v x v / 2)`.
+/// At `v_r = v` it is [`body_regressor`] of `(v, a_r)`.
 fn slotine_li_body_regressor<S: Scalar>(
     v: &Motion<S>,
     vr: &Motion<S>,
-    acc: &Motion<S>,
+    ar: &Motion<S>,
 ) -> [Force<S>; 10] {
     let half = S::from_f64(0.5);
     let (vl, w) = (&v.lin, &v.ang);
     let (rl, wr) = (&vr.lin, &vr.ang);
-    let (al, aw) = (&acc.lin, &acc.ang);
     let (wh, wrh) = (w.scale(half), wr.scale(half));
     let (vlh, rlh) = (vl.scale(half), rl.scale(half));
+    let acc = *ar - Motion { lin: vlh, ang: wh }.cross_motion(vr);
+    let (al, aw) = (&acc.lin, &acc.ang);
     let wwr = w.dot(wr);
     let z = Vec3::zero();
     let h_col = |k: usize| {
@@ -300,7 +301,6 @@ pub fn slotine_li_regressor_into<S: Scalar>(
         ang: Vec3::zero(),
     };
     let mut vr = vec![Motion::zero(); model.joints.len()];
-    let half = S::from_f64(0.5);
     for (i, joint) in model.joints.iter().enumerate() {
         let r = joint.idx_v..joint.idx_v + joint.nv();
         let (vj, vrj, arj) = (
@@ -323,9 +323,7 @@ pub fn slotine_li_regressor_into<S: Scalar>(
         ws.v[i] = vi;
         vr[i] = vrp + vrj;
         support_columns(model, ws, i);
-        let vh = vi.scale(half);
-        let acc = ws.a[i] - vh.cross_motion(&vr[i]);
-        let cols = slotine_li_body_regressor(&vi, &vr[i], &acc);
+        let cols = slotine_li_body_regressor(&vi, &vr[i], &ws.a[i]);
         for (k, s) in &ws.jac[i] {
             let row = &mut y[k * ncols + 10 * i..k * ncols + 10 * i + 10];
             for c in 0..10 {

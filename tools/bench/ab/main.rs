@@ -110,6 +110,7 @@ fn main() {
     cmp!("mass_matrix", |m, q, v, x, o| [m::NV, m::NV] m::mass_matrix(q, o));
     cmp!("coriolis_matrix", |m, q, v, x, o| [m::NV, m::NV] m::coriolis_matrix(q, v, o));
     cmp!("forward_dynamics", |m, q, v, x, o| [1, m::NV] m::forward_dynamics(q, v, x, &mut o[0]));
-    // v_ref = v, a_ref = the state's acceleration: the regressor's own values.
+    // v_ref = v, a_ref = the state's acceleration: the regressor's own values. (Modules
+    // with `--config` extra columns have no Slotine-Li regressor: drop this line for them.)
     cmp!("slotine_li_regressor", |m, q, v, x, o| [m::NV, m::N_PARAMS] m::slotine_li_regressor(q, v, v, x, o));
 }
