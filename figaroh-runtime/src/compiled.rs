@@ -8,6 +8,9 @@
 //! and by its parameter names, so generated code is never used for a robot it was not
 //! traced from; the identification then takes every column of its layout (friction,
 //! rotor inertia, coupled motors) from that standard regressor, as the `f64` path does.
+//! It calls the module's structurally non-zero entries (`regressor_nonzeros`, four
+//! states a call with `regressor_nonzeros_x4` where the module has it), not the dense
+//! function: bitwise the same values, and the entries it needs are read from them.
 //!
 //! A crate with its own generated model hands it to the identification:
 //!
@@ -27,6 +30,16 @@ use figaroh_codegen::Model;
 /// A standard regressor function: `(q, v, a, out)`, see [`CompiledModel::regressor`].
 pub type RegressorFn = fn(&[f64], &[f64], &[f64], &mut [f64]);
 
+/// States a call of [`CompiledModel::regressor_nonzeros_x4`] takes (the generated
+/// modules' `LANES`).
+pub const X4_LANES: usize = 4;
+
+/// The structurally non-zero entries of the standard regressor at [`X4_LANES`] states:
+/// `(q, v, a, out)`, lane `l` of each value is state `l`, see
+/// [`CompiledModel::regressor_nonzeros_x4`].
+pub type NonzerosX4Fn =
+    fn(&[[f64; X4_LANES]], &[[f64; X4_LANES]], &[[f64; X4_LANES]], &mut [[f64; X4_LANES]]);
+
 /// The standard regressor of one robot, as compiled code.
 #[derive(Clone, Copy, Debug)]
 pub struct CompiledModel {
@@ -43,6 +56,19 @@ pub struct CompiledModel {
     /// The regressor at `(q, v, a)` (lengths `nq`, `nv`, `nv`) into `out`
     /// (`nv x param_names.len()`, row-major). Panics on other lengths.
     pub regressor: RegressorFn,
+    /// `(row, column)` in [`Self::regressor`]'s output of each entry of
+    /// [`Self::regressor_nonzeros`]'s (the module's `REGRESSOR_NZ`); every other entry is
+    /// zero at every state.
+    pub nonzeros: &'static [(usize, usize)],
+    /// The structurally non-zero entries of the regressor at `(q, v, a)` into `out`
+    /// (length `nonzeros.len()`), bitwise [`Self::regressor`]'s values there and faster:
+    /// no zeros written. Panics on other lengths.
+    pub regressor_nonzeros: RegressorFn,
+    /// [`Self::regressor_nonzeros`] at [`X4_LANES`] states a call (`q`: `nq` values,
+    /// `v`, `a`: `nv`, `out`: `nonzeros.len()`, each a lane per state), bitwise the
+    /// same values; a module generated with `--x4` (or the macro's `x4`) has it,
+    /// `compiled_model!(path, x4)` takes it. Panics on other lengths.
+    pub regressor_nonzeros_x4: Option<NonzerosX4Fn>,
 }
 
 impl CompiledModel {
@@ -70,9 +96,32 @@ pub(crate) fn find(model: &Model, candidates: &[CompiledModel]) -> Option<Compil
 }
 
 /// A [`CompiledModel`] of a generated module (a path to it):
-/// `compiled_model!(figaroh_generated::ur10)`.
+/// `compiled_model!(figaroh_generated::ur10)`; `compiled_model!(path, x4)` for a module
+/// generated with `--x4` (the macro's `x4`), whose four-state non-zeros
+/// `figaroh identify` then calls.
 #[macro_export]
 macro_rules! compiled_model {
+    ($($m:ident)::+, x4) => {{
+        fn x4(
+            q: &[[f64; $crate::compiled::X4_LANES]],
+            v: &[[f64; $crate::compiled::X4_LANES]],
+            a: &[[f64; $crate::compiled::X4_LANES]],
+            out: &mut [[f64; $crate::compiled::X4_LANES]],
+        ) {
+            use $($m)::+ as g;
+            const _: () = assert!(g::LANES == $crate::compiled::X4_LANES);
+            g::regressor_nonzeros_x4(
+                q.try_into().expect("q has NQ values"),
+                v.try_into().expect("v has NV values"),
+                a.try_into().expect("a has NV values"),
+                out.try_into().expect("out has REGRESSOR_NNZ values"),
+            );
+        }
+        $crate::compiled::CompiledModel {
+            regressor_nonzeros_x4: Some(x4),
+            ..$crate::compiled_model!($($m)::+)
+        }
+    }};
     ($($m:ident)::+) => {{
         fn regressor(q: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
             use $($m)::+ as g;
@@ -84,6 +133,15 @@ macro_rules! compiled_model {
                 rows.try_into().expect("out has NV * N_PARAMS values"),
             );
         }
+        fn nonzeros(q: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
+            use $($m)::+ as g;
+            g::regressor_nonzeros(
+                q.try_into().expect("q has NQ values"),
+                v.try_into().expect("v has NV values"),
+                a.try_into().expect("a has NV values"),
+                out.try_into().expect("out has REGRESSOR_NNZ values"),
+            );
+        }
         $crate::compiled::CompiledModel {
             name: $crate::compiled::last_segment(stringify!($($m)::+)),
             fingerprint: $($m)::+::MODEL_FINGERPRINT,
@@ -91,6 +149,9 @@ macro_rules! compiled_model {
             nv: $($m)::+::NV,
             param_names: &$($m)::+::PARAM_NAMES,
             regressor,
+            nonzeros: &$($m)::+::REGRESSOR_NZ,
+            regressor_nonzeros: nonzeros,
+            regressor_nonzeros_x4: None,
         }
     }};
 }
@@ -116,8 +177,8 @@ pub const fn last_segment(path: &'static str) -> &'static str {
 #[cfg(feature = "generated")]
 pub fn shipped() -> &'static [CompiledModel] {
     static SHIPPED: [CompiledModel; 2] = [
-        compiled_model!(figaroh_generated::staubli_tx40),
-        compiled_model!(figaroh_generated::ur10),
+        compiled_model!(figaroh_generated::staubli_tx40, x4),
+        compiled_model!(figaroh_generated::ur10, x4),
     ];
     &SHIPPED
 }

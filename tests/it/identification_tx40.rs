@@ -10,7 +10,9 @@
 //! - `TX40_config.yaml`'s `robot_params` (the published friction, rotor-inertia and
 //!   coupled-wrist values; also in `models/staubli_tx40/TX40_config.yaml`).
 
-use figaroh_runtime::identification::{identify, IdentificationConfig, IdentificationResult};
+use figaroh_runtime::identification::{
+    identify, identify_using, IdentificationConfig, IdentificationResult,
+};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -189,6 +191,35 @@ fn tx40_base_parameters_are_figaroh_s() {
             "essential parameter `{e}` is not a base parameter"
         );
     }
+}
+
+/// The shipped TX40 module is taken with its four-state non-zeros
+/// (`compiled_model!(.., x4)`); the same module's one-state non-zeros (what a module
+/// generated without `--x4` gives) must identify bitwise the same: the same entries,
+/// in lanes. (Both against the dense function: `generated_models.rs` and `x4.rs`
+/// check the non-zeros bitwise against it; against the `f64` path:
+/// `tests/examples/identify_generated.rs`.)
+#[test]
+fn tx40_four_states_a_call_identify_as_one() {
+    let r = result();
+    let shipped = figaroh_runtime::compiled::shipped();
+    assert!(shipped
+        .iter()
+        .any(|c| c.name == "staubli_tx40" && c.regressor_nonzeros_x4.is_some()));
+    let one = [figaroh_runtime::compiled_model!(
+        figaroh_generated::staubli_tx40
+    )];
+    assert!(one[0].regressor_nonzeros_x4.is_none());
+    let cfg = IdentificationConfig::load(&project()).unwrap();
+    let r1 = identify_using(&cfg, 2, &(), &one).unwrap();
+    assert_eq!(r1.model.compiled_name(), Some("staubli_tx40"));
+    let (a, b) = (r.fit(), r1.fit());
+    assert_eq!(a.phi.len(), b.phi.len());
+    for k in 0..a.phi.len() {
+        assert_eq!(a.phi[k].to_bits(), b.phi[k].to_bits(), "base parameter {k}");
+        assert_eq!(a.std[k].to_bits(), b.std[k].to_bits(), "sigma {k}");
+    }
+    assert_eq!(a.rmse.to_bits(), b.rmse.to_bits());
 }
 
 #[test]

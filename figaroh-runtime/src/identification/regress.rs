@@ -13,10 +13,13 @@
 
 use super::model::IdentModel;
 use super::process::Trajectory;
+use crate::compiled::X4_LANES;
 use crate::signal::{decimation_filter, SignalError, Sos};
 use crate::Error;
 use figaroh_codegen::algo::GRAVITY;
-use figaroh_codegen::params::{entries_from_standard, regressor_entries_into, RegressorWorkspace};
+use figaroh_codegen::params::{
+    entries_from_standard, regressor_entries_into, Column, RegressorWorkspace,
+};
 use nalgebra::{DMatrix, DVector};
 
 /// Signals filtered together (independent recursions interleaved).
@@ -492,6 +495,9 @@ struct Record<'a> {
     signals: &'a [Signal],
     /// The `Entry` signals' (row, layout column), in order.
     entries: Vec<(usize, usize)>,
+    /// With generated code ([`entry_plan`]): the entries read from its non-zeros
+    /// (entry, non-zero), and the others (entry).
+    plan: (Vec<(usize, usize)>, Vec<usize>),
     /// How many times the decimation computes the record (the progress counts
     /// samples of the record).
     reads: usize,
@@ -537,53 +543,142 @@ impl Source for Record<'_> {
         }
         let mut rws = RegressorWorkspace::<f64>::new(m);
         let mut e = vec![0.0; self.entries.len()];
-        let mut q = m.neutral();
-        let mut v = vec![0.0; m.nv];
-        let mut acc = vec![0.0; m.nv];
-        let mut theta = vec![0.0; nj];
         let first = self.signals.len() - self.entries.len();
-        for t in 0..len {
+        // The state `[q, v, acc]` of sample `a + t`.
+        let mut theta = vec![0.0; nj];
+        let mut state_at = |t: usize, [q, v, acc]: &mut [Vec<f64>; 3]| {
             for i in 0..nj {
                 theta[i] = traj.positions(i)[a + t];
                 v[model.rows[i]] = dq[i * len + t];
                 acc[model.rows[i]] = ddq[i * len + t];
             }
-            model.fill_q(&theta, &mut q);
-            match &model.compiled {
-                Some(c) => {
-                    (c.regressor)(&q, &v, &acc, &mut rws.std);
+            model.fill_q(&theta, q);
+        };
+        let new_state = || [m.neutral(), vec![0.0; m.nv], vec![0.0; m.nv]];
+        let Some(c) = &model.compiled else {
+            let mut s = new_state();
+            for t in 0..len {
+                state_at(t, &mut s);
+                let [q, v, acc] = &s;
+                regressor_entries_into(
+                    m,
+                    &model.layout,
+                    &mut rws,
+                    q,
+                    v,
+                    acc,
+                    GRAVITY,
+                    &self.entries,
+                    &mut e,
+                );
+                for (k, x) in e.iter().enumerate() {
+                    put(first + k, t, *x);
+                }
+            }
+            self.count(len);
+            return;
+        };
+        // Generated code: the regressor's structurally non-zero entries, four samples a
+        // call where the module has the four-state function (its last call padded with
+        // the block's last sample). Each entry of a standard column is read from them
+        // (`direct`: bitwise the dense function's value); the others (friction, rotor
+        // inertia, coupled motors, structural zeros) are formed as on the dense path
+        // from a standard regressor that is zero, which is all they read of it.
+        let lanes = if c.regressor_nonzeros_x4.is_some() {
+            X4_LANES
+        } else {
+            1
+        };
+        let (direct, rest) = &self.plan;
+        let rest_entries: Vec<(usize, usize)> = rest.iter().map(|&k| self.entries[k]).collect();
+        let mut rest_out = vec![0.0; rest.len()];
+        let mut states: Vec<[Vec<f64>; 3]> = (0..lanes).map(|_| new_state()).collect();
+        let mut packed = [m.nq, m.nv, m.nv].map(|n| vec![[0.0; X4_LANES]; n]);
+        let mut nz = vec![[0.0; X4_LANES]; c.nonzeros.len()];
+        let mut one = vec![0.0; c.nonzeros.len()];
+        rws.std.fill(0.0);
+        for t0 in (0..len).step_by(lanes) {
+            for (l, s) in states.iter_mut().enumerate() {
+                state_at((t0 + l).min(len - 1), s);
+            }
+            match c.regressor_nonzeros_x4 {
+                Some(x4) => {
+                    for (l, state) in states.iter().enumerate() {
+                        for (p, x) in packed.iter_mut().zip(state) {
+                            for (d, &xd) in x.iter().enumerate() {
+                                p[d][l] = xd;
+                            }
+                        }
+                    }
+                    let [q4, v4, a4] = &packed;
+                    x4(q4, v4, a4, &mut nz);
+                }
+                None => {
+                    let [q, v, acc] = &states[0];
+                    (c.regressor_nonzeros)(q, v, acc, &mut one);
+                }
+            }
+            for (l, [_, v, acc]) in states.iter().enumerate().take(len - t0) {
+                for &(k, i) in direct {
+                    let x = if lanes == 1 { one[i] } else { nz[i][l] };
+                    put(first + k, t0 + l, x);
+                }
+                if !rest.is_empty() {
                     entries_from_standard(
                         m,
                         &model.layout,
                         &rws.std,
-                        &v,
-                        &acc,
-                        &self.entries,
-                        &mut e,
+                        v,
+                        acc,
+                        &rest_entries,
+                        &mut rest_out,
                     );
+                    for (&k, &x) in rest.iter().zip(&rest_out) {
+                        put(first + k, t0 + l, x);
+                    }
                 }
-                None => regressor_entries_into(
-                    m,
-                    &model.layout,
-                    &mut rws,
-                    &q,
-                    &v,
-                    &acc,
-                    GRAVITY,
-                    &self.entries,
-                    &mut e,
-                ),
-            }
-            for (k, x) in e.iter().enumerate() {
-                put(first + k, t, *x);
             }
         }
+        self.count(len);
+    }
+}
+
+impl Record<'_> {
+    /// Counts `len` samples done, for the progress.
+    fn count(&self, len: usize) {
         let before = self
             .done
             .fetch_add(len, std::sync::atomic::Ordering::Relaxed);
         self.progress
             .inc(((before + len) / self.reads - before / self.reads) as u64);
     }
+}
+
+/// Where [`Record`] takes each of `entries` (row, layout column) from generated code:
+/// `(entry, k)` for an entry of a standard column that is the module's non-zero `k`,
+/// and the others (every entry without generated code).
+fn entry_plan(model: &IdentModel, entries: &[(usize, usize)]) -> (Vec<(usize, usize)>, Vec<usize>) {
+    let Some(c) = &model.compiled else {
+        return (Vec::new(), (0..entries.len()).collect());
+    };
+    let nz: std::collections::HashMap<(usize, usize), usize> = c
+        .nonzeros
+        .iter()
+        .enumerate()
+        .map(|(k, &rc)| (rc, k))
+        .collect();
+    let (mut direct, mut rest) = (Vec::new(), Vec::new());
+    for (e, &(r, col)) in entries.iter().enumerate() {
+        let k = match model.layout.columns[col] {
+            Column::Std { body, param } => nz.get(&(r, 10 * body + param.pinocchio_index())),
+            _ => None,
+        };
+        match k {
+            Some(&k) => direct.push((e, k)),
+            None => rest.push(e),
+        }
+    }
+    (direct, rest)
 }
 
 /// The base regressor of `traj` (and the layout columns `extra`, in every active
@@ -622,17 +717,19 @@ pub(crate) fn joint_blocks(
             signals.push(Signal::Entry(row, c));
         }
     }
+    let entries: Vec<(usize, usize)> = signals
+        .iter()
+        .filter_map(|s| match *s {
+            Signal::Entry(r, c) => Some((r, c)),
+            _ => None,
+        })
+        .collect();
     let record = Record {
         model,
         traj,
         signals: &signals,
-        entries: signals
-            .iter()
-            .filter_map(|s| match *s {
-                Signal::Entry(r, c) => Some((r, c)),
-                _ => None,
-            })
-            .collect(),
+        plan: entry_plan(model, &entries),
+        entries,
         reads: source_reads(traj.n, signals.len().div_ceil(LANES), stages, CACHE),
         progress,
         done: std::sync::atomic::AtomicUsize::new(0),
