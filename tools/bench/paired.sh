@@ -60,18 +60,27 @@ fi
 # The objects themselves, not an archive: the linker does not take an archive's member for the
 # weak references anchors.cpp makes to the CasADi functions.
 export FA_LINK_ARGS="$(echo "$OBJ"/*.o) ${PIN_LIBS[*]} -lstdc++ -lm"
-# shellcheck disable=SC2086
-(cd "$W/crate" && RUSTFLAGS="${RUSTFLAGS_BENCH:-}" cargo build --release -q $FEATURES --target-dir "$ANCHORS/paired-target$SUF")
-# RUNS separate runs (default 5): the machine's speed changes over seconds to minutes, and
-# our straight-line code slows more than the anchors' when it is slow, so one run's ratios
-# depend on the state it met. The summary gives the median of the runs' paired ratios and
-# their range.
+# PAIRED_PLACEMENTS (default "0", the linker's placement): builds of our code with every
+# function aligned to 2^n bytes (-align-all-functions=n), e.g. "4 5 6 7 8"; where the
+# linker puts a function moved its time by up to 1.3x (docs/benchmarks.md, "Where a
+# function sits"), so the summary over several placements is the one that does not depend
+# on it. RUNS separate runs per build (default 5): the machine's speed changes over
+# seconds to minutes, and our straight-line code slows more than the anchors' when it is
+# slow, so one run's ratios depend on the state it met. The summary gives the median of
+# the runs' paired ratios and their range.
 LOG="$ANCHORS/paired$SUF.jsonl"; : > "$LOG"
-for r in $(seq "${RUNS:-5}"); do
-  echo "run $r of ${RUNS:-5}" >&2
-  "$ANCHORS/paired-target$SUF/release/figaroh-paired" "$PROJ/tests/fixtures/urdf" 2>> "$LOG" > "$W/run$r.txt"
+FIRST=""
+for n in ${PAIRED_PLACEMENTS:-0}; do
+  if [ "$n" = 0 ]; then ALIGN=""; TD="$ANCHORS/paired-target$SUF"; else ALIGN="-C llvm-args=-align-all-functions=$n"; TD="$ANCHORS/paired-target$SUF-align$n"; fi
+  # shellcheck disable=SC2086
+  (cd "$W/crate" && RUSTFLAGS="${RUSTFLAGS_BENCH:-} $ALIGN" cargo build --release -q $FEATURES --target-dir "$TD")
+  for r in $(seq "${RUNS:-5}"); do
+    echo "placement $n, run $r of ${RUNS:-5}" >&2
+    "$TD/release/figaroh-paired" "$PROJ/tests/fixtures/urdf" 2>> "$LOG" > "$W/run-$n-$r.txt"
+    FIRST="${FIRST:-$W/run-$n-$r.txt}"
+  done
 done
-cat "$W/run1.txt"
+cat "$FIRST"
 python3 - "$LOG" <<'PY'
 import json, sys, statistics as st
 acc = {}
