@@ -521,7 +521,7 @@ impl<'a> Emitter<'a> {
         let nodes = g.nodes();
         let live = crate::ir::liveness(&nodes, &f.out.values);
         let partner = sin_cos_partners(&nodes, &live);
-        let order = schedule(&nodes, &live);
+        let order = schedule(&nodes, &live, &f.name);
         let max_ops = part_size(&f.name, order.len(), max_ops);
         let slots = |home: &mut [Home], parts: usize| {
             if parts > 1 {
@@ -750,17 +750,106 @@ fn camel(name: &str) -> String {
         .collect()
 }
 
-/// The order the live operations are emitted in: the arena's (the tracer's, a
-/// topological order). Measured on the TALOS regressor, mass and Coriolis matrices
-/// and articulated-body algorithm, a depth-first order from the outputs (as CasADi
-/// sorts its algorithm, row- or column-major) executed 1.5-27% more instructions than
-/// this order: LLVM's own scheduling within a part does better from the tracer's
-/// body-by-body order (docs/benchmarks.md).
-fn schedule(nodes: &[Node], live: &[bool]) -> Vec<NodeId> {
+/// The order the live operations of function `name` are emitted in: the arena's (the
+/// tracer's, a topological order), or for the functions of [`PRESSURE_ORDER`]
+/// [`pressure_order`]. Measured on the TALOS regressor, mass and Coriolis matrices and
+/// articulated-body algorithm, a depth-first order from the outputs (as CasADi sorts its
+/// algorithm, row- or column-major) executed 1.5-27% more instructions than the tracer's
+/// order: LLVM's own scheduling within a part does better from its body-by-body order
+/// (docs/benchmarks.md).
+fn schedule(nodes: &[Node], live: &[bool], name: &str) -> Vec<NodeId> {
+    if PRESSURE_ORDER.contains(&name) {
+        return pressure_order(nodes, live);
+    }
     (0..nodes.len())
         .filter(|&i| live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_)))
         .map(|i| NodeId(i as u32))
         .collect()
+}
+
+/// The functions emitted in [`pressure_order`]. Measured (`tools/bench/ab.sh` over five
+/// placements of the code, built for the CPU, 2026-12-18; docs/benchmarks.md, "The
+/// order for register pressure"): TALOS's Coriolis matrix 0.948x the time (0.908-0.972x
+/// at the five placements), the UR10's base regressor 0.949x; on the others the order
+/// gained nothing or lost (TALOS's `regressor_nonzeros` 1.015x).
+const PRESSURE_ORDER: &[&str] = &["coriolis_matrix", "base_regressor"];
+
+/// A list schedule for register pressure: of the operations whose operands are all
+/// computed, the next is the one that ends the most values' lives (it is their last
+/// reader) less one if its own value is read later, ties to the tracer's order; a
+/// `sin` and `cos` of one argument placed together. The values are the same (each
+/// operation is the same one), only the order and so what is live at once change.
+fn pressure_order(nodes: &[Node], live: &[bool]) -> Vec<NodeId> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let n = nodes.len();
+    let is_op = |i: usize| live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_));
+    // Each operation's distinct operands that are operations.
+    let operands = |i: usize| {
+        let mut ops: Vec<usize> = nodes[i]
+            .operands()
+            .map(|o| o.0 as usize)
+            .filter(|&o| is_op(o))
+            .collect();
+        ops.dedup();
+        ops
+    };
+    let mut users: Vec<Vec<usize>> = vec![Vec::new(); n];
+    // Operands not yet computed, and readers not yet placed.
+    let (mut waiting, mut unread) = (vec![0usize; n], vec![0usize; n]);
+    for i in (0..n).filter(|&i| is_op(i)) {
+        for o in operands(i) {
+            users[o].push(i);
+            waiting[i] += 1;
+            unread[o] += 1;
+        }
+    }
+    let partner = sin_cos_partners(nodes, live);
+    let score = |i: usize, unread: &[usize]| -> i64 {
+        let freed = operands(i).iter().filter(|&&o| unread[o] == 1).count() as i64;
+        freed - i64::from(!users[i].is_empty())
+    };
+    // (score, tracer's order, version): an entry is stale once its operation is placed
+    // or rescored.
+    let mut heap = BinaryHeap::new();
+    let mut version = vec![0u32; n];
+    for i in (0..n).filter(|&i| is_op(i) && waiting[i] == 0) {
+        heap.push((score(i, &unread), Reverse(i), 0u32));
+    }
+    let mut placed = vec![false; n];
+    let mut order = Vec::new();
+    let push = |i: usize, unread: &[usize], heap: &mut BinaryHeap<_>, version: &mut [u32]| {
+        version[i] += 1;
+        heap.push((score(i, unread), Reverse(i), version[i]));
+    };
+    while let Some((_, Reverse(first), v)) = heap.pop() {
+        if placed[first] || v != version[first] {
+            continue;
+        }
+        let pair = partner[first].map(|p| p.0 as usize).filter(|&p| !placed[p]);
+        for i in std::iter::once(first).chain(pair) {
+            placed[i] = true;
+            order.push(NodeId(i as u32));
+            for o in operands(i) {
+                unread[o] -= 1;
+                if unread[o] == 1 {
+                    // Its one reader left now ends its life: rescore it if it is ready.
+                    for &u in &users[o] {
+                        if !placed[u] && waiting[u] == 0 {
+                            push(u, &unread, &mut heap, &mut version);
+                        }
+                    }
+                }
+            }
+            for &u in &users[i] {
+                waiting[u] -= 1;
+                if waiting[u] == 0 {
+                    push(u, &unread, &mut heap, &mut version);
+                }
+            }
+        }
+    }
+    order
 }
 
 /// For each live `Sin`/`Cos` node, the live `Cos`/`Sin` of the same argument.
@@ -806,7 +895,7 @@ fn assign_parts(
     for (k, &id) in order.iter().enumerate() {
         let i = id.0 as usize;
         if let Some(p) = partner[i] {
-            if p.0 < id.0 {
+            if matches!(home[p.0 as usize], Home::Op { .. }) {
                 // Bound together with its partner.
                 let Home::Op { part: pp, .. } = home[p.0 as usize] else {
                     unreachable!()
