@@ -39,8 +39,7 @@ bench_manifest "$W" figaroh-ab
 RUNS="${AB_RUNS:-1}"
 PLACEMENTS="${AB_PLACEMENTS:-4 5 6 7 8}"
 for n in $PLACEMENTS; do
-  if [ "$n" = 0 ]; then ALIGN=""; else ALIGN="-C llvm-args=-align-all-functions=$n"; fi
-  (cd "$W" && CARGO_TARGET_DIR="$W/target-$n" RUSTFLAGS="${RUSTFLAGS_BENCH:-} $ALIGN" cargo build --release -q)
+  (cd "$W" && CARGO_TARGET_DIR="$W/target-$n" RUSTFLAGS="${RUSTFLAGS_BENCH:-} $(align_flags "$n")" cargo build --release -q)
   for i in $(seq 1 "$RUNS"); do
     "$W/target-$n/release/figaroh-ab" > "$W/run-$n-$i.txt"
   done

@@ -71,9 +71,9 @@ export FA_LINK_ARGS="$(echo "$OBJ"/*.o) ${PIN_LIBS[*]} -lstdc++ -lm"
 LOG="$ANCHORS/paired$SUF.jsonl"; : > "$LOG"
 FIRST=""
 for n in ${PAIRED_PLACEMENTS:-0}; do
-  if [ "$n" = 0 ]; then ALIGN=""; TD="$ANCHORS/paired-target$SUF"; else ALIGN="-C llvm-args=-align-all-functions=$n"; TD="$ANCHORS/paired-target$SUF-align$n"; fi
+  TD="$ANCHORS/paired-target$SUF"; [ "$n" = 0 ] || TD="$TD-align$n"
   # shellcheck disable=SC2086
-  (cd "$W/crate" && RUSTFLAGS="${RUSTFLAGS_BENCH:-} $ALIGN" cargo build --release -q $FEATURES --target-dir "$TD")
+  (cd "$W/crate" && RUSTFLAGS="${RUSTFLAGS_BENCH:-} $(align_flags "$n")" cargo build --release -q $FEATURES --target-dir "$TD")
   for r in $(seq "${RUNS:-5}"); do
     echo "placement $n, run $r of ${RUNS:-5}" >&2
     "$TD/release/figaroh-paired" "$PROJ/tests/fixtures/urdf" 2>> "$LOG" > "$W/run-$n-$r.txt"

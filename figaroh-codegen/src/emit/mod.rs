@@ -521,7 +521,7 @@ impl<'a> Emitter<'a> {
         let nodes = g.nodes();
         let live = crate::ir::liveness(&nodes, &f.out.values);
         let partner = sin_cos_partners(&nodes, &live);
-        let order = schedule(&nodes, &live, &f.name);
+        let order = schedule(&nodes, &live, &partner, &f.name);
         let max_ops = part_size(&f.name, order.len(), max_ops);
         let slots = |home: &mut [Home], parts: usize| {
             if parts > 1 {
@@ -757,9 +757,9 @@ fn camel(name: &str) -> String {
 /// algorithm, row- or column-major) executed 1.5-27% more instructions than the tracer's
 /// order: LLVM's own scheduling within a part does better from its body-by-body order
 /// (docs/benchmarks.md).
-fn schedule(nodes: &[Node], live: &[bool], name: &str) -> Vec<NodeId> {
+fn schedule(nodes: &[Node], live: &[bool], partner: &[Option<NodeId>], name: &str) -> Vec<NodeId> {
     if PRESSURE_ORDER.contains(&name) {
-        return pressure_order(nodes, live);
+        return pressure_order(nodes, live, partner);
     }
     (0..nodes.len())
         .filter(|&i| live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_)))
@@ -777,36 +777,35 @@ const PRESSURE_ORDER: &[&str] = &["coriolis_matrix", "base_regressor"];
 /// A list schedule for register pressure: of the operations whose operands are all
 /// computed, the next is the one that ends the most values' lives (it is their last
 /// reader) less one if its own value is read later, ties to the tracer's order; a
-/// `sin` and `cos` of one argument placed together. The values are the same (each
-/// operation is the same one), only the order and so what is live at once change.
-fn pressure_order(nodes: &[Node], live: &[bool]) -> Vec<NodeId> {
+/// `sin` and `cos` of one argument (`partner`, [`sin_cos_partners`]) placed together.
+/// The values are the same (each operation is the same one), only the order and so
+/// what is live at once change.
+fn pressure_order(nodes: &[Node], live: &[bool], partner: &[Option<NodeId>]) -> Vec<NodeId> {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
     let n = nodes.len();
     let is_op = |i: usize| live[i] && !matches!(nodes[i], Node::Const(_) | Node::Input(_));
-    // Each operation's distinct operands that are operations.
-    let operands = |i: usize| {
+    // Each operation's distinct operands that are operations, and its readers.
+    let mut operands: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut users: Vec<Vec<usize>> = vec![Vec::new(); n];
+    // Operands not yet computed, and readers not yet placed.
+    let (mut waiting, mut unread) = (vec![0usize; n], vec![0usize; n]);
+    for i in (0..n).filter(|&i| is_op(i)) {
         let mut ops: Vec<usize> = nodes[i]
             .operands()
             .map(|o| o.0 as usize)
             .filter(|&o| is_op(o))
             .collect();
         ops.dedup();
-        ops
-    };
-    let mut users: Vec<Vec<usize>> = vec![Vec::new(); n];
-    // Operands not yet computed, and readers not yet placed.
-    let (mut waiting, mut unread) = (vec![0usize; n], vec![0usize; n]);
-    for i in (0..n).filter(|&i| is_op(i)) {
-        for o in operands(i) {
+        for &o in &ops {
             users[o].push(i);
-            waiting[i] += 1;
             unread[o] += 1;
         }
+        waiting[i] = ops.len();
+        operands[i] = ops;
     }
-    let partner = sin_cos_partners(nodes, live);
     let score = |i: usize, unread: &[usize]| -> i64 {
-        let freed = operands(i).iter().filter(|&&o| unread[o] == 1).count() as i64;
+        let freed = operands[i].iter().filter(|&&o| unread[o] == 1).count() as i64;
         freed - i64::from(!users[i].is_empty())
     };
     // (score, tracer's order, version): an entry is stale once its operation is placed
@@ -830,7 +829,7 @@ fn pressure_order(nodes: &[Node], live: &[bool]) -> Vec<NodeId> {
         for i in std::iter::once(first).chain(pair) {
             placed[i] = true;
             order.push(NodeId(i as u32));
-            for o in operands(i) {
+            for &o in &operands[i] {
                 unread[o] -= 1;
                 if unread[o] == 1 {
                     // Its one reader left now ends its life: rescore it if it is ready.
@@ -894,18 +893,13 @@ fn assign_parts(
     let (mut part, mut in_part) = (0usize, 0usize);
     for (k, &id) in order.iter().enumerate() {
         let i = id.0 as usize;
-        if let Some(p) = partner[i] {
-            if matches!(home[p.0 as usize], Home::Op { .. }) {
-                // Bound together with its partner.
-                let Home::Op { part: pp, .. } = home[p.0 as usize] else {
-                    unreachable!()
-                };
-                home[i] = Home::Op {
-                    part: pp,
-                    slot: None,
-                };
-                continue;
-            }
+        if let Some(Home::Op { part: pp, .. }) = partner[i].map(|p| home[p.0 as usize]) {
+            // Bound together with its partner, placed before it.
+            home[i] = Home::Op {
+                part: pp,
+                slot: None,
+            };
+            continue;
         }
         if cut(k, id, in_part) && in_part > 0 {
             part += 1;

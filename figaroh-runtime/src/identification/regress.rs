@@ -13,7 +13,7 @@
 
 use super::model::IdentModel;
 use super::process::Trajectory;
-use crate::compiled::X4_LANES;
+use crate::compiled::{CompiledModel, X4_LANES};
 use crate::signal::{decimation_filter, SignalError, Sos};
 use crate::Error;
 use figaroh_codegen::algo::GRAVITY;
@@ -495,9 +495,8 @@ struct Record<'a> {
     signals: &'a [Signal],
     /// The `Entry` signals' (row, layout column), in order.
     entries: Vec<(usize, usize)>,
-    /// With generated code ([`entry_plan`]): the entries read from its non-zeros
-    /// (entry, non-zero), and the others (entry).
-    plan: (Vec<(usize, usize)>, Vec<usize>),
+    /// How the entries come from generated code, if the model has it.
+    plan: Option<EntryPlan>,
     /// How many times the decimation computes the record (the progress counts
     /// samples of the record).
     reads: usize,
@@ -541,8 +540,6 @@ impl Source for Record<'_> {
                 Signal::Entry(..) => {}
             }
         }
-        let mut rws = RegressorWorkspace::<f64>::new(m);
-        let mut e = vec![0.0; self.entries.len()];
         let first = self.signals.len() - self.entries.len();
         // The state `[q, v, acc]` of sample `a + t`.
         let mut theta = vec![0.0; nj];
@@ -555,7 +552,9 @@ impl Source for Record<'_> {
             model.fill_q(&theta, q);
         };
         let new_state = || [m.neutral(), vec![0.0; m.nv], vec![0.0; m.nv]];
-        let Some(c) = &model.compiled else {
+        let Some(plan) = &self.plan else {
+            let mut rws = RegressorWorkspace::<f64>::new(m);
+            let mut e = vec![0.0; self.entries.len()];
             let mut s = new_state();
             for t in 0..len {
                 state_at(t, &mut s);
@@ -580,23 +579,18 @@ impl Source for Record<'_> {
         };
         // Generated code: the regressor's structurally non-zero entries, four samples a
         // call where the module has the four-state function (its last call padded with
-        // the block's last sample). Each entry of a standard column is read from them
-        // (`direct`: bitwise the dense function's value); the others (friction, rotor
-        // inertia, coupled motors, structural zeros) are formed as on the dense path
-        // from a standard regressor that is zero, which is all they read of it.
+        // the block's last sample); lane `l` of `nz` is sample `t0 + l`.
+        let c = &plan.compiled;
         let lanes = if c.regressor_nonzeros_x4.is_some() {
             X4_LANES
         } else {
             1
         };
-        let (direct, rest) = &self.plan;
-        let rest_entries: Vec<(usize, usize)> = rest.iter().map(|&k| self.entries[k]).collect();
-        let mut rest_out = vec![0.0; rest.len()];
+        let mut rest_out = vec![0.0; plan.rest.len()];
         let mut states: Vec<[Vec<f64>; 3]> = (0..lanes).map(|_| new_state()).collect();
         let mut packed = [m.nq, m.nv, m.nv].map(|n| vec![[0.0; X4_LANES]; n]);
         let mut nz = vec![[0.0; X4_LANES]; c.nonzeros.len()];
         let mut one = vec![0.0; c.nonzeros.len()];
-        rws.std.fill(0.0);
         for t0 in (0..len).step_by(lanes) {
             for (l, s) in states.iter_mut().enumerate() {
                 state_at((t0 + l).min(len - 1), s);
@@ -616,24 +610,26 @@ impl Source for Record<'_> {
                 None => {
                     let [q, v, acc] = &states[0];
                     (c.regressor_nonzeros)(q, v, acc, &mut one);
+                    for (lane, &x) in nz.iter_mut().zip(&one) {
+                        lane[0] = x;
+                    }
                 }
             }
             for (l, [_, v, acc]) in states.iter().enumerate().take(len - t0) {
-                for &(k, i) in direct {
-                    let x = if lanes == 1 { one[i] } else { nz[i][l] };
-                    put(first + k, t0 + l, x);
+                for &(k, i) in &plan.direct {
+                    put(first + k, t0 + l, nz[i][l]);
                 }
-                if !rest.is_empty() {
+                if !plan.rest.is_empty() {
                     entries_from_standard(
                         m,
                         &model.layout,
-                        &rws.std,
+                        &plan.zero_std,
                         v,
                         acc,
-                        &rest_entries,
+                        &plan.rest_entries,
                         &mut rest_out,
                     );
-                    for (&k, &x) in rest.iter().zip(&rest_out) {
+                    for (&k, &x) in plan.rest.iter().zip(&rest_out) {
                         put(first + k, t0 + l, x);
                     }
                 }
@@ -654,14 +650,26 @@ impl Record<'_> {
     }
 }
 
-/// Where [`Record`] takes each of `entries` (row, layout column) from generated code:
-/// `(entry, k)` for an entry of a standard column that is the module's non-zero `k`,
-/// and the others (every entry without generated code).
-fn entry_plan(model: &IdentModel, entries: &[(usize, usize)]) -> (Vec<(usize, usize)>, Vec<usize>) {
-    let Some(c) = &model.compiled else {
-        return (Vec::new(), (0..entries.len()).collect());
-    };
-    let nz: std::collections::HashMap<(usize, usize), usize> = c
+/// Where [`Record`] takes the entries it needs from generated code.
+struct EntryPlan {
+    /// The generated code.
+    compiled: CompiledModel,
+    /// `(entry, k)`: an entry of a standard column that is the module's non-zero `k`,
+    /// read from it (bitwise the dense function's value).
+    direct: Vec<(usize, usize)>,
+    /// The other entries (friction, rotor inertia, coupled motors, structural zeros),
+    /// and their (row, layout column): formed as on the dense path, from a standard
+    /// regressor that is zero (`zero_std`), which is all they read of it.
+    rest: Vec<usize>,
+    rest_entries: Vec<(usize, usize)>,
+    zero_std: Vec<f64>,
+}
+
+/// The [`EntryPlan`] of `entries` (row, layout column) for `model`'s generated code, if
+/// it has any.
+fn entry_plan(model: &IdentModel, entries: &[(usize, usize)]) -> Option<EntryPlan> {
+    let compiled = model.compiled?;
+    let nz: std::collections::HashMap<(usize, usize), usize> = compiled
         .nonzeros
         .iter()
         .enumerate()
@@ -678,7 +686,14 @@ fn entry_plan(model: &IdentModel, entries: &[(usize, usize)]) -> (Vec<(usize, us
             None => rest.push(e),
         }
     }
-    (direct, rest)
+    let m = &model.model;
+    Some(EntryPlan {
+        compiled,
+        direct,
+        rest_entries: rest.iter().map(|&e| entries[e]).collect(),
+        rest,
+        zero_std: vec![0.0; m.nv * 10 * m.n_bodies()],
+    })
 }
 
 /// The base regressor of `traj` (and the layout columns `extra`, in every active
